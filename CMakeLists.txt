@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+# C is needed: idlc generates C sources that do not compile as C++.
+project(gtos VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GTOS_NATIVE "Tune for the build host's CPU (-march=native)" ON)
+option(GTOS_BUILD_TESTS "Build unit and integration tests" ON)
+option(GTOS_BUILD_BENCHMARKS "Build Google Benchmark programs under tests/bench" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+# Warnings on for our code. FP contraction off everywhere: a fused multiply-add changes the
+# last bits of results, and runs must be bitwise identical on hosts with and without FMA.
+add_library(gtos_options INTERFACE)
+target_compile_options(gtos_options INTERFACE
+  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+    -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual -Wconversion -Wno-sign-conversion>
+  -ffp-contract=off)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(gtos_options INTERFACE -O3)
+endif()
+if(GTOS_NATIVE)
+  target_compile_options(gtos_options INTERFACE -march=native)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CycloneDDS 0.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the shipped data lives (tracks, agents, presets). Programs look here by default;
+# --track always takes an explicit folder.
+set(GTOS_DEPLOY_DIR ${CMAKE_SOURCE_DIR}/deploy)
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(coordinator)
+add_subdirectory(worker)
+add_subdirectory(trainer)
+
+if(GTOS_BUILD_TESTS OR GTOS_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,31 @@
+// Error channels (STYLE §5):
+//  - gtos::Error: bad input (file, config, message). Its what() is one line that names the
+//    file or field, what is wrong and how to fix it. Caught at a program's top level, printed,
+//    non-zero exit.
+//  - GTOS_CHECK: a broken invariant, i.e. a bug. Throws gtos::InternalError with file:line.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace gtos {
+
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& what) : std::runtime_error(what) {}
+};
+
+class InternalError : public std::logic_error {
+ public:
+  explicit InternalError(const std::string& what) : std::logic_error(what) {}
+};
+
+[[noreturn]] void ThrowCheckFailure(const char* expr, const char* file, int line,
+                                    const std::string& detail);
+
+}  // namespace gtos
+
+#define GTOS_CHECK(cond, detail)                                              \
+  do {                                                                        \
+    if (!(cond)) ::gtos::ThrowCheckFailure(#cond, __FILE__, __LINE__, detail); \
+  } while (false)

@@ -1,0 +1,22 @@
+// Collisions: the car footprint against the map's walls, and rectangle-rectangle between cars.
+//
+// Deliberate difference from f1tenth_gym: the gym detects wall contact with an iTTC test on the
+// LiDAR scan (ttc < 0.005 s, with half the wheelbase as the car's half-length: issue #91 false
+// positives). GTOS tests the actual 0.58 x 0.31 footprint: the car touches a wall when the centre
+// of an obstacle cell lies inside its rectangle (or the rectangle leaves the map). Car-car
+// contact is exact (separating axis theorem on two oriented rectangles), like the gym's GJK.
+#pragma once
+
+#include "common/sim/lidar.h"
+#include "common/track/occupancy_map.h"
+
+namespace gtos {
+
+// True when the two oriented rectangles overlap (touching counts).
+bool BoxesOverlap(const OrientedBox& a, const OrientedBox& b);
+
+// True when an obstacle cell centre lies inside the box or part of the box is off the map.
+// Fast path: when the EDT at the centre exceeds the half diagonal, there is no contact.
+bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box);
+
+}  // namespace gtos

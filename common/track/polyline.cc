@@ -1,0 +1,136 @@
+#include "common/track/polyline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "common/core/error.h"
+
+namespace gtos {
+
+ClosedPolyline::ClosedPolyline(std::vector<double> x, std::vector<double> y, const char* what)
+    : x_(std::move(x)), y_(std::move(y)) {
+  GTOS_CHECK(x_.size() == y_.size(), "x/y size mismatch");
+  if (x_.size() >= 2 && std::hypot(x_.back() - x_.front(), y_.back() - y_.front()) < 1e-9) {
+    x_.pop_back();
+    y_.pop_back();
+  }
+  const int n = size();
+  if (n < 3) {
+    throw Error(std::string(what) + ": needs at least 3 distinct points for a closed loop, got " +
+                std::to_string(n));
+  }
+  s_.resize(n);
+  tx_.resize(n);
+  ty_.resize(n);
+  seg_len_.resize(n);
+  double s = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const double dx = x_[j] - x_[i], dy = y_[j] - y_[i];
+    const double len = std::hypot(dx, dy);
+    if (!(len > 1e-9)) {
+      throw Error(std::string(what) + ": points " + std::to_string(i) + " and " +
+                  std::to_string(j) + " coincide (remove duplicate rows)");
+    }
+    s_[i] = s;
+    seg_len_[i] = len;
+    tx_[i] = dx / len;
+    ty_[i] = dy / len;
+    s += len;
+  }
+  length_ = s;
+}
+
+double ClosedPolyline::Wrap(double s) const {
+  s = std::fmod(s, length_);
+  if (s < 0.0) s += length_;
+  if (s >= length_) s = 0.0;
+  return s;
+}
+
+double ClosedPolyline::Delta(double a, double b) const {
+  double d = std::fmod(b - a, length_);
+  if (d > 0.5 * length_) d -= length_;
+  if (d <= -0.5 * length_) d += length_;
+  return d;
+}
+
+int ClosedPolyline::SegmentAt(double s) const {
+  s = Wrap(s);
+  auto it = std::upper_bound(s_.begin(), s_.end(), s);
+  return static_cast<int>(it - s_.begin()) - 1;
+}
+
+void ClosedPolyline::PointAt(double s, double* x, double* y) const {
+  s = Wrap(s);
+  const int i = SegmentAt(s);
+  const double t = s - s_[i];
+  *x = x_[i] + tx_[i] * t;
+  *y = y_[i] + ty_[i] * t;
+}
+
+void ClosedPolyline::TangentAt(double s, double* tx, double* ty) const {
+  const int i = SegmentAt(s);
+  *tx = tx_[i];
+  *ty = ty_[i];
+}
+
+double ClosedPolyline::HeadingAt(double s) const {
+  const int i = SegmentAt(s);
+  return std::atan2(ty_[i], tx_[i]);
+}
+
+FrenetPoint ClosedPolyline::ProjectSegment(int i, double x, double y, double* dist2) const {
+  const double px = x - x_[i], py = y - y_[i];
+  double t = px * tx_[i] + py * ty_[i];
+  t = std::clamp(t, 0.0, seg_len_[i]);
+  const double qx = px - t * tx_[i], qy = py - t * ty_[i];
+  *dist2 = qx * qx + qy * qy;
+  FrenetPoint f;
+  f.segment = i;
+  f.s = s_[i] + t;
+  if (f.s >= length_) f.s -= length_;
+  // Signed lateral offset: cross(tangent, p - origin).
+  const double cross = tx_[i] * py - ty_[i] * px;
+  const double d = std::sqrt(*dist2);
+  f.d = cross >= 0.0 ? d : -d;
+  return f;
+}
+
+FrenetPoint ClosedPolyline::Project(double x, double y) const {
+  FrenetPoint best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < size(); ++i) {
+    double d2;
+    FrenetPoint f = ProjectSegment(i, x, y, &d2);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = f;
+    }
+  }
+  return best;
+}
+
+FrenetPoint ClosedPolyline::ProjectNear(double x, double y, int hint, int window) const {
+  const int n = size();
+  if (2 * window + 1 >= n) return Project(x, y);
+  FrenetPoint best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  int best_k = 0;
+  for (int k = -window; k <= window; ++k) {
+    const int i = ((hint + k) % n + n) % n;
+    double d2;
+    FrenetPoint f = ProjectSegment(i, x, y, &d2);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = f;
+      best_k = k;
+    }
+  }
+  if (best_k == -window || best_k == window) return Project(x, y);
+  return best;
+}
+
+}  // namespace gtos

@@ -1,0 +1,4 @@
+add_library(gtos_viz STATIC
+  map_canvas.cc
+)
+target_link_libraries(gtos_viz PUBLIC gtos_track PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)

@@ -1,0 +1,1 @@
+# gtos-coordinator (stages, job store, DDS executor) and the monitor CLI: see README.md.

@@ -1,0 +1,32 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(GTOS_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+add_library(gtos_test_support STATIC support/test_paths.cc support/synthetic_track.cc)
+target_include_directories(gtos_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(gtos_test_support PUBLIC
+  GTOS_TEST_DATA_DIR="${GTOS_TEST_DATA}" GTOS_DEPLOY_DIR="${GTOS_DEPLOY_DIR}")
+target_link_libraries(gtos_test_support PUBLIC gtos_track gtos_core GTest::gtest
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+
+# One test binary per area of common/, mirroring its layout.
+function(gtos_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} gtos_test_support GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+if(GTOS_BUILD_TESTS)
+  gtos_test(core_test SOURCES core/csv_test.cc core/random_test.cc LIBS gtos_core)
+  gtos_test(track_test SOURCES track/track_test.cc track/polyline_test.cc LIBS gtos_track)
+  gtos_test(sim_test SOURCES sim/dynamics_test.cc sim/golden_test.cc sim/lidar_test.cc
+            sim/collision_test.cc sim/world_test.cc LIBS gtos_sim)
+  gtos_test(control_test SOURCES control/solo_laps_test.cc LIBS gtos_control)
+  add_subdirectory(cli)
+endif()
+
+if(GTOS_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

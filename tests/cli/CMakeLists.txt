@@ -1,0 +1,43 @@
+# The `gtos` executable run as a user would: exit codes and one-line errors on bad input.
+set(GTOS_BIN $<TARGET_FILE:gtos>)
+set(T ${GTOS_DEPLOY_DIR}/tracks)
+set(BAD ${CMAKE_CURRENT_BINARY_DIR}/bad)
+
+add_test(NAME cli.help COMMAND ${GTOS_BIN} sim --help)
+set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "--track" TIMEOUT 30)
+
+add_test(NAME cli.sim_spielberg_json COMMAND ${GTOS_BIN} sim --track ${T}/Spielberg --laps 1 --json)
+set_tests_properties(cli.sim_spielberg_json PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"laps_completed\":1.*" FAIL_REGULAR_EXPRESSION "\"collision\":true" TIMEOUT 120)
+
+# Bad track folders made by the bad_inputs test fixture script.
+add_test(NAME cli.make_bad_tracks COMMAND ${CMAKE_COMMAND} -DSRC=${T}/Spielberg -DOUT=${BAD}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/make_bad_tracks.cmake)
+set_tests_properties(cli.make_bad_tracks PROPERTIES FIXTURES_SETUP bad_tracks TIMEOUT 60)
+
+function(gtos_expect_error name regex)
+  add_test(NAME cli.bad.${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" "-DREGEX=${regex}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
+  set_tests_properties(cli.bad.${name} PROPERTIES FIXTURES_REQUIRED bad_tracks TIMEOUT 60)
+endfunction()
+
+gtos_expect_error(missing_folder "gtos: error: .*does-not-exist: track folder not found"
+  ${GTOS_BIN} sim --track ${BAD}/does-not-exist)
+gtos_expect_error(bad_yaml "gtos: error: .*Spielberg_map.yaml: malformed YAML"
+  ${GTOS_BIN} sim --track ${BAD}/bad_yaml/Spielberg)
+gtos_expect_error(no_resolution "gtos: error: .*Spielberg_map.yaml: missing key 'resolution'"
+  ${GTOS_BIN} sim --track ${BAD}/no_resolution/Spielberg)
+gtos_expect_error(bad_image "gtos: error: .*Spielberg_map.png: cannot decode the map image"
+  ${GTOS_BIN} sim --track ${BAD}/bad_image/Spielberg)
+gtos_expect_error(missing_image "gtos: error: .*Spielberg_map.png: map image not found"
+  ${GTOS_BIN} sim --track ${BAD}/missing_image/Spielberg)
+gtos_expect_error(bad_columns "gtos: error: .*Spielberg_centerline.csv:[0-9]+: expected 4 columns"
+  ${GTOS_BIN} sim --track ${BAD}/bad_columns/Spielberg)
+gtos_expect_error(nan_raceline "gtos: error: .*Spielberg_raceline.csv:[0-9]+: field 2 is not finite"
+  ${GTOS_BIN} sim --track ${BAD}/nan_raceline/Spielberg)
+gtos_expect_error(text_field "gtos: error: .*Spielberg_centerline.csv:[0-9]+: field 1 'abc' is not a number"
+  ${GTOS_BIN} sim --track ${BAD}/text_field/Spielberg)
+gtos_expect_error(outside_start "gtos: error: .*outside the drivable corridor"
+  ${GTOS_BIN} sim --track ${T}/Spielberg --start-d 5)
+gtos_expect_error(bad_vehicle_key "gtos: error: .*unknown key 'mass'"
+  ${GTOS_BIN} sim --track ${T}/Spielberg --vehicle ${CMAKE_CURRENT_SOURCE_DIR}/bad_vehicle.yaml)

@@ -1,0 +1,18 @@
+# Runs CMD (a ;-list) and passes when it exits non-zero (not by a signal) and its stderr is one
+# line matching REGEX.
+separate_arguments(cmd UNIX_COMMAND "${CMD}")
+execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "expected a clean non-zero exit, got '${rc}' (crash?)\nstderr: ${err}")
+endif()
+if(rc EQUAL 0)
+  message(FATAL_ERROR "expected a non-zero exit, got 0\nstdout: ${out}")
+endif()
+string(STRIP "${err}" err_s)
+if(err_s MATCHES "\n")
+  message(FATAL_ERROR "expected a one-line error, got:\n${err}")
+endif()
+if(NOT err_s MATCHES "${REGEX}")
+  message(FATAL_ERROR "stderr does not match '${REGEX}':\n${err}")
+endif()
+message(STATUS "exit ${rc}: ${err_s}")

@@ -1,0 +1,1 @@
+# gtos-trainer (regret MLP): see README.md.

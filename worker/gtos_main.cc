@@ -1,0 +1,36 @@
+// gtos: the user-facing command of GTOS.
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "common/core/error.h"
+#include "worker/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"GTOS: game-theoretic objective-space planning for F1TENTH head-to-head racing.\n"
+               "Run `gtos <command> --help` for the options of a command."};
+  app.set_version_flag("--version", std::string("gtos ") + GTOS_VERSION);
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
+  {
+    CLI::App* sim = app.add_subcommand("sim", "Drive one car solo laps on a track with pure pursuit on its race line");
+    commands.emplace_back(sim, gtos::cli::RegisterSim(sim));
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto& [sub, run] : commands) {
+      if (sub->parsed()) return run();
+    }
+  } catch (const gtos::Error& e) {
+    std::fprintf(stderr, "gtos: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gtos: internal error: %s\n", e.what());
+    return 70;
+  }
+  return 1;
+}
