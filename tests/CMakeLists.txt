@@ -22,7 +22,7 @@ if(GTOS_BUILD_TESTS)
   gtos_test(core_test SOURCES core/csv_test.cc core/random_test.cc LIBS gtos_core)
   gtos_test(track_test SOURCES track/track_test.cc track/polyline_test.cc LIBS gtos_track)
   gtos_test(sim_test SOURCES sim/dynamics_test.cc sim/golden_test.cc sim/lidar_test.cc
-            sim/collision_test.cc sim/world_test.cc LIBS gtos_sim)
+            sim/collision_test.cc sim/world_test.cc LIBS gtos_sim gtos_control Eigen3::Eigen)
   gtos_test(control_test SOURCES control/solo_laps_test.cc LIBS gtos_control)
   add_subdirectory(cli)
 endif()

@@ -56,7 +56,7 @@ class Rng {
   double Normal();
   // Standard normal from a 4096-piece linear inverse-CDF table: one 32-bit draw, no libm call,
   // cheap enough for 1080 LiDAR beams a scan. Tails are cut at |z| = 4.89 (p = 2^-20); the
-  // variance is within 1e-4 of 1 (tested).
+  // variance is within 0.5 % of 1 (tested).
   float FastNormal() {
     const std::uint32_t u = NextU32();
     const std::uint32_t i = u >> 20;

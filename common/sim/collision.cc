@@ -28,13 +28,14 @@ bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box) {
   if (centre == map.sentinel_index() || map.Occupied(centre)) return true;
   // Cell centres are at most half a cell diagonal from any point of their cell.
   const double slack = 0.7072 * map.resolution();
-  if (map.DistanceCells(centre) * map.resolution() > half_diag + slack) return false;
-  // Exact test: every cell whose centre may lie in the box.
-  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
-  const double hx = 0.5 * box.length, hy = 0.5 * box.width;
   double gx, gy;
   map.WorldToGrid(box.x, box.y, &gx, &gy);
   const double rc = half_diag * map.inv_resolution() + 1.0;
+  const bool inside_map = gx - rc >= 0 && gy - rc >= 0 && gx + rc < map.width() && gy + rc < map.height();
+  if (inside_map && map.DistanceCells(centre) * map.resolution() > half_diag + slack) return false;
+  // Exact test: every cell whose centre may lie in the box.
+  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+  const double hx = 0.5 * box.length, hy = 0.5 * box.width;
   const int c0 = static_cast<int>(std::floor(gx - rc)), c1 = static_cast<int>(std::ceil(gx + rc));
   const int r0 = static_cast<int>(std::floor(gy - rc)), r1 = static_cast<int>(std::ceil(gy + rc));
   for (int r = r0; r <= r1; ++r) {

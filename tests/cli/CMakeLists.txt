@@ -16,7 +16,8 @@ add_test(NAME cli.make_bad_tracks COMMAND ${CMAKE_COMMAND} -DSRC=${T}/Spielberg 
 set_tests_properties(cli.make_bad_tracks PROPERTIES FIXTURES_SETUP bad_tracks TIMEOUT 60)
 
 function(gtos_expect_error name regex)
-  add_test(NAME cli.bad.${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" "-DREGEX=${regex}"
+  string(JOIN " " cmdline ${ARGN})
+  add_test(NAME cli.bad.${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${cmdline}" "-DREGEX=${regex}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
   set_tests_properties(cli.bad.${name} PROPERTIES FIXTURES_REQUIRED bad_tracks TIMEOUT 60)
 endfunction()

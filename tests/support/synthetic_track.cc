@@ -66,7 +66,7 @@ std::filesystem::path WriteSyntheticTrack(const std::filesystem::path& dir,
     const double row = (h - 1) - ((y - oy) / spec.resolution - 0.5);
     return cv::Point(static_cast<int>(std::lround(col * 16)), static_cast<int>(std::lround(row * 16)));
   };
-  for (int side = -1; side <= 1; side += 2) {
+  for (int side = -1; side <= 1 && spec.line_px > 0.0; side += 2) {
     std::vector<cv::Point> pts;
     for (int i = 0; i < n; ++i) {
       pts.push_back(to_px(cx[i] + side * spec.half_width * nx[i], cy[i] + side * spec.half_width * ny[i]));

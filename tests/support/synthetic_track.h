@@ -16,7 +16,7 @@ struct SyntheticTrackSpec {
   double aspect = 1.4;         // x stretch
   double half_width = 1.1;     // wall distance from the centerline (m)
   double resolution = 0.05;    // m / pixel
-  double line_px = 3.0;        // drawn boundary thickness (px)
+  double line_px = 3.0;        // drawn boundary thickness (px); 0: no walls
   bool clockwise = false;
   bool with_raceline = true;   // the race line CSV is the centerline at a constant 4 m/s
   double origin_yaw = 0.0;
