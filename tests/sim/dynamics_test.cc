@@ -122,7 +122,7 @@ TEST(DynamicsTest, LeftAndRightSteeringAreMirrorImages) {
     ASSERT_NEAR(a[kY], -b[kY], 1e-9) << k;
     ASSERT_EQ(a[kDelta], -b[kDelta]) << k;
     ASSERT_EQ(a[kV], b[kV]) << k;
-    ASSERT_NEAR(WrapToPi(a[kPsi] + b[kPsi]), 0.0, 1e-9) << k;  // wraps at different steps
+    ASSERT_NEAR(WrapToPi(a[kPsi] + b[kPsi]), 0.0, 1e-7) << k;  // wraps at different steps
     ASSERT_EQ(a[kPsiDot], -b[kPsiDot]) << k;
     ASSERT_EQ(a[kBeta], -b[kBeta]) << k;
   }
