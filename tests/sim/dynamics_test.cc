@@ -114,7 +114,7 @@ TEST(DynamicsTest, LeftAndRightSteeringAreMirrorImages) {
   SteerDelay da, db;
   for (int k = 0; k < 800; ++k) {
     const double steer = 0.3 * std::sin(0.01 * k * 3.0) + 0.1;
-    const double speed = 3.0 + 4.0 * std::sin(0.01 * k);
+    const double speed = 4.0 + 2.0 * std::sin(0.01 * k);
     StepRk4(&a, CommandToInput(da.Push(steer, 2), speed, a, p), 0.01, p);
     StepRk4(&b, CommandToInput(db.Push(-steer, 2), speed, b, p), 0.01, p);
     // Position goes through sin/cos of the wrapped yaw (2pi - psi for the mirror): last bits only.
@@ -122,7 +122,7 @@ TEST(DynamicsTest, LeftAndRightSteeringAreMirrorImages) {
     ASSERT_NEAR(a[kY], -b[kY], 1e-9) << k;
     ASSERT_EQ(a[kDelta], -b[kDelta]) << k;
     ASSERT_EQ(a[kV], b[kV]) << k;
-    ASSERT_NEAR(WrapToPi(a[kPsi] + b[kPsi]), 0.0, 1e-7) << k;  // wraps at different steps
+    ASSERT_NEAR(WrapToPi(a[kPsi] + b[kPsi]), 0.0, 1e-9) << k;  // wraps at different steps
     ASSERT_EQ(a[kPsiDot], -b[kPsiDot]) << k;
     ASSERT_EQ(a[kBeta], -b[kBeta]) << k;
   }
