@@ -24,18 +24,22 @@ Lidar::Lidar(const LidarConfig& config) : config_(config) {
   angles_.resize(n);
   cos_.resize(n);
   sin_.resize(n);
+  cosd_.resize(n);
+  sind_.resize(n);
   const double inc = config_.fov / (n - 1);
   for (int i = 0; i < n; ++i) {
     angles_[i] = -config_.fov / 2.0 + i * inc;
-    cos_[i] = static_cast<float>(std::cos(angles_[i]));
-    sin_[i] = static_cast<float>(std::sin(angles_[i]));
+    cosd_[i] = std::cos(angles_[i]);
+    sind_[i] = std::sin(angles_[i]);
+    cos_[i] = static_cast<float>(cosd_[i]);
+    sin_[i] = static_cast<float>(sind_[i]);
   }
 }
 
 void Lidar::ScanMap(const OccupancyMap& map, double x, double y, double yaw,
                     std::span<float> ranges) const {
   GTOS_CHECK(static_cast<int>(ranges.size()) == config_.beams, "range buffer size");
-  constexpr int W = 16;
+  constexpr int W = 32;
   double gx0, gy0;
   map.WorldToGrid(x, y, &gx0, &gy0);
   const double rel = yaw - map.origin_yaw();
@@ -71,20 +75,25 @@ void Lidar::ScanMap(const OccupancyMap& map, double x, double y, double yaw,
     }
   };
   for (int l = 0; l < W; ++l) load(l);
+  alignas(64) float d[W];
+  alignas(64) std::uint8_t done[W];
   while (active > 0) {
-    std::uint32_t done_mask = 0;
+    // Gather (vectorizes to masked gathers with -march=native), then advance.
     for (int l = 0; l < W; ++l) {
       const float fx = px[l], fy = py[l];
-      const bool inside = fx >= 0.0f && fy >= 0.0f && fx < wf && fy < hf;
+      const bool inside = (fx >= 0.0f) & (fy >= 0.0f) & (fx < wf) & (fy < hf);
       const int idx = inside ? static_cast<int>(fy) * width + static_cast<int>(fx) : sentinel;
-      const float d = edt[idx];
-      const float t = tot[l] + d;
-      px[l] = fx + d * dx[l];
-      py[l] = fy + d * dy[l];
-      tot[l] = t;
-      const bool done = (d == 0.0f) | (t > max_cells);
-      done_mask |= static_cast<std::uint32_t>(done) << l;
+      d[l] = edt[idx];
     }
+    for (int l = 0; l < W; ++l) {
+      const float t = tot[l] + d[l];
+      px[l] += d[l] * dx[l];
+      py[l] += d[l] * dy[l];
+      tot[l] = t;
+      done[l] = static_cast<std::uint8_t>((d[l] == 0.0f) | (t > max_cells));
+    }
+    std::uint64_t done_mask = 0;
+    for (int l = 0; l < W; ++l) done_mask |= static_cast<std::uint64_t>(done[l]) << l;
     while (done_mask != 0) {
       const int l = std::countr_zero(done_mask);
       done_mask &= done_mask - 1;
@@ -112,9 +121,8 @@ void Lidar::ScanMapNaive(const OccupancyMap& map, double x, double y, double yaw
 namespace {
 
 // Distance along the ray (origin o, unit direction u) to the box, or +inf; slab method in the
-// box frame. Returns inf when the origin is inside the box.
-double RayBox(double ox, double oy, double ux, double uy, const OrientedBox& b) {
-  const double cb = std::cos(b.yaw), sb = std::sin(b.yaw);
+// box frame (cb, sb: cos and sin of the box yaw). Returns inf when the origin is inside the box.
+double RayBox(double ox, double oy, double ux, double uy, const OrientedBox& b, double cb, double sb) {
   const double rx = ox - b.x, ry = oy - b.y;
   const double lx = cb * rx + sb * ry, ly = -sb * rx + cb * ry;  // origin in the box frame
   const double dx = cb * ux + sb * uy, dy = -sb * ux + cb * uy;
@@ -158,9 +166,10 @@ void Lidar::CastBoxes(double x, double y, double yaw, std::span<const OrientedBo
     hi += center_angle;
     const int i0 = std::max(0, static_cast<int>(std::floor((lo + config_.fov / 2.0) / inc)));
     const int i1 = std::min(n - 1, static_cast<int>(std::ceil((hi + config_.fov / 2.0) / inc)));
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
     for (int i = i0; i <= i1; ++i) {
-      const double a = yaw + angles_[i];
-      const double t = RayBox(x, y, std::cos(a), std::sin(a), b);
+      const double ca = cosd_[i], sa = sind_[i];
+      const double t = RayBox(x, y, cy * ca - sy * sa, sy * ca + cy * sa, b, cb, sb);
       if (t < ranges[i]) ranges[i] = static_cast<float>(t);
     }
   }

@@ -48,7 +48,7 @@ class Lidar {
   int beams() const { return config_.beams; }
   double BeamAngle(int i) const { return angles_[static_cast<std::size_t>(i)]; }  // rel. heading
 
-  // Static-map ranges (m), fast kernel: 16 beams in flight, a finished lane takes the next beam.
+  // Static-map ranges (m), fast kernel: 32 beams in flight, a finished lane takes the next beam.
   void ScanMap(const OccupancyMap& map, double x, double y, double yaw,
                std::span<float> ranges) const;
   // The same beams with a fixed-step march (step in cells), in double: the reference for tests.
@@ -65,7 +65,8 @@ class Lidar {
  private:
   LidarConfig config_;
   std::vector<double> angles_;
-  std::vector<float> cos_, sin_;  // of the beam angles relative to the heading
+  std::vector<float> cos_, sin_;     // of the beam angles relative to the heading
+  std::vector<double> cosd_, sind_;  // the same in double (ray/box tests)
 };
 
 // f1tenth_gym's ScanSimulator2D.scan (v0.2.1), reproduced for parity tests: quantised beam
