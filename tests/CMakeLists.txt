@@ -25,6 +25,12 @@ if(GTOS_BUILD_TESTS)
             sim/collision_test.cc sim/world_test.cc LIBS gtos_sim gtos_control Eigen3::Eigen)
   gtos_test(control_test SOURCES control/solo_laps_test.cc LIBS gtos_control)
   add_subdirectory(cli)
+  # Areas with their own tests/<area>/CMakeLists.txt (using gtos_test()).
+  foreach(area raceline planner opt game nn)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+      add_subdirectory(${area})
+    endif()
+  endforeach()
 endif()
 
 if(GTOS_BUILD_BENCHMARKS)

@@ -119,13 +119,22 @@ void MapCanvas::DrawLegendEntry(const std::string& text, Rgb color, int row) {
 }
 
 void MapCanvas::Save(const std::filesystem::path& path) const {
+  // Write a sibling temporary file, then rename: a crash never leaves a half-written picture.
+  const std::filesystem::path tmp =
+      path.parent_path() / ("." + path.stem().string() + ".partial" + path.extension().string());
   bool ok = false;
   try {
-    ok = cv::imwrite(path.string(), impl_->image);
+    ok = cv::imwrite(tmp.string(), impl_->image);
   } catch (const cv::Exception&) {
     ok = false;
   }
-  if (!ok) throw Error(path.string() + ": cannot write the picture (check the folder exists and the extension is .png)");
+  std::error_code ec;
+  if (ok) std::filesystem::rename(tmp, path, ec);
+  if (!ok || ec) {
+    std::filesystem::remove(tmp, ec);
+    throw Error(path.string() + ": cannot write the picture (check the folder exists and the "
+                "extension is .png)");
+  }
 }
 
 }  // namespace gtos
