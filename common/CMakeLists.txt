@@ -7,7 +7,7 @@ add_subdirectory(raceline)
 add_subdirectory(control)
 add_subdirectory(viz)
 # Areas that build on the above; each folder has its own CMakeLists.txt.
-foreach(area planner opt game nn)
+foreach(area io stats planner opt game nn)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
