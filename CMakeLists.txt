@@ -13,6 +13,7 @@ endif()
 option(GTOS_NATIVE "Tune for the build host's CPU (-march=native)" ON)
 option(GTOS_BUILD_TESTS "Build unit and integration tests" ON)
 option(GTOS_BUILD_BENCHMARKS "Build Google Benchmark programs under tests/bench" ON)
+set(GTOS_SKIP_AREAS "" CACHE STRING "Areas of common/ (and their tests) to leave out of this build, e.g. \"nn;game\"")
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
