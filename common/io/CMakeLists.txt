@@ -1,0 +1,7 @@
+find_package(OpenSSL REQUIRED)
+add_library(gtos_io STATIC
+  atomic_file.cc
+  npy.cc
+  sha256.cc
+)
+target_link_libraries(gtos_io PUBLIC gtos_core nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)
