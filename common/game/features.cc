@@ -1,0 +1,56 @@
+#include "common/game/features.h"
+
+#include <algorithm>
+#include <array>
+
+namespace gtos::game {
+
+std::vector<std::string> FeatureLayout::Names() const {
+  std::vector<std::string> n;
+  n.reserve(size());
+  for (const char* who : {"self_v", "opp_v"}) {
+    for (int s = 0; s < slots(); ++s) {
+      for (int d = 0; d < num_objectives; ++d) n.push_back(std::string(who) + "[" + std::to_string(s) + "][" + std::to_string(d) + "]");
+    }
+  }
+  const std::size_t values = n.size();
+  for (std::size_t i = 0; i < values; ++i) n.push_back("mask_" + n[i]);
+  for (int a = 0; a < 2 * num_objectives; ++a) n.push_back("action[" + std::to_string(a) + "]");
+  for (int a = 0; a < 2 * num_objectives; ++a) n.push_back("opp_prev_action[" + std::to_string(a) + "]");
+  return n;
+}
+
+void WriteFeatures(const ObjectiveGame& game, int infoset, int action, std::span<float> out) {
+  const FeatureLayout layout(game.config);
+  GTOS_CHECK(static_cast<int>(out.size()) == layout.size(), "feature buffer has the wrong size");
+  GTOS_CHECK(infoset >= 0 && infoset < game.game.num_infosets(), "infoset out of range");
+  const int na = game.config.num_actions();
+  GTOS_CHECK(action >= 0 && action < na, "action out of range");
+  const int k = game.config.num_objectives;
+  const int level = game.infoset_level[infoset];
+  const std::int64_t code = game.infoset_code[infoset];
+  const int player = game.game.infoset_player(infoset);
+  std::array<ObjectivePoint, 8> ego{}, opp{};
+  GTOS_CHECK(level < 8, "level too deep for the feature writer");
+  VHistory(game.config, game.v_ego0, game.v_opp0, level, code, ego, opp);
+  const auto& self = player == 0 ? ego : opp;
+  const auto& other = player == 0 ? opp : ego;
+  std::fill(out.begin(), out.end(), 0.0f);
+  for (int s = 0; s <= level; ++s) {
+    for (int d = 0; d < k; ++d) {
+      const int i = s * k + d;
+      out[layout.self_values() + i] = static_cast<float>(self[s].v[d]);
+      out[layout.opp_values() + i] = static_cast<float>(other[s].v[d]);
+      out[layout.masks() + i] = 1.0f;
+      out[layout.masks() + layout.values_per_player() + i] = 1.0f;
+    }
+  }
+  out[layout.action_one_hot() + action] = 1.0f;
+  if (level >= 1) {
+    const int j = static_cast<int>(code % game.config.num_joint_actions());
+    const int opp_action = player == 0 ? j % na : j / na;
+    out[layout.opp_prev_action_one_hot() + opp_action] = 1.0f;
+  }
+}
+
+}  // namespace gtos::game

@@ -1,0 +1,52 @@
+// Input features of the regret approximator g_φ(I, a) (DESIGN §1: "40 input features: V history
+// of both players, zero-padded, with masks; one-hot action").
+//
+// How 40 arises for m = 4, k = 2 — the layout chosen here (F = 4k(m + 1)):
+//   A game has m segments; the V history of a player has m slots, slot s = the V it played in
+//   segment s (slot 0: the root V; slot s ≥ 1: the V after its s-th action). At the decision
+//   before segment l + 1 (level l) slots 0..l are known, the rest are zero-padded. The offline
+//   game's last slot (m − 1) is therefore always padding; it is kept so that one width serves
+//   the online race, whose decisions reach further (and to match the paper's count).
+//   The features are written from the point of view of the acting player ("self"), so one
+//   network serves both sides of the game:
+//     [0,        mk)       self V history, slot-major: self_v[s][d] at s·k + d       (8)
+//     [mk,       2mk)      opponent V history, same order                           (8)
+//     [2mk,      4mk)      masks, element-wise for the 2mk values above, 1 = known  (16)
+//     [4mk,      4mk+2k)   one-hot of the candidate action a (2k)                   (4)
+//     [4mk+2k,   4mk+4k)   one-hot of the opponent's previous action (its move at
+//                          the last decision, visible to self; all zero at level 0)  (4)
+//   m = 4, k = 2: 8 + 8 + 16 + 4 + 4 = 40.
+// The paper does not spell out its 40; this is our reading. The opponent's previous action is
+// implied by its V history but is given explicitly, as the one-hot candidate action is.
+// Values are the raw Objective-Space coordinates (f_agg metres, f_res seconds), not scaled.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/game/objective_game.h"
+
+namespace gtos::game {
+
+struct FeatureLayout {
+  int num_segments = 4;
+  int num_objectives = 2;
+
+  explicit FeatureLayout(const ObjectiveGameConfig& c) : num_segments(c.num_segments), num_objectives(c.num_objectives) {}
+  int slots() const { return num_segments; }
+  int values_per_player() const { return num_segments * num_objectives; }
+  int self_values() const { return 0; }
+  int opp_values() const { return values_per_player(); }
+  int masks() const { return 2 * values_per_player(); }
+  int action_one_hot() const { return 4 * values_per_player(); }
+  int opp_prev_action_one_hot() const { return action_one_hot() + 2 * num_objectives; }
+  int size() const { return opp_prev_action_one_hot() + 2 * num_objectives; }
+  // Column names in order, e.g. "self_v[0][0]", "mask_opp_v[1][1]", "action[2]", "opp_prev_action[0]".
+  std::vector<std::string> Names() const;
+};
+
+// Writes the features of (infoset, action) of an ObjectiveGame into out (size() floats).
+void WriteFeatures(const ObjectiveGame& game, int infoset, int action, std::span<float> out);
+
+}  // namespace gtos::game
