@@ -1,0 +1,127 @@
+#include "common/game/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include "common/core/csv.h"
+#include "common/game/features.h"
+#include "common/game/synthetic_simulator.h"
+#include "common/io/npy.h"
+#include "common/io/sha256.h"
+
+namespace gtos::game {
+namespace {
+
+namespace fs = std::filesystem;
+
+ObjectiveGame Game(int m, int k, const ObjectivePoint& e0, const ObjectivePoint& o0) {
+  ObjectiveGameConfig c;
+  c.num_segments = m;
+  c.num_objectives = k;
+  c.horizon_s = 8.0 * m;
+  SyntheticSegmentSimulator sim(SyntheticSimulatorParams{});
+  return BuildObjectiveGame(EnumerateTree(sim, sim.Start(), e0, o0, c));
+}
+
+TEST(FeaturesTest, LayoutIsFortyForMFourKTwo) {
+  const FeatureLayout l{ObjectiveGameConfig{}};
+  EXPECT_EQ(l.size(), 40);
+  EXPECT_EQ(l.opp_values(), 8);
+  EXPECT_EQ(l.masks(), 16);
+  EXPECT_EQ(l.action_one_hot(), 32);
+  EXPECT_EQ(l.opp_prev_action_one_hot(), 36);
+  const auto names = l.Names();
+  ASSERT_EQ(names.size(), 40u);
+  EXPECT_EQ(names[0], "self_v[0][0]");
+  EXPECT_EQ(names[3], "self_v[1][1]");
+  EXPECT_EQ(names[8], "opp_v[0][0]");
+  EXPECT_EQ(names[16], "mask_self_v[0][0]");
+  EXPECT_EQ(names[32], "action[0]");
+  EXPECT_EQ(names[39], "opp_prev_action[3]");
+}
+
+TEST(FeaturesTest, ValuesMasksAndOneHotsByHand) {
+  ObjectivePoint e0, o0;
+  e0.v = {1.0, 2.0, 0, 0};
+  o0.v = {-1.0, 3.0, 0, 0};
+  const ObjectiveGame g = Game(4, 2, e0, o0);
+  // Player 1's infoset at level 2 after joints j1 = 3·4+1 = 13 (ego f_res−ε, opp f_agg−ε) and
+  // j2 = 0·4+2 = 2 (ego f_agg+ε, opp f_res+ε): code 13·16 + 2 = 210.
+  const int inf = g.game.FindInfoset("p1/2/210");
+  ASSERT_GE(inf, 0);
+  std::vector<float> f(40);
+  WriteFeatures(g, inf, 3, f);
+  // self = the opponent: (−1, 3) → (−2, 3) → (−2, 4); other = the ego: (1, 2) → (1, 1) → (2, 1).
+  const std::vector<float> want = {
+      -1, 3, -2, 3, -2, 4, 0, 0,  // self (the opponent) slots 0..2, slot 3 padding
+      1, 2, 1, 1, 2, 1, 0, 0,     // other (the ego)
+      1, 1, 1, 1, 1, 1, 0, 0,     // masks of self
+      1, 1, 1, 1, 1, 1, 0, 0,     // masks of other
+      0, 0, 0, 1,                 // candidate action 3
+      1, 0, 0, 0,                 // the ego's previous action (0)
+  };
+  EXPECT_EQ(f, want);
+  // The ego's root infoset: only slot 0, no previous action.
+  WriteFeatures(g, g.game.FindInfoset("p0/0/0"), 0, f);
+  const std::vector<float> root = {1, 2, 0, 0, 0, 0, 0, 0, -1, 3, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0,
+                                   0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0};
+  EXPECT_EQ(f, root);
+}
+
+TEST(DatasetTest, WritesNpyFilesAndSidecarWithHashes) {
+  const fs::path dir = fs::temp_directory_path() / "gtos_dataset_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const ObjectivePoint zero;
+  const ObjectiveGame g = Game(2, 1, zero, zero);
+  SolveOptions o;
+  o.target_nash_conv = 1e-2;
+  const TreeSolution s = SolveObjectiveGame(g, o);
+  RegretDataset d(g.config);
+  d.AddTree(7, g, s, 5);
+  d.AddTree(8, g, s, 5);
+  ASSERT_EQ(d.rows(), 8);  // 2 trees × 2 infosets × 2 actions
+  const nlohmann::json side = d.Write(dir, "cafe");
+
+  const io::NpyArray feat = io::ReadNpy(dir / "regret_features.npy");
+  EXPECT_EQ(feat.dtype, io::NpyDtype::kFloat32);
+  EXPECT_EQ(feat.rows, 8u);
+  EXPECT_EQ(feat.cols, 12u);  // 4k(m + 1) with k = 1, m = 2
+  const io::NpyArray meta = io::ReadNpy(dir / "regret_meta.npy");
+  EXPECT_EQ(meta.dtype, io::NpyDtype::kInt32);
+  ASSERT_EQ(meta.cols, 6u);
+  std::int32_t row5[6];
+  std::memcpy(row5, meta.data.data() + 5 * 6 * 4, sizeof(row5));
+  // Row 5: tree 8, infoset 0 (player 0, level 0), action 1, segment node 0.
+  EXPECT_EQ(row5[0], 8);
+  EXPECT_EQ(row5[1], 0);
+  EXPECT_EQ(row5[2], 0);
+  EXPECT_EQ(row5[3], 0);
+  EXPECT_EQ(row5[4], 1);
+  EXPECT_EQ(row5[5], 0);
+  const io::NpyArray tgt = io::ReadNpy(dir / "regret_targets.npy");
+  float t1;
+  std::memcpy(&t1, tgt.data.data() + 4, 4);
+  EXPECT_EQ(t1, static_cast<float>(s.target[1]));
+
+  EXPECT_EQ(side["counts"]["rows"], 8);
+  EXPECT_EQ(side["config_hash"], "cafe");
+  EXPECT_EQ(side["features"]["size"], 12);
+  for (const char* key : {"features", "targets", "aux", "meta"}) {
+    const std::string file = side["files"][key]["file"];
+    EXPECT_EQ(side["files"][key]["sha256"], io::Sha256File(dir / file)) << key;
+  }
+  EXPECT_EQ(side["trees"].size(), 2u);
+  EXPECT_EQ(side["trees"][0]["tree"], 7);
+  // The sidecar on disk is the returned JSON; no temporary files are left.
+  EXPECT_EQ(nlohmann::json::parse(ReadFileText(dir / "regret_dataset.json")), side);
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 5);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gtos::game
