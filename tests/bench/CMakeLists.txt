@@ -3,3 +3,5 @@
 find_package(benchmark REQUIRED)
 add_executable(sim_bench sim_bench.cc)
 target_link_libraries(sim_bench PRIVATE gtos_control gtos_sim gtos_track gtos_core gtos_test_support benchmark::benchmark)
+add_executable(game_bench game_bench.cc)
+target_link_libraries(game_bench PRIVATE gtos_game gtos_core benchmark::benchmark)
