@@ -23,13 +23,20 @@ struct MapCanvas::Impl {
 
 MapCanvas::MapCanvas(const TrackModel& track, double margin_m, int target_px)
     : impl_(std::make_unique<Impl>()) {
-  impl_->track = &track;
   const auto& cx = track.centerline().line.x();
   const auto& cy = track.centerline().line.y();
-  const double xmin = *std::min_element(cx.begin(), cx.end()) - margin_m;
-  const double xmax = *std::max_element(cx.begin(), cx.end()) + margin_m;
-  const double ymin = *std::min_element(cy.begin(), cy.end()) - margin_m;
-  const double ymax = *std::max_element(cy.begin(), cy.end()) + margin_m;
+  Init(track, *std::min_element(cx.begin(), cx.end()) - margin_m, *std::max_element(cx.begin(), cx.end()) + margin_m,
+       *std::min_element(cy.begin(), cy.end()) - margin_m, *std::max_element(cy.begin(), cy.end()) + margin_m,
+       target_px);
+}
+
+MapCanvas::MapCanvas(const TrackModel& track, double cx, double cy, double half_size_m, int target_px)
+    : impl_(std::make_unique<Impl>()) {
+  Init(track, cx - half_size_m, cx + half_size_m, cy - half_size_m, cy + half_size_m, target_px);
+}
+
+void MapCanvas::Init(const TrackModel& track, double xmin, double xmax, double ymin, double ymax, int target_px) {
+  impl_->track = &track;
   const double span = std::max(xmax - xmin, ymax - ymin);
   impl_->scale = target_px / span;
   impl_->x0 = xmin;

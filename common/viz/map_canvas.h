@@ -19,6 +19,8 @@ class MapCanvas {
   // Crops the map to the track's centerline extent plus margin and scales it so that the
   // longer side is about target_px pixels.
   explicit MapCanvas(const TrackModel& track, double margin_m = 3.0, int target_px = 1400);
+  // A square window of +-half_size_m around (cx, cy) (a follow camera).
+  MapCanvas(const TrackModel& track, double cx, double cy, double half_size_m, int target_px);
   ~MapCanvas();
   MapCanvas(const MapCanvas&) = delete;
   MapCanvas& operator=(const MapCanvas&) = delete;
@@ -42,6 +44,7 @@ class MapCanvas {
 
  private:
   struct Impl;
+  void Init(const TrackModel& track, double xmin, double xmax, double ymin, double ymax, int target_px);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -1,0 +1,341 @@
+#include "common/planner/lattice_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/core/angles.h"
+#include "common/core/error.h"
+#include "common/sim/collision.h"
+
+namespace gtos {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Point at arc length sigma along an open polyline given by samples (x, y, s); beyond the ends
+// it extends along the first/last segment.
+void OpenPathPoint(const double* x, const double* y, const double* s, int n, double sigma,
+                   double* ox, double* oy) {
+  int i = 0;
+  if (sigma >= s[n - 1]) {
+    i = n - 2;
+  } else if (sigma > s[0]) {
+    while (i < n - 2 && s[i + 1] < sigma) ++i;
+  }
+  const double len = s[i + 1] - s[i];
+  const double t = len > 1e-12 ? (sigma - s[i]) / len : 0.0;
+  *ox = x[i] + t * (x[i + 1] - x[i]);
+  *oy = y[i] + t * (y[i + 1] - y[i]);
+}
+
+// Arc length of the projection of (px, py) onto an open polyline.
+double OpenPathProject(const double* x, const double* y, const double* s, int n, double px, double py) {
+  double best = kInf, best_s = 0.0;
+  for (int i = 0; i + 1 < n; ++i) {
+    const double ex = x[i + 1] - x[i], ey = y[i + 1] - y[i];
+    const double len2 = ex * ex + ey * ey;
+    double t = len2 > 1e-18 ? ((px - x[i]) * ex + (py - y[i]) * ey) / len2 : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double qx = x[i] + t * ex - px, qy = y[i] + t * ey - py;
+    const double d2 = qx * qx + qy * qy;
+    if (d2 < best) {
+      best = d2;
+      best_s = s[i] + t * (s[i + 1] - s[i]);
+    }
+  }
+  return best_s;
+}
+
+}  // namespace
+
+void PlannerConfig::Validate() const {
+  if (!(base_min > 0.0 && base_max >= base_min && base_speed > 0.0)) {
+    throw Error("planner: need 0 < base_min <= base_max and base_speed > 0");
+  }
+  for (double r : row_offsets) {
+    if (!(r > 0.0)) throw Error("planner: 'row_offsets' must be > 0");
+  }
+  if (!(lateral_accel_fraction > 0.0 && lateral_accel_fraction <= 2.0)) {
+    throw Error("planner: 'lateral_accel_fraction' must be in (0, 2]");
+  }
+  if (verify_candidates < 0 || verify_steps < 1) {
+    throw Error("planner: need verify_candidates >= 0 and verify_steps >= 1");
+  }
+  if (!(map_margin >= 0.0)) throw Error("planner: 'map_margin' must be >= 0");
+  if (!(lateral_half_span >= 0.0)) throw Error("planner: 'lateral_half_span' must be >= 0");
+  for (double s : speed_scales) {
+    if (!(s > 0.0 && s <= 1.5)) throw Error("planner: 'speed_scales' must be in (0, 1.5]");
+  }
+  if (replan_every < 1) throw Error("planner: 'replan_every' must be >= 1");
+  if (!(dt > 0.0)) throw Error("planner: 'dt' must be > 0");
+  if (!(track_lookahead_min > 0.0 && track_lookahead_max >= track_lookahead_min)) {
+    throw Error("planner: need 0 < track_lookahead_min <= track_lookahead_max");
+  }
+}
+
+LatticePlanner::LatticePlanner(const TrackModel& track, const RaceLine& line, const SpiralLut& lut,
+                               const VehicleParams& vehicle, const PlannerConfig& config)
+    : track_(&track), line_(&line), lut_(&lut), vehicle_(vehicle), config_(config) {
+  config_.Validate();
+  vehicle_.Validate();
+}
+
+void LatticePlanner::CandidatePath(const PlannerScratch& s, int spatial, const double** x, const double** y) {
+  *x = s.x[spatial].data();
+  *y = s.y[spatial].data();
+}
+
+PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& ego,
+                                const OpponentObservation& opp, PlannerMemory* mem,
+                                PlannerScratch* sc, PlanStats* stats) const {
+  constexpr int R = PlannerConfig::kRows, C = PlannerConfig::kCols, K = PlannerConfig::kSpeeds;
+  constexpr int N = PlannerConfig::kSamples;
+  PlanStats st;
+  const ClosedPolyline& path = line_->line;
+  const double ex = ego[kX], ey = ego[kY], epsi = ego[kPsi];
+  const double cp = std::cos(epsi), sp = std::sin(epsi);
+  const FrenetPoint f = mem->line_segment < 0 ? path.Project(ex, ey) : path.ProjectNear(ex, ey, mem->line_segment);
+  mem->line_segment = f.segment;
+  const double v = std::max(0.0, ego[kV]);
+  const double base = std::clamp(config_.base_min + v * (config_.base_max - config_.base_min) / config_.base_speed,
+                                 config_.base_min, config_.base_max);
+  const SpiralLutGrid& g = lut_->grid();
+  const double kappa0 = std::clamp(std::tan(ego[kDelta]) / vehicle_.wheelbase(), g.k0, g.k1);
+  const OccupancyMap& map = track_->map();
+
+  // Previous choice, for hysteresis.
+  double prev_sigma0 = 0.0;
+  if (mem->has_plan) prev_sigma0 = OpenPathProject(mem->px.data(), mem->py.data(), mem->ps.data(), N, ex, ey);
+
+  double min_kappa = kInf;
+  for (int r = 0; r < R; ++r) {
+    const double s_goal = f.s + base + config_.row_offsets[r];
+    double gx0, gy0;
+    path.PointAt(s_goal, &gx0, &gy0);
+    const double h = path.HeadingAt(s_goal);
+    const double nx = -std::sin(h), ny = std::cos(h);
+    const double v_goal = line_->SpeedAt(s_goal);
+    for (int c = 0; c < C; ++c) {
+      const int k = r * C + c;
+      const double off = C > 1 ? -config_.lateral_half_span + 2.0 * config_.lateral_half_span * c / (C - 1) : 0.0;
+      const double gx = gx0 + off * nx, gy = gy0 + off * ny;
+      const Pose2 goal{cp * (gx - ex) + sp * (gy - ey), -sp * (gx - ex) + cp * (gy - ey), WrapToPi(h - epsi)};
+      sc->feasible[k] = false;
+      sc->v_goal[k] = v_goal;
+      const SpiralSolveResult res = lut_->Solve(goal, kappa0);
+      if (res.status != SpiralStatus::kOk) {
+        ++st.unreachable;
+        continue;
+      }
+      SampleSpiral(res.spiral, sc->pts);
+      double kmax = 0.0;
+      bool hit = false, close = false;
+      for (int j = 0; j < N; ++j) {
+        const SpiralPoint& q = sc->pts[j];
+        const double wx = ex + cp * q.x - sp * q.y, wy = ey + sp * q.x + cp * q.y;
+        sc->x[k][j] = wx;
+        sc->y[k][j] = wy;
+        sc->th[k][j] = epsi + q.theta;
+        kmax = std::max(kmax, std::fabs(q.kappa));
+        if (j > 0 && !hit) {
+          const OrientedBox box{wx, wy, epsi + q.theta, vehicle_.length, vehicle_.width};
+          hit = BoxHitsMap(map, box);
+          // The margin applies beyond the first third of the path, so that a car already close to a
+          // wall still prefers the paths that lead away from it.
+          if (!hit && !close && config_.map_margin > 0.0 && 3 * j >= N) {
+            close = BoxHitsMap(map, OrientedBox{wx, wy, box.yaw, box.length + 2.0 * config_.map_margin,
+                                                box.width + 2.0 * config_.map_margin});
+          }
+        }
+      }
+      if (hit) {
+        ++st.map_collisions;
+        continue;
+      }
+      sc->feasible[k] = true;
+      sc->max_kappa[k] = kmax;
+      sc->length[k] = res.spiral.s;
+      min_kappa = std::min(min_kappa, kmax);
+      double hyst = 0.0;
+      if (mem->has_plan) {
+        for (int j = 0; j < N; ++j) {
+          double qx, qy;
+          OpenPathPoint(mem->px.data(), mem->py.data(), mem->ps.data(), N, prev_sigma0 + sc->pts[j].s, &qx, &qy);
+          const double dx = sc->x[k][j] - qx, dy = sc->y[k][j] - qy;
+          hyst += dx * dx + dy * dy;
+        }
+        hyst /= N;
+      }
+      const double dc = c - (C - 1) / 2.0;
+      sc->shape_cost[k] = agent.w_mc() * 2.0 * kmax + agent.w_al() * 0.5 * res.spiral.s +
+                          agent.w_hys() * 0.25 * hyst + agent.w_do() * 0.1 * dc * dc +
+                          (close ? config_.margin_cost : 0.0);
+    }
+  }
+
+  // Opponent motion: constant velocity estimated from its position at the previous plan.
+  double ovx = 0.0, ovy = 0.0;
+  if (opp.present && mem->has_opp) {
+    const double tp = config_.replan_every * config_.dt;
+    ovx = (opp.x - mem->opp_x) / tp;
+    ovy = (opp.y - mem->opp_y) / tp;
+  }
+  double vmax = 0.0;
+  for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
+    if (!sc->feasible[k]) continue;
+    for (int q = 0; q < K; ++q) vmax = std::max(vmax, agent.gamma() * config_.speed_scales[q] * sc->v_goal[k]);
+  }
+  int best = -1;
+  double best_cost = kInf;
+  for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
+    for (int q = 0; q < K; ++q) {
+      const int idx = k * K + q;
+      if (!sc->feasible[k]) {
+        sc->cost[idx] = kInf;
+        continue;
+      }
+      const double vc = agent.gamma() * config_.speed_scales[q] * sc->v_goal[k];
+      double cost = sc->shape_cost[k] + agent.w_v1() * (vmax + 1.0 - vc) +
+                    agent.w_v2() * (sc->max_kappa[k] - min_kappa) * vc;
+      if (opp.present) {
+        const double reach = sc->length[k] + std::hypot(ovx, ovy) * sc->length[k] / std::max(vc, 0.1) + 1.0;
+        if (std::hypot(opp.x - ex, opp.y - ey) <= reach) {
+          bool conflict = false;
+          for (int j = 1; j < N && !conflict; ++j) {
+            const double t = (sc->length[k] * j / (N - 1)) / std::max(vc, 0.1);
+            conflict = BoxesOverlap(OrientedBox{sc->x[k][j], sc->y[k][j], sc->th[k][j], vehicle_.length, vehicle_.width},
+                                    OrientedBox{opp.x + ovx * t, opp.y + ovy * t, opp.yaw, vehicle_.length, vehicle_.width});
+          }
+          if (conflict) {
+            const double th_end = sc->th[k][N - 1];
+            const double closing = vc - (ovx * std::cos(th_end) + ovy * std::sin(th_end));
+            cost += agent.w_co() * config_.opponent_cost * std::max(config_.min_closing_speed, closing);
+            ++st.opponent_conflicts;
+          }
+        }
+      }
+      sc->cost[idx] = cost;
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = idx;
+      }
+    }
+  }
+  if (opp.present) {
+    mem->has_opp = true;
+    mem->opp_x = opp.x;
+    mem->opp_y = opp.y;
+  }
+  if (best < 0) {
+    st.chosen = -1;
+    if (stats) *stats = st;
+    mem->speed = 0.0;  // nothing drivable: brake along the previous path (or straight ahead)
+    if (!mem->has_plan) {
+      for (int j = 0; j < N; ++j) {
+        const double s = 2.0 * j / (N - 1);
+        mem->px[j] = ex + cp * s;
+        mem->py[j] = ey + sp * s;
+        mem->ps[j] = s;
+      }
+      mem->has_plan = true;
+    }
+    return PlanStatus::kNoFeasibleCandidate;
+  }
+  // Closed-loop check of the cheapest candidates: simulate the car tracking each (same vehicle
+  // model and tracker, from the current state) and take the first whose footprint stays off the
+  // walls over the verification horizon. Tracking lag and slip are what end races, not the paths.
+  int chosen = -1;
+  PlannerMemory trial = *mem;
+  for (int attempt = 0; attempt < config_.verify_candidates && best >= 0; ++attempt) {
+    // The attempt-th cheapest finite candidate.
+    int idx = -1;
+    double c_idx = kInf;
+    for (int i = 0; i < PlannerConfig::kCandidates; ++i) {
+      if (sc->cost[i] < c_idx) {
+        c_idx = sc->cost[i];
+        idx = i;
+      }
+    }
+    if (idx < 0) break;
+    SetChoice(agent, *sc, idx, &trial);
+    if (VerifyTracking(ego, trial)) {
+      chosen = idx;
+      break;
+    }
+    sc->cost[idx] = kInf;  // rejected by the closed-loop check
+    ++st.verify_rejections;
+  }
+  if (chosen < 0 && best >= 0 && config_.verify_candidates > 0) {
+    st.chosen = -1;
+    if (stats) *stats = st;
+    mem->speed = 0.0;
+    return PlanStatus::kNoFeasibleCandidate;
+  }
+  if (chosen < 0) chosen = best;
+  st.chosen = chosen;
+  st.chosen_cost = chosen >= 0 ? sc->cost[chosen] : kInf;
+  if (stats) *stats = st;
+  SetChoice(agent, *sc, chosen, mem);
+  return PlanStatus::kOk;
+}
+
+void LatticePlanner::SetChoice(const AgentParams& agent, const PlannerScratch& sc, int idx,
+                               PlannerMemory* mem) const {
+  constexpr int C = PlannerConfig::kCols, K = PlannerConfig::kSpeeds, N = PlannerConfig::kSamples;
+  const int k = idx / K, q = idx % K;
+  mem->has_plan = true;
+  mem->chosen_col = k % C;
+  mem->speed = agent.gamma() * config_.speed_scales[q] * sc.v_goal[k];
+  // The tyres bound the speed on the chosen path: v^2 max|kappa| <= fraction * mu g.
+  const double a_lat_max = config_.lateral_accel_fraction * vehicle_.mu * vehicle_.g;
+  if (sc.max_kappa[k] > 1e-9) mem->speed = std::min(mem->speed, std::sqrt(a_lat_max / sc.max_kappa[k]));
+  for (int j = 0; j < N; ++j) {
+    mem->px[j] = sc.x[k][j];
+    mem->py[j] = sc.y[k][j];
+    mem->ps[j] = sc.length[k] * j / (N - 1);
+  }
+}
+
+bool LatticePlanner::VerifyTracking(const VehicleState& ego, const PlannerMemory& trial) const {
+  VehicleState x = ego;
+  const int steps = config_.verify_steps;
+  for (int i = 1; i <= steps; ++i) {
+    const CarCommand cmd = Track(x, trial);
+    StepRk4(&x, CommandToInput(cmd.steer, cmd.speed, x, vehicle_), config_.dt, vehicle_);
+    if (i % 5 == 0 || i == steps) {
+      if (BoxHitsMap(track_->map(), OrientedBox{x[kX], x[kY], x[kPsi], vehicle_.length, vehicle_.width})) return false;
+    }
+  }
+  return true;
+}
+
+CarCommand LatticePlanner::Track(const VehicleState& ego, const PlannerMemory& mem) const {
+  CarCommand cmd;
+  if (!mem.has_plan) return cmd;
+  constexpr int N = PlannerConfig::kSamples;
+  const double c = std::cos(ego[kPsi]), s = std::sin(ego[kPsi]);
+  const double rx = ego[kX] - vehicle_.lr * c, ry = ego[kY] - vehicle_.lr * s;
+  const double v = std::max(0.0, ego[kV]);
+  const double ld = std::clamp(config_.track_lookahead_min + config_.track_lookahead_gain * v,
+                               config_.track_lookahead_min, config_.track_lookahead_max);
+  const double sigma = OpenPathProject(mem.px.data(), mem.py.data(), mem.ps.data(), N, rx, ry);
+  double gx, gy;
+  OpenPathPoint(mem.px.data(), mem.py.data(), mem.ps.data(), N, sigma + ld, &gx, &gy);
+  const double dx = gx - rx, dy = gy - ry;
+  const double ly = -s * dx + c * dy;
+  const double d2 = std::max(dx * dx + dy * dy, 1e-6);
+  cmd.steer = std::clamp(std::atan(vehicle_.wheelbase() * 2.0 * ly / d2), vehicle_.s_min, vehicle_.s_max);
+  cmd.speed = mem.speed;
+  return cmd;
+}
+
+CarCommand LatticePlanner::Act(const AgentParams& agent, const VehicleState& ego,
+                               const OpponentObservation& opp, PlannerMemory* mem,
+                               PlannerScratch* scratch, PlanStats* stats) const {
+  if (mem->steps % config_.replan_every == 0) Plan(agent, ego, opp, mem, scratch, stats);
+  ++mem->steps;
+  return Track(ego, *mem);
+}
+
+}  // namespace gtos

@@ -1,0 +1,22 @@
+// What a race needs besides the track: the line the planners plan around and the spiral table.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "common/planner/spiral_lut.h"
+#include "common/sim/vehicle.h"
+#include "common/track/track.h"
+
+namespace gtos {
+
+// The planners' reference line: the track's race line (or centerline) moved 0.45 m from wall
+// cells and speed-capped at 80 % of mu g (common/control/solo_laps.h: DriveLine).
+RaceLine PlannerLine(const TrackModel& track, const VehicleParams& vehicle);
+
+// The process-wide spiral table: loaded from `path` (default SpiralLut::DefaultPath()) or built
+// and cached there on first use. `log` (may be null) is told when a build happens and why.
+const SpiralLut& SharedSpiralLut(const std::filesystem::path& path = {},
+                                 void (*log)(const std::string&) = nullptr);
+
+}  // namespace gtos

@@ -1,0 +1,189 @@
+#include "common/planner/spiral.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/core/angles.h"
+
+namespace gtos {
+
+void SpiralCoefficients(const Spiral& sp, double* a, double* b, double* c, double* d) {
+  const double S = sp.s;
+  *a = sp.p0;
+  *b = (-5.5 * sp.p0 + 9.0 * sp.p1 - 4.5 * sp.p2 + sp.p3) / S;
+  *c = (9.0 * sp.p0 - 22.5 * sp.p1 + 18.0 * sp.p2 - 4.5 * sp.p3) / (S * S);
+  *d = (-4.5 * sp.p0 + 13.5 * sp.p1 - 13.5 * sp.p2 + 4.5 * sp.p3) / (S * S * S);
+}
+
+double SpiralCurvature(const Spiral& sp, double s) {
+  double a, b, c, d;
+  SpiralCoefficients(sp, &a, &b, &c, &d);
+  return a + s * (b + s * (c + s * d));
+}
+
+double SpiralHeading(const Spiral& sp, double s) {
+  double a, b, c, d;
+  SpiralCoefficients(sp, &a, &b, &c, &d);
+  return s * (a + s * (b / 2.0 + s * (c / 3.0 + s * d / 4.0)));
+}
+
+Pose2 SpiralEndPose(const Spiral& sp, int n) {
+  double a, b, c, d;
+  SpiralCoefficients(sp, &a, &b, &c, &d);
+  const double h = sp.s / n;
+  double sx = 0.0, sy = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    const double s = i * h;
+    const double th = s * (a + s * (b / 2.0 + s * (c / 3.0 + s * d / 4.0)));
+    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    sx += w * std::cos(th);
+    sy += w * std::sin(th);
+  }
+  Pose2 p;
+  p.x = sx * h / 3.0;
+  p.y = sy * h / 3.0;
+  p.theta = sp.s * (a + sp.s * (b / 2.0 + sp.s * (c / 3.0 + sp.s * d / 4.0)));
+  return p;
+}
+
+void SampleSpiral(const Spiral& sp, std::span<SpiralPoint> out) {
+  const int n = static_cast<int>(out.size());
+  double a, b, c, d;
+  SpiralCoefficients(sp, &a, &b, &c, &d);
+  auto theta = [&](double s) { return s * (a + s * (b / 2.0 + s * (c / 3.0 + s * d / 4.0))); };
+  const double step = sp.s / (n - 1);
+  double x = 0.0, y = 0.0;
+  out[0] = SpiralPoint{0.0, 0.0, 0.0, a, 0.0};
+  for (int i = 1; i < n; ++i) {
+    // Simpson over [s0, s1] with 2 sub-intervals.
+    const double s0 = (i - 1) * step, s1 = i * step, sm = 0.5 * (s0 + s1);
+    const double t0 = theta(s0), tm = theta(sm), t1 = theta(s1);
+    x += step / 6.0 * (std::cos(t0) + 4.0 * std::cos(tm) + std::cos(t1));
+    y += step / 6.0 * (std::sin(t0) + 4.0 * std::sin(tm) + std::sin(t1));
+    out[i] = SpiralPoint{x, y, t1, a + s1 * (b + s1 * (c + s1 * d)), s1};
+  }
+}
+
+const char* SpiralStatusName(SpiralStatus s) {
+  switch (s) {
+    case SpiralStatus::kOk: return "ok";
+    case SpiralStatus::kNoConvergence: return "no convergence";
+    case SpiralStatus::kTooCurved: return "curvature above the car's limit";
+    case SpiralStatus::kBadLength: return "length out of range";
+  }
+  return "?";
+}
+
+Spiral SpiralInitialGuess(const Pose2& goal, double kappa0) {
+  const double d = std::hypot(goal.x, goal.y);
+  const double th = goal.theta;
+  Spiral sp;
+  sp.p0 = kappa0;
+  sp.p3 = 0.0;
+  sp.s = d * (th * th / 5.0 + 1.0) + 2.0 * std::fabs(th) / 5.0;
+  const double s = sp.s;
+  // Quadratic curvature kappa(s) = kappa0 + a s + b s^2 with kappa(S) = 0 and heading th at S
+  // (the Nagy & Kelly 2001 heuristic, its coefficients re-derived for kappa_f = 0).
+  const double a = 6.0 * th / (s * s) - 4.0 * kappa0 / s;
+  const double b = 3.0 * kappa0 / (s * s) - 6.0 * th / (s * s * s);
+  sp.p1 = kappa0 + a * s / 3.0 + b * s * s / 9.0;
+  sp.p2 = kappa0 + 2.0 * a * s / 3.0 + 4.0 * b * s * s / 9.0;
+  return sp;
+}
+
+namespace {
+
+void Residual(const Pose2& goal, const Spiral& sp, double r[3]) {
+  const Pose2 e = SpiralEndPose(sp);
+  r[0] = e.x - goal.x;
+  r[1] = e.y - goal.y;
+  r[2] = e.theta - goal.theta;
+}
+
+double Norm(const double r[3]) { return r[0] * r[0] + r[1] * r[1] + r[2] * r[2]; }
+
+bool Solve3(const double J[3][3], const double r[3], double dx[3]) {
+  const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
+                     J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
+                     J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
+  if (!(std::fabs(det) > 1e-14)) return false;
+  for (int k = 0; k < 3; ++k) {
+    double M[3][3];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) M[i][j] = j == k ? r[i] : J[i][j];
+    }
+    dx[k] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+             M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+             M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+  }
+  return true;
+}
+
+}  // namespace
+
+SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const SpiralSolveOptions& o) {
+  SpiralSolveResult res;
+  Spiral sp = init;
+  sp.p3 = 0.0;
+  const double dist = std::hypot(goal.x, goal.y);
+  double r[3];
+  Residual(goal, sp, r);
+  double f = Norm(r);
+  for (int it = 0; it < o.max_iterations; ++it) {
+    res.iterations = it;
+    if (std::hypot(r[0], r[1]) <= o.pos_tol && std::fabs(r[2]) <= o.heading_tol) break;
+    // Forward-difference Jacobian in (p1, p2, S).
+    double J[3][3];
+    for (int k = 0; k < 3; ++k) {
+      Spiral q = sp;
+      double* v = k == 0 ? &q.p1 : (k == 1 ? &q.p2 : &q.s);
+      const double h = 1e-7 * std::max(1.0, std::fabs(*v));
+      *v += h;
+      double rk[3];
+      Residual(goal, q, rk);
+      for (int i = 0; i < 3; ++i) J[i][k] = (rk[i] - r[i]) / h;
+    }
+    double dx[3];
+    if (!Solve3(J, r, dx)) break;
+    // Damped step: halve until the residual decreases.
+    double t = 1.0;
+    bool improved = false;
+    for (int ls = 0; ls < 12; ++ls) {
+      Spiral q = sp;
+      q.p1 -= t * dx[0];
+      q.p2 -= t * dx[1];
+      q.s -= t * dx[2];
+      if (q.s > 1e-3) {
+        double rq[3];
+        Residual(goal, q, rq);
+        const double fq = Norm(rq);
+        if (fq < f) {
+          sp = q;
+          std::copy(rq, rq + 3, r);
+          f = fq;
+          improved = true;
+          break;
+        }
+      }
+      t *= 0.5;
+    }
+    if (!improved) break;
+    res.iterations = it + 1;
+  }
+  res.spiral = sp;
+  res.pos_error = std::hypot(r[0], r[1]);
+  res.heading_error = std::fabs(r[2]);
+  if (res.pos_error > o.pos_tol || res.heading_error > o.heading_tol) {
+    res.status = SpiralStatus::kNoConvergence;
+  } else if (!(sp.s > 0.0) || sp.s > o.max_length_ratio * std::max(dist, 1e-6)) {
+    res.status = SpiralStatus::kBadLength;
+  } else {
+    // Curvature bound: check the cubic at a few points (its extremes lie in [0, S]).
+    double kmax = 0.0;
+    for (int i = 0; i <= 12; ++i) kmax = std::max(kmax, std::fabs(SpiralCurvature(sp, sp.s * i / 12.0)));
+    res.status = kmax > o.max_curvature ? SpiralStatus::kTooCurved : SpiralStatus::kOk;
+  }
+  return res;
+}
+
+}  // namespace gtos
