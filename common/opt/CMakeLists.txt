@@ -6,6 +6,7 @@ add_library(gtos_opt STATIC
   cmaes.cc
   exact_json.cc
   linalg.cc
+  mo_cmaes.cc
   pareto.cc
 )
 target_link_libraries(gtos_opt PUBLIC gtos_core Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)

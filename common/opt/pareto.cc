@@ -145,8 +145,8 @@ std::vector<double> HypervolumeContributions2D(const Eigen::MatrixXd& f,
   std::vector<double> contrib(k, 0.0);
   for (std::size_t s = 0; s < k; ++s) {
     const int i = members[order[s]];
-    const double next1 = s + 1 < k ? f(members[order[s + 1]], 0) : ref[0];
-    const double prev2 = s > 0 ? f(members[order[s - 1]], 1) : ref[1];
+    const double next1 = std::min(s + 1 < k ? f(members[order[s + 1]], 0) : ref[0], ref[0]);
+    const double prev2 = std::min(s > 0 ? f(members[order[s - 1]], 1) : ref[1], ref[1]);
     const double w = next1 - f(i, 0), h = prev2 - f(i, 1);
     double c = w * h;
     if (std::isnan(c)) c = 0.0;  // inf·0 or inf−inf: a duplicate at an infinite end

@@ -33,9 +33,9 @@ double Hypervolume2D(const Eigen::MatrixXd& f, const Point2& ref);
 double Hypervolume2D(std::span<const Point2> points, const Point2& ref);
 
 // Exclusive hypervolume contribution HV(S) − HV(S∖{i}) of each point of a mutually
-// non-dominated set S = rows `members` of f (n x 2), in the order of `members`. A coordinate
-// of ref may be +inf: then the extreme point on that side contributes +inf (it is never the
-// least contributor), which is how MO-CMA-ES's selection treats the ends of a front.
+// non-dominated set S = rows `members` of f (n x 2), in the order of `members`, with respect to
+// ref (points not strictly inside ref contribute 0). A coordinate of ref may be +inf: then the
+// extreme point on that side contributes +inf.
 std::vector<double> HypervolumeContributions2D(const Eigen::MatrixXd& f,
                                                std::span<const int> members, const Point2& ref);
 

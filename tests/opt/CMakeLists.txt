@@ -1,3 +1,5 @@
 gtos_test(opt_test SOURCES
   cmaes_test.cc
+  mo_cmaes_test.cc
+  pareto_test.cc
   LIBS gtos_opt Eigen3::Eigen)
