@@ -4,6 +4,7 @@
 add_library(gtos_opt STATIC
   bounds.cc
   cmaes.cc
+  dpp.cc
   exact_json.cc
   linalg.cc
   mo_cmaes.cc

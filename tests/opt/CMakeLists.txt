@@ -1,5 +1,6 @@
 gtos_test(opt_test SOURCES
   cmaes_test.cc
+  dpp_test.cc
   mo_cmaes_test.cc
   pareto_test.cc
   LIBS gtos_opt Eigen3::Eigen)
