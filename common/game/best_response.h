@@ -26,7 +26,9 @@ struct BestResponseResult {
 // Reusable buffers (no allocation per call after the first).
 class BestResponseSolver {
  public:
+  // Keeps a reference to game, which must outlive the solver.
   explicit BestResponseSolver(const TabularGame& game);
+  explicit BestResponseSolver(TabularGame&&) = delete;
   // responder: 0 or 1. Only the opponent's part of `policy` is read.
   double Solve(std::span<const double> policy, int responder, std::vector<int>* actions = nullptr);
 

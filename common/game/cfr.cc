@@ -69,11 +69,9 @@ void CfrSolver::Backward(int update_player) {
   const auto children = game_.edge_children();
   const auto probs = game_.edge_probs();
   const auto utils = game_.utilities0();
-  const auto players = game_.infoset_players();
   const auto offsets = game_.infoset_offsets();
-  const double weight = options_.linear_averaging ? static_cast<double>(iteration_) : 1.0;
-  const bool plus = options_.regret_matching_plus;
   double* v = value_.data();
+  // Values v_0 of every node under the current policy, children first.
   for (int i = n - 1; i >= 0; --i) {
     const int b = begins[i];
     const int e = begins[i + 1];
@@ -86,33 +84,47 @@ void CfrSolver::Backward(int update_player) {
         break;
       }
       case NodeKind::kDecision: {
-        const int inf = infosets[i];
-        const int off = offsets[inf];
-        const double* pol = policy_.data() + off;
+        const double* pol = policy_.data() + offsets[infosets[i]];
         double s = 0.0;
         for (int k = b; k < e; ++k) s += pol[k - b] * v[children[k]];
         v[i] = s;
-        const int p = players[inf];
-        if (update_player >= 0 && p != update_player) break;
-        // Counterfactual reach: the other player's reach times chance.
-        const double cfr = reach_[1 - p][i] * chance_[i];
-        const double own = reach_[p][i];
-        double* reg = regret_.data() + off;
-        double* avg = avg_sum_.data() + off;
-        if (p == 0) {
-          for (int k = b; k < e; ++k) reg[k - b] += cfr * (v[children[k]] - s);
-        } else {
-          // v_1 = -v_0 exactly, so -(v0(c) - v0(h)) = v1(c) - v1(h) bit for bit.
-          for (int k = b; k < e; ++k) reg[k - b] += cfr * (-v[children[k]] - (-s));
-        }
-        if (plus) {
-          double* raw = raw_regret_.data() + off;
-          for (int k = b; k < e; ++k) raw[k - b] += cfr * (p == 0 ? v[children[k]] - s : -v[children[k]] - (-s));
-        }
-        for (int k = b; k < e; ++k) avg[k - b] += weight * own * pol[k - b];
-        cf_reach_sum_[inf] += cfr;
         break;
       }
+    }
+  }
+  // Regret and average-policy increments, infoset by infoset, its histories in preorder: the
+  // order in which a recursive traversal (OpenSpiel's) adds them, so that sums round alike.
+  const double weight = options_.linear_averaging ? static_cast<double>(iteration_) : 1.0;
+  const bool plus = options_.regret_matching_plus;
+  for (int p = 0; p < 2; ++p) {
+    if (update_player >= 0 && p != update_player) continue;
+    const double* own_reach = reach_[p].data();
+    const double* other_reach = reach_[1 - p].data();
+    for (const int inf : player_infosets_[p]) {
+      const int off = offsets[inf];
+      const double* pol = policy_.data() + off;
+      double* reg = regret_.data() + off;
+      double* raw = plus ? raw_regret_.data() + off : nullptr;
+      double* avg = avg_sum_.data() + off;
+      double reach_sum = cf_reach_sum_[inf];
+      for (const int h : game_.infoset_nodes(inf)) {
+        const int b = begins[h];
+        const int na = begins[h + 1] - b;
+        // Counterfactual reach: the other player's reach times chance.
+        const double cfr = other_reach[h] * chance_[h];
+        const double own = own_reach[h];
+        // v_1 = -v_0 exactly, so -(v0(c)) - (-(v0(h))) is v1(c) - v1(h) bit for bit.
+        const double vh = p == 0 ? v[h] : -v[h];
+        for (int a = 0; a < na; ++a) {
+          const double vc = p == 0 ? v[children[b + a]] : -v[children[b + a]];
+          const double r = cfr * (vc - vh);
+          reg[a] += r;
+          if (plus) raw[a] += r;
+        }
+        for (int a = 0; a < na; ++a) avg[a] += weight * own * pol[a];
+        reach_sum += cfr;
+      }
+      cf_reach_sum_[inf] = reach_sum;
     }
   }
 }

@@ -40,7 +40,9 @@ struct CfrOptions {
 
 class CfrSolver {
  public:
+  // Keeps a reference to game, which must outlive the solver.
   CfrSolver(const TabularGame& game, CfrOptions options);
+  CfrSolver(TabularGame&&, CfrOptions) = delete;
 
   // Runs `iterations` more iterations.
   void Iterate(int iterations = 1);

@@ -14,6 +14,14 @@ namespace gtos::game {
 // 30 terminals, 4 chance nodes.
 TabularGame KuhnPoker();
 
+// Leduc poker as OpenSpiel defines it: cards J1 J2 Q1 Q2 K1 K2 (ids 0..5, rank id / 2), ante
+// 1; chance deals player 0's then player 1's private card; two betting rounds (player 0 first
+// in both), the public card dealt uniformly from the 4 left between them; actions 0 = fold
+// (only when facing a bet), 1 = call/check, 2 = raise (2 in round 1, 4 in round 2; at most 2
+// raises per round); a round ends when both checked or a raise was called; showdown: a pair
+// with the public card wins, else the higher rank, equal ranks split. 936 infosets.
+TabularGame LeducPoker();
+
 // Kuhn's optimal family for α ∈ [0, 1/3] (value −1/18 to player 0), on KuhnPoker()'s infosets.
 std::vector<double> KuhnOptimalPolicy(const TabularGame& kuhn, double alpha);
 

@@ -52,6 +52,17 @@ TEST(BestResponseTest, KuhnFirstActionAndOptimalFamily) {
   }
 }
 
+TEST(BestResponseTest, LeducUniformAndFirstAction) {
+  const TabularGame g = LeducPoker();
+  EXPECT_EQ(g.num_infosets(), 936);  // OpenSpiel kNumInfoStates
+  const NashConvResult r = NashConv(g, UniformPolicy(g));
+  EXPECT_NEAR(r.nash_conv, 4.747222222222222, 1e-12);
+  EXPECT_NEAR(r.exploitability, 2.373611111111111, 1e-12);
+  const NashConvResult f = NashConv(g, FirstActionPolicy(g));
+  EXPECT_NEAR(f.nash_conv, 2.0, 1e-12);
+  EXPECT_NEAR(f.exploitability, 1.0, 1e-12);
+}
+
 TEST(BestResponseTest, MatrixGamesAtUniformAndAtNash) {
   const TabularGame rps = WeightedRps();
   EXPECT_NEAR(NashConv(rps, UniformPolicy(rps)).nash_conv, 2.0 / 3, 1e-12);

@@ -127,6 +127,21 @@ TEST(CfrTest, KuhnCfrPlusGoldenSequenceAndOpenSpielThresholds) {
   EXPECT_TRUE(some_negative);
 }
 
+TEST(CfrTest, LeducGoldenSequences) {
+  const TabularGame g = LeducPoker();
+  ExpectSequence(g, CfrOptions::Vanilla(), {{10, 1.77715796634}, {100, 0.191432706009}, {300, 0.0710482324819}}, 1e-10);
+  ExpectSequence(g, CfrOptions::Plus(), {{10, 1.22087780318}, {100, 0.0268319899418}, {300, 0.00458060966027}}, 1e-10);
+  // 1000 iterations: NashConv and EV0 as printed (EV0 to its 6 significant digits).
+  for (const CfrOptions o : {CfrOptions::Vanilla(), CfrOptions::Plus()}) {
+    CfrSolver s(g, o);
+    s.Iterate(1000);
+    const NashConvResult r = NashConv(g, s.AveragePolicy());
+    const bool plus = o.regret_matching_plus;
+    EXPECT_NEAR(r.nash_conv, plus ? 0.000514303232313 : 0.0236356205196, 1e-10) << plus;
+    EXPECT_NEAR(r.ev0, plus ? -0.0855935 : -0.0872236, 1e-7) << plus;
+  }
+}
+
 TEST(CfrTest, BiasedMatchingPenniesConvergesToKnownEquilibrium) {
   const TabularGame g = BiasedMatchingPennies();
   // NashConv to the digits printed in ALGORITHMS.md §1.6.
@@ -152,10 +167,10 @@ TEST(CfrTest, WeightedRpsConvergesToKnownEquilibrium) {
   ExpectSequence(g, CfrOptions::Plus(), {{10, 0.10306}, {100, 0.014456}, {1000, 0.0014115}, {10000, 0.000212}}, 6e-6);
   CfrOptions sim = CfrOptions::Vanilla();
   sim.alternating_updates = false;
-  // ALGORITHMS.md prints "0.0451" for simultaneous updates at 1000; we get 0.04521 (the same
-  // code reproduces the Kuhn simultaneous-update sequence to 1e-11), so only the order of
-  // magnitude is asserted: much slower than alternating updates.
-  ExpectSequence(g, sim, {{1000, 0.0451}}, 3e-4);
+  // Simultaneous updates converge much more slowly (0.0451 at 1000, printed to 3 digits). This
+  // one depends on the order in which an infoset's histories are summed (regret matching is
+  // discontinuous where a regret crosses 0), so it also pins the traversal order.
+  ExpectSequence(g, sim, {{1000, 0.0451}}, 5e-5);
   CfrSolver s(g, CfrOptions::Plus());
   s.Iterate(10000);
   const auto avg = s.AveragePolicy();
