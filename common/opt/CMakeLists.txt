@@ -2,6 +2,7 @@
 # Pareto utilities, k-DPP sampling, the genome archive. The only TU with a dynamic
 # SelfAdjointEigenSolver is linalg.cc (≈10 s of compile time per TU that instantiates it).
 add_library(gtos_opt STATIC
+  archive.cc
   bounds.cc
   cmaes.cc
   dpp.cc

@@ -1,4 +1,5 @@
 gtos_test(opt_test SOURCES
+  archive_test.cc
   cmaes_test.cc
   dpp_test.cc
   mo_cmaes_test.cc
