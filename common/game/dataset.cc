@@ -4,8 +4,30 @@
 
 #include "common/io/atomic_file.h"
 #include "common/io/npy.h"
+#include "common/io/sha256.h"
 
 namespace gtos::game {
+
+nlohmann::json GameStageConfigJson(const ObjectiveGameConfig& game, const SolveOptions& solve) {
+  return nlohmann::json{
+      {"game",
+       {{"num_segments", game.num_segments},
+        {"num_objectives", game.num_objectives},
+        {"step", game.step},
+        {"horizon_s", game.horizon_s}}},
+      {"cfr",
+       {{"alternating_updates", solve.cfr.alternating_updates},
+        {"linear_averaging", solve.cfr.linear_averaging},
+        {"regret_matching_plus", solve.cfr.regret_matching_plus}}},
+      {"max_iterations", solve.max_iterations},
+      {"target_nash_conv", solve.target_nash_conv},
+      {"check_every", solve.check_every},
+  };
+}
+
+std::string GameStageConfigHash(const ObjectiveGameConfig& game, const SolveOptions& solve) {
+  return io::Sha256Hex(GameStageConfigJson(game, solve).dump());
+}
 
 RegretDataset::RegretDataset(const ObjectiveGameConfig& config) : config_(config), layout_(config) {
   config.Validate();

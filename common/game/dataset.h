@@ -34,6 +34,12 @@ struct TreeReport {
   int num_infosets = 0;
 };
 
+// The game stage's effective settings as canonical JSON (keys sorted, no spaces, shortest
+// round-trip doubles) and its SHA-256, for the sidecar's config_hash and for telling datasets
+// of different settings apart.
+nlohmann::json GameStageConfigJson(const ObjectiveGameConfig& game, const SolveOptions& solve);
+std::string GameStageConfigHash(const ObjectiveGameConfig& game, const SolveOptions& solve);
+
 class RegretDataset {
  public:
   static constexpr int kMetaColumns = 6;

@@ -70,6 +70,21 @@ TEST(FeaturesTest, ValuesMasksAndOneHotsByHand) {
   EXPECT_EQ(f, root);
 }
 
+TEST(DatasetTest, ConfigHashOfTheCanonicalJson) {
+  SolveOptions o;
+  o.cfr = CfrOptions::Plus();
+  o.check_every = 50;
+  const std::string want =
+      "{\"cfr\":{\"alternating_updates\":true,\"linear_averaging\":true,\"regret_matching_plus\":true},"
+      "\"check_every\":50,\"game\":{\"horizon_s\":32.0,\"num_objectives\":2,\"num_segments\":4,\"step\":1.0},"
+      "\"max_iterations\":10000,\"target_nash_conv\":0.001}";
+  EXPECT_EQ(GameStageConfigJson(ObjectiveGameConfig{}, o).dump(), want);
+  EXPECT_EQ(GameStageConfigHash(ObjectiveGameConfig{}, o), io::Sha256Hex(want));
+  ObjectiveGameConfig other;
+  other.step = 0.5;
+  EXPECT_NE(GameStageConfigHash(other, o), GameStageConfigHash(ObjectiveGameConfig{}, o));
+}
+
 TEST(DatasetTest, WritesNpyFilesAndSidecarWithHashes) {
   const fs::path dir = fs::temp_directory_path() / "gtos_dataset_test";
   fs::remove_all(dir);

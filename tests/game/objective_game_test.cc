@@ -225,6 +225,30 @@ TEST(ObjectiveGameTest, CollisionsEndGamesAndPruneSubtrees) {
   EXPECT_EQ(g.game.num_infosets(), 8);
 }
 
+TEST(ObjectiveGameTest, CollisionInTheFirstSegmentIsATrivialGame) {
+  SyntheticSimulatorParams p;
+  p.collision_threshold = 0.5;
+  SyntheticSegmentSimulator sim(p);
+  ObjectivePoint e0;
+  e0.v = {1.0, 0.0, 0, 0};
+  const ObjectiveGameConfig c = Config(4, 2, 32.0);
+  const EnumeratedTree t = EnumerateTree(sim, sim.Start(), e0, ObjectivePoint{}, c);
+  EXPECT_EQ(t.segments_simulated, 1);
+  std::vector<SubtreeResult> tasks;
+  for (int j = 0; j < 16; ++j) {
+    SyntheticSegmentSimulator w(p);
+    tasks.push_back(EnumerateSubtree(w, w.Start(), e0, ObjectivePoint{}, c, j));
+  }
+  EXPECT_TRUE(MergeSubtrees(c, e0, ObjectivePoint{}, tasks).SameRecords(t));
+  const ObjectiveGame g = BuildObjectiveGame(t);
+  EXPECT_EQ(g.game.num_nodes(), 1);
+  EXPECT_EQ(g.game.num_infosets(), 0);
+  const TreeSolution s = SolveObjectiveGame(g, SolveOptions{});
+  EXPECT_TRUE(s.solve.converged);
+  EXPECT_EQ(s.solve.nash.nash_conv, 0.0);
+  EXPECT_TRUE(s.target.empty());
+}
+
 // m = 2, k = 1, T = 16 (8 s segments), V's start at 0, w_agg = 0.5, w_int = 1: the first segment
 // is a draw; after actions x', y' ∈ {+1, −1} the ego gains 8·(0.5(x' − y') + 2x'y') metres:
 // U = [[16, −8], [−24, 16]] (rows: ego +, −; columns: opponent +, −). Mixed equilibrium: ego
