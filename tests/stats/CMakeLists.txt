@@ -1,0 +1,1 @@
+gtos_test(stats_test SOURCES ttest_test.cc LIBS gtos_stats)
