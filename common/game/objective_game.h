@@ -114,7 +114,9 @@ struct EnumeratedTree {
 };
 
 // One task's share: the root segment (index 0) and the subtree below first joint action
-// `first_joint`, as records of the full-tree indices [...] listed in `nodes`.
+// `first_joint` (level l ≥ 1: indices LevelOffset(l) + first_joint·J^(l−1) + [0, J^(l−1))),
+// one record per full-tree segment index listed in `nodes`. Plain numbers only, so that a
+// coordinator can ship it (its IDL type is not defined here).
 struct SubtreeResult {
   int first_joint = -1;
   std::vector<std::int64_t> nodes;  // full-tree segment node indices, ascending
