@@ -259,7 +259,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
     }
     if (idx < 0) break;
     SetChoice(agent, *sc, idx, &trial);
-    if (VerifyTracking(ego, trial)) {
+    if (VerifyTracking(ego, trial, opp, ovx, ovy)) {
       chosen = idx;
       break;
     }
@@ -297,14 +297,28 @@ void LatticePlanner::SetChoice(const AgentParams& agent, const PlannerScratch& s
   }
 }
 
-bool LatticePlanner::VerifyTracking(const VehicleState& ego, const PlannerMemory& trial) const {
+bool LatticePlanner::VerifyTracking(const VehicleState& ego, const PlannerMemory& trial,
+                                    const OpponentObservation& opp, double ovx, double ovy) const {
+  // Only a car ahead is an obstacle to check against: braking for one closing from behind
+  // (predicted at constant velocity) is what causes the rear-end collision.
+  const bool opp_ahead = opp.present && config_.verify_opponent &&
+                         (opp.x - ego[kX]) * std::cos(ego[kPsi]) + (opp.y - ego[kY]) * std::sin(ego[kPsi]) > 0.0;
   VehicleState x = ego;
   const int steps = config_.verify_steps;
   for (int i = 1; i <= steps; ++i) {
     const CarCommand cmd = Track(x, trial);
     StepRk4(&x, CommandToInput(cmd.steer, cmd.speed, x, vehicle_), config_.dt, vehicle_);
     if (i % 5 == 0 || i == steps) {
-      if (BoxHitsMap(track_->map(), OrientedBox{x[kX], x[kY], x[kPsi], vehicle_.length, vehicle_.width})) return false;
+      const OrientedBox box{x[kX], x[kY], x[kPsi], vehicle_.length, vehicle_.width};
+      if (BoxHitsMap(track_->map(), box)) return false;
+      if (opp_ahead) {
+        const double t = i * config_.dt;
+        const double grow = 2.0 * config_.opponent_margin;
+        if (BoxesOverlap(box, OrientedBox{opp.x + ovx * t, opp.y + ovy * t, opp.yaw, vehicle_.length + grow,
+                                          vehicle_.width + grow})) {
+          return false;
+        }
+      }
     }
   }
   return true;

@@ -23,7 +23,9 @@
 //                   as the simulator's), so the planner never picks a path the simulator rejects.
 //   closed loop     the cheapest candidates are then simulated with the vehicle model and the
 //                   tracker for verify_steps; the first that keeps the footprint off the walls is
-//                   taken (candidates are paths, but the car's slip and steering lag decide).
+//                   taken (candidates are paths, but the car's slip and steering lag decide). The
+//                   check also rejects motions that meet the opponent predicted at constant
+//                   velocity; crashes remain possible when the opponent changes speed or line.
 //   wall margin     margin_cost (fixed) when the footprint grown by map_margin touches a wall: the
 //                   lineage's 3000 for EDT <= 0.3 m. It keeps paths off the walls yet lets a car
 //                   that starts close to one drive away.
@@ -62,6 +64,8 @@ struct PlannerConfig {
   double lateral_accel_fraction = 1.0;  // speed cap on the chosen path: v^2 max|kappa| <= this x mu g
   int verify_candidates = 8;   // cheapest candidates tried in closed loop (0: no check)
   int verify_steps = 60;       // simulated steps of the check (0.6 s)
+  bool verify_opponent = true; // the check also avoids the opponent predicted at constant velocity
+  double opponent_margin = 0.15;  // m added on every side of the opponent in that check
   double opponent_cost = 10.0;
   double min_closing_speed = 0.5;
   void Validate() const;
@@ -89,6 +93,7 @@ struct PlannerMemory {
   bool has_opp = false;
   double opp_x = 0, opp_y = 0;  // opponent position at the previous plan
   std::int64_t steps = 0;       // tracker steps since start
+  bool operator==(const PlannerMemory&) const = default;
 };
 
 // Candidate buffers of one plan (scratch, reused, never allocated per plan).
@@ -128,7 +133,8 @@ class LatticePlanner {
 
  private:
   void SetChoice(const AgentParams& agent, const PlannerScratch& sc, int idx, PlannerMemory* mem) const;
-  bool VerifyTracking(const VehicleState& ego, const PlannerMemory& trial) const;
+  bool VerifyTracking(const VehicleState& ego, const PlannerMemory& trial, const OpponentObservation& opp,
+                      double ovx, double ovy) const;
 
   const TrackModel* track_;
   const RaceLine* line_;

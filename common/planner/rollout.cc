@@ -8,6 +8,17 @@
 
 namespace gtos {
 
+double StepTimeToCollision(const Lidar& lidar, std::span<const float> ranges, double v, double tau_max) {
+  double tmin = tau_max;
+  if (v > 0.0) {
+    for (int b = 0; b < lidar.beams(); ++b) {
+      const double rdot = v * lidar.BeamCos(b);
+      if (rdot > 0.0) tmin = std::min(tmin, ranges[b] / rdot);
+    }
+  }
+  return tmin;
+}
+
 void RolloutConfig::Validate() const {
   if (!(duration > 0.0 && duration <= 3600.0)) throw Error("rollout: 'duration' must be in (0, 3600] s");
   if (!(tau_max > 0.0)) throw Error("rollout: 'tau_max' must be > 0");
@@ -111,16 +122,7 @@ RolloutResult Race::Run(const RaceSnapshot& from, std::span<const AgentParams> a
     }
     if (lidar_now) {
       for (int i = 0; i < n; ++i) {
-        const std::span<const float> scan = world_.Scan(i);
-        const double v = w2.cars[i].x[kV];
-        double tmin = config.tau_max;
-        if (v > 0.0) {
-          for (int b = 0; b < lidar.beams(); ++b) {
-            const double rdot = v * std::cos(lidar.BeamAngle(b));
-            if (rdot > 0.0) tmin = std::min(tmin, scan[b] / rdot);
-          }
-        }
-        res_sum[i] += tmin;
+        res_sum[i] += StepTimeToCollision(lidar, world_.Scan(i), w2.cars[i].x[kV], config.tau_max);
         ++res.cars[i].lidar_steps;
       }
     }

@@ -20,6 +20,10 @@
 
 namespace gtos {
 
+// One LiDAR step's contribution to f_res: min(tau_max, min over beams of r / (v cos(angle))),
+// beams with v cos(angle) <= 0 counting as +inf (so a stopped or reversing car gives tau_max).
+double StepTimeToCollision(const Lidar& lidar, std::span<const float> ranges, double v, double tau_max);
+
 struct RolloutConfig {
   double duration = 8.0;        // s
   double lidar_hz = 40.0;       // LiDAR rate for f_res (the cars' Hokuyo); <= 0: every step
@@ -35,6 +39,7 @@ struct RaceSnapshot {
   WorldState world{};
   std::array<PlannerMemory, kMaxCars> planners{};
   std::array<double, kMaxCars> start_offset{};  // along-track position at progress 0 (car 0 at 0)
+  bool operator==(const RaceSnapshot&) const = default;
 };
 
 struct Overtake {

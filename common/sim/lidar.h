@@ -47,6 +47,7 @@ class Lidar {
   const LidarConfig& config() const { return config_; }
   int beams() const { return config_.beams; }
   double BeamAngle(int i) const { return angles_[static_cast<std::size_t>(i)]; }  // rel. heading
+  double BeamCos(int i) const { return cosd_[static_cast<std::size_t>(i)]; }
 
   // Static-map ranges (m), fast kernel: 32 beams in flight, a finished lane takes the next beam.
   void ScanMap(const OccupancyMap& map, double x, double y, double yaw,

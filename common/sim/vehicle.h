@@ -89,6 +89,7 @@ struct SteerDelay {
     head = (head + 1) % kCapacity;
     return out;
   }
+  bool operator==(const SteerDelay&) const = default;
 };
 
 }  // namespace gtos

@@ -61,6 +61,8 @@ struct CarState {
   CollisionKind collision = CollisionKind::kNone;
   int collided_with = -1;  // other car's index for kCar
   double collision_time = 0.0;
+  // Member-wise (not memcmp: padding bytes are not copied reliably).
+  bool operator==(const CarState&) const = default;
 };
 
 struct WorldState {
@@ -68,6 +70,7 @@ struct WorldState {
   std::int64_t step = 0;
   int num_cars = 0;
   std::array<CarState, kMaxCars> cars{};
+  bool operator==(const WorldState&) const = default;
 };
 
 struct WorldOptions {

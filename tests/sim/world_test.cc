@@ -42,9 +42,9 @@ Trace Drive(World* world, int steps, const WorldState* from = nullptr) {
   return tr;
 }
 
-bool SameBits(const WorldState& a, const WorldState& b) {
-  return std::memcmp(&a, &b, sizeof(WorldState)) == 0;
-}
+// Field by field (padding bytes are not part of the state). Doubles compare equal only when
+// identical (no NaNs occur).
+bool SameBits(const WorldState& a, const WorldState& b) { return a == b; }
 
 void TwoCarStart(World* world, std::uint64_t seed) {
   CarStart s[2];

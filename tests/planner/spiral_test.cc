@@ -1,0 +1,157 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "common/core/angles.h"
+#include "common/planner/spiral.h"
+#include "common/planner/spiral_lut.h"
+#include "tests/support/test_paths.h"
+
+namespace gtos {
+namespace {
+
+TEST(SpiralTest, StraightLineAndCircleAreExact) {
+  // Zero curvature: a straight segment of length S.
+  Spiral line{0, 0, 0, 0, 2.5};
+  Pose2 e = SpiralEndPose(line);
+  EXPECT_NEAR(e.x, 2.5, 1e-12);
+  EXPECT_NEAR(e.y, 0.0, 1e-12);
+  // Constant curvature k: a circular arc, end (sin(kS)/k, (1 - cos(kS))/k).
+  const double k = 0.8, S = 1.7;
+  Spiral arc{k, k, k, k, S};
+  e = SpiralEndPose(arc, 400);  // Simpson: error ~ h^4, 1e-12 here (7e-8 at the default 24)
+  EXPECT_NEAR(e.x, std::sin(k * S) / k, 1e-9);
+  EXPECT_NEAR(e.y, (1 - std::cos(k * S)) / k, 1e-9);
+  EXPECT_NEAR(e.theta, k * S, 1e-12);
+  // The cubic passes through p0..p3 at thirds.
+  Spiral c{0.1, -0.3, 0.5, 0.2, 3.0};
+  EXPECT_NEAR(SpiralCurvature(c, 0.0), 0.1, 1e-12);
+  EXPECT_NEAR(SpiralCurvature(c, 1.0), -0.3, 1e-12);
+  EXPECT_NEAR(SpiralCurvature(c, 2.0), 0.5, 1e-12);
+  EXPECT_NEAR(SpiralCurvature(c, 3.0), 0.2, 1e-12);
+  // Sampling ends where integration ends.
+  std::array<SpiralPoint, 20> pts;
+  SampleSpiral(c, pts);
+  const Pose2 ce = SpiralEndPose(c, 200);
+  EXPECT_NEAR(pts.back().x, ce.x, 1e-5);
+  EXPECT_NEAR(pts.back().y, ce.y, 1e-5);
+  EXPECT_NEAR(pts.back().s, 3.0, 1e-12);
+}
+
+// Goals like the planner's: 1-4 m ahead, up to +-2 m aside, heading within +-0.6 rad, start
+// curvature within +-0.6.
+TEST(SpiralTest, NewtonReachesEveryGoalOfAReachableGrid) {
+  int solved = 0, total = 0;
+  for (double x = 1.0; x <= 4.0; x += 0.5) {
+    for (double y = -2.0; y <= 2.0; y += 0.5) {
+      for (double th = -0.4; th <= 0.41; th += 0.2) {
+        for (double k0 : {-0.3, 0.0, 0.3}) {
+          // Reachable within the car's curvature limit: moderate lateral offsets for the distance.
+          if (std::fabs(y) > 0.4 * x) continue;
+          ++total;
+          const Pose2 goal{x, y, th};
+          SpiralSolveOptions unlimited;
+          unlimited.max_curvature = 1e9;
+          const SpiralSolveResult r = SolveSpiral(goal, SpiralInitialGuess(goal, k0), unlimited);
+          if (r.status != SpiralStatus::kOk) continue;
+          ++solved;
+          // With the car's curvature limit the same spiral is kept exactly when it respects it.
+          double kmax = 0.0;
+          for (int i = 0; i <= 100; ++i) kmax = std::max(kmax, std::fabs(SpiralCurvature(r.spiral, r.spiral.s * i / 100)));
+          const SpiralSolveResult limited = SolveSpiral(goal, SpiralInitialGuess(goal, k0));
+          EXPECT_EQ(limited.status == SpiralStatus::kOk, kmax <= SpiralSolveOptions{}.max_curvature + 1e-3)
+              << x << " " << y << " " << th << " " << k0 << " kmax " << kmax;
+          const Pose2 e = SpiralEndPose(r.spiral, 200);  // finer than the solver's own integration
+          EXPECT_LE(std::hypot(e.x - x, e.y - y), 0.01) << x << " " << y << " " << th << " " << k0;
+          EXPECT_LE(std::fabs(WrapToPi(e.theta - th)), 0.01);
+          EXPECT_NEAR(r.spiral.p0, k0, 1e-12);
+          EXPECT_EQ(r.spiral.p3, 0.0);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(solved, total);
+}
+
+TEST(SpiralTest, UnreachableGoalsAreReportedNotKept) {
+  // Straight behind the car, or sideways at 0.3 m: no spiral within the curvature limit.
+  const Pose2 sideways{0.3, 2.0, 1.5};
+  const SpiralSolveResult r = SolveSpiral(sideways, SpiralInitialGuess(sideways, 0.0));
+  EXPECT_NE(r.status, SpiralStatus::kOk);
+}
+
+TEST(SpiralTest, LutAndNewtonAgreeAndTheCacheIsVersionedAndChecksummed) {
+  SpiralLutGrid g;  // a small grid for the test
+  g.x0 = 1.0, g.x1 = 3.0, g.nx = 11;
+  g.y0 = -1.0, g.y1 = 1.0, g.ny = 11;
+  g.t0 = -0.4, g.t1 = 0.4, g.nt = 5;
+  g.k0 = -0.4, g.k1 = 0.4, g.nk = 3;
+  const auto dir = testing::MakeTempDir("lut");
+  const auto path = dir / "lut.bin";
+  bool rebuilt = false;
+  std::string why;
+  const SpiralLut lut = SpiralLut::LoadOrBuild(path, g, &rebuilt, &why);
+  EXPECT_TRUE(rebuilt);
+  EXPECT_EQ(why, "missing");
+  EXPECT_LT(lut.invalid_cells(), g.cells() / 2);  // unreachable corners (sharp turns close by)
+  // Every cell's stored spiral reaches its node (float storage: within 1 mm).
+  for (int ik = 0; ik < g.nk; ++ik) {
+    for (int it = 0; it < g.nt; ++it) {
+      for (int iy = 0; iy < g.ny; iy += 2) {
+        for (int ix = 0; ix < g.nx; ix += 2) {
+          const Pose2 goal{g.x0 + (g.x1 - g.x0) * ix / (g.nx - 1), g.y0 + (g.y1 - g.y0) * iy / (g.ny - 1),
+                           g.t0 + (g.t1 - g.t0) * it / (g.nt - 1)};
+          const double k0 = g.k0 + (g.k1 - g.k0) * ik / (g.nk - 1);
+          Spiral s;
+          if (!lut.Lookup(goal, k0, &s)) {
+            // An invalid cell: the cold solver fails there too.
+            EXPECT_NE(SolveSpiral(goal, SpiralInitialGuess(goal, k0)).status, SpiralStatus::kOk);
+            continue;
+          }
+          const Pose2 e = SpiralEndPose(s);
+          EXPECT_LE(std::hypot(e.x - goal.x, e.y - goal.y), 1e-3);
+          // LUT-seeded and cold Newton converge to the same spiral.
+          const SpiralSolveResult a = lut.Solve(goal, k0), b = SolveSpiral(goal, SpiralInitialGuess(goal, k0));
+          ASSERT_EQ(a.status, SpiralStatus::kOk);
+          ASSERT_EQ(b.status, SpiralStatus::kOk);
+          EXPECT_NEAR(a.spiral.s, b.spiral.s, 1e-3);
+          EXPECT_NEAR(a.spiral.p1, b.spiral.p1, 1e-2);
+          EXPECT_NEAR(a.spiral.p2, b.spiral.p2, 1e-2);
+          EXPECT_LE(a.iterations, b.iterations);
+        }
+      }
+    }
+  }
+  // Off-node goals: the LUT seed refines to the goal.
+  const SpiralSolveResult r = lut.Solve(Pose2{2.13, 0.37, 0.11}, 0.05);
+  ASSERT_EQ(r.status, SpiralStatus::kOk);
+  EXPECT_LE(r.pos_error, 1e-4);
+  // Reloading reads the cache; a different grid, a corrupt payload or another version rebuilds.
+  SpiralLut::LoadOrBuild(path, g, &rebuilt, &why);
+  EXPECT_FALSE(rebuilt);
+  SpiralLutGrid g2 = g;
+  g2.nx = 9;
+  SpiralLut::LoadOrBuild(path, g2, &rebuilt, &why);
+  EXPECT_TRUE(rebuilt);
+  EXPECT_EQ(why, "different grid");
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(-5, std::ios::end);
+    f.put('\x7f');
+  }
+  SpiralLut::LoadOrBuild(path, g2, &rebuilt, &why);
+  EXPECT_TRUE(rebuilt);
+  EXPECT_EQ(why, "checksum mismatch");
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(8);
+    f.put('\x09');  // format version
+  }
+  SpiralLut::LoadOrBuild(path, g2, &rebuilt, &why);
+  EXPECT_TRUE(rebuilt);
+  EXPECT_NE(why.find("format version"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gtos
