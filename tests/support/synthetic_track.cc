@@ -23,8 +23,8 @@ std::filesystem::path WriteSyntheticTrack(const std::filesystem::path& dir,
     dx.push_back(spec.aspect * r * std::cos(t));
     dy.push_back(r * std::sin(t));
   }
-  // Shift so that the first point is (0, 0), as in the F1TENTH files.
-  const double sx = dx[0], sy = dy[0];
+  // Shift so that the first point is (0, 0), as in the F1TENTH files (plus the spec's offset).
+  const double sx = dx[0] - spec.offset_x, sy = dy[0] - spec.offset_y;
   for (int i = 0; i < dense; ++i) {
     dx[i] -= sx;
     dy[i] -= sy;
@@ -84,7 +84,8 @@ std::filesystem::path WriteSyntheticTrack(const std::filesystem::path& dir,
     std::ofstream c(folder / (spec.name + "_centerline.csv"));
     c.precision(17);
     c << "# x_m, y_m, w_tr_right_m, w_tr_left_m\n";
-    for (int i = 0; i < n; ++i) c << cx[i] << ", " << cy[i] << ", 1.1, 1.1\n";
+    const double cw = spec.csv_width >= 0.0 ? spec.csv_width : 1.1;
+    for (int i = 0; i < n; ++i) c << cx[i] << ", " << cy[i] << ", " << cw << ", " << cw << "\n";
   }
   if (spec.with_raceline) {
     std::ofstream r(folder / (spec.name + "_raceline.csv"));
@@ -97,7 +98,7 @@ std::filesystem::path WriteSyntheticTrack(const std::filesystem::path& dir,
       double psi = std::atan2(cy[(k + 1) % n] - cy[(k + n - 1) % n],
                               cx[(k + 1) % n] - cx[(k + n - 1) % n]);
       if (psi < 0) psi += 2 * M_PI;
-      r << s << ";" << cx[k] << ";" << cy[k] << ";" << psi << ";0;4;0\n";
+      r << s << ";" << cx[k] << ";" << cy[k] << ";" << psi << ";0;" << spec.raceline_speed << ";0\n";
     }
   }
   return folder;

@@ -18,8 +18,14 @@ struct SyntheticTrackSpec {
   double resolution = 0.05;    // m / pixel
   double line_px = 3.0;        // drawn boundary thickness (px); 0: no walls
   bool clockwise = false;
-  bool with_raceline = true;   // the race line CSV is the centerline at a constant 4 m/s
+  bool with_raceline = true;   // the race line CSV is the centerline at raceline_speed
+  double raceline_speed = 4.0;
   double origin_yaw = 0.0;
+  // Translation of the whole track (centerline, walls, map origin); with a multiple of the
+  // resolution the drawn map is the same image.
+  double offset_x = 0.0, offset_y = 0.0;
+  // A centerline CSV width other than the default 1.1 m on both sides (< 0: keep 1.1).
+  double csv_width = -1.0;
 };
 
 // Creates dir/<name>/ and returns that folder.
