@@ -30,8 +30,8 @@ Pose2 SpiralEndPose(const Spiral& sp, int intervals = 24);
 void SampleSpiral(const Spiral& sp, std::span<SpiralPoint> out);
 
 struct SpiralSolveOptions {
-  double pos_tol = 1e-4;       // m
-  double heading_tol = 1e-4;   // rad
+  double pos_tol = 1e-3;       // m (1 mm: well inside the tracker's error)
+  double heading_tol = 1e-3;   // rad
   int max_iterations = 30;
   double max_curvature = 1.35;  // 1/m: the car's tightest turn (wheelbase / tan(max steer))
   double max_length_ratio = 3.0;  // S must be below this times the straight-line distance

@@ -1,9 +1,19 @@
 # Google Benchmark programs: built by default, not run by CI. Run e.g.
 #   build/bin/sim_bench --benchmark_format=json
 find_package(benchmark REQUIRED)
-add_executable(sim_bench sim_bench.cc)
-target_link_libraries(sim_bench PRIVATE gtos_control gtos_sim gtos_track gtos_core gtos_test_support benchmark::benchmark)
-add_executable(game_bench game_bench.cc)
-target_link_libraries(game_bench PRIVATE gtos_game gtos_core benchmark::benchmark)
-add_executable(opt_bench opt_bench.cc)
-target_link_libraries(opt_bench PRIVATE gtos_opt gtos_core benchmark::benchmark)
+
+# A benchmark is built when every library it needs is part of this build (GTOS_SKIP_AREAS).
+function(gtos_bench name)
+  foreach(lib ${ARGN})
+    if(NOT TARGET ${lib})
+      return()
+    endif()
+  endforeach()
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ${ARGN} gtos_test_support benchmark::benchmark)
+endfunction()
+
+gtos_bench(sim_bench gtos_control gtos_sim gtos_track gtos_core)
+gtos_bench(planner_bench gtos_planner gtos_control gtos_core)
+gtos_bench(game_bench gtos_game gtos_core)
+gtos_bench(opt_bench gtos_opt gtos_core)

@@ -1,0 +1,62 @@
+// The planning and stepping loop allocates nothing: global operator new is counted while a car
+// plans (10 Hz), tracks and steps for 20 s, scans included.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "common/planner/race_setup.h"
+#include "common/planner/rollout.h"
+#include "tests/support/test_paths.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace gtos {
+namespace {
+
+TEST(AllocationTest, PlanTrackStepAndScanAllocateNothing) {
+  const TrackModel track = TrackModel::Load(testing::TrackDir("Spielberg"));
+  const VehicleParams vp;
+  const RaceLine line = PlannerLine(track, vp);
+  const SpiralLut& lut = SharedSpiralLut(testing::MakeTempDir("alloc") / "lut.bin");
+  const LatticePlanner planner(track, line, lut, vp);
+  World world(track, vp);
+  const CarStart starts[2] = {Race::OnLine(line, 0.0, 0.0, 2.0), Race::OnLine(line, 5.0, 0.0, 2.0)};
+  world.Reset(starts, 1);
+  const AgentParams agent = LoadAgentParams(std::filesystem::path(GTOS_DEPLOY_DIR) / "agents" / "default.yaml");
+  PlannerMemory mem[2];
+  PlannerScratch scratch;
+  CarCommand cmd[2];
+  auto step = [&] {
+    for (int i = 0; i < 2; ++i) {
+      const VehicleState& o = world.state().cars[1 - i].x;
+      const OpponentObservation opp{true, o[kX], o[kY], o[kPsi]};
+      cmd[i] = planner.Act(agent, world.state().cars[i].x, opp, &mem[i], &scratch);
+    }
+    world.Step(cmd);
+    world.Scan(0);
+    world.Scan(1);
+  };
+  step();  // warm-up (first use of static tables)
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < 2000; ++k) step();
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_GT(world.state().cars[0].progress, 50.0);
+}
+
+}  // namespace
+}  // namespace gtos
