@@ -12,3 +12,9 @@ add_library(gtos_opt STATIC
   pareto.cc
 )
 target_link_libraries(gtos_opt PUBLIC gtos_core Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+# g++ 12 with -march=native (AVX-512) reports "'__Y' may be used uninitialized" inside Eigen's
+# GEMM/GEMV kernels (avx512fintrin.h), a known false positive (GCC PR 105593, fixed in 13).
+set(GTOS_OPT_EIGEN_WARNING_FIX
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>
+  CACHE INTERNAL "")
+target_compile_options(gtos_opt PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/core/error.h"
+#include "common/opt/linalg.h"
 #include "common/core/random.h"
 
 namespace gtos::opt {
@@ -90,7 +91,7 @@ Eigen::MatrixXd ScaledObjectiveSpace(const Archive& archive, VScaling scaling) {
   Eigen::MatrixXd v = archive.ObjectiveSpace();
   if (scaling == VScaling::kMinMax && v.rows() > 0) {
     for (Eigen::Index c = 0; c < 2; ++c) {
-      const double range = v.col(c).maxCoeff() - v.col(c).minCoeff();
+      const double range = MaxOf(v.col(c)) - MinOf(v.col(c));
       v.col(c) /= range > 0.0 ? range : 1.0;
     }
   }

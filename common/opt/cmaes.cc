@@ -208,7 +208,7 @@ void Cmaes::Update() {
     // box width (u-units of 1) only samples the periodic copies at random and would grow without
     // bound, so cap σ·max √C_ii at 1.
     for (int i = 0; i < n; ++i) m_[i] -= 2.0 * std::floor(0.5 * (m_[i] + 1.0));
-    const double widest = sigma_ * std::sqrt(c_.diagonal().maxCoeff());
+    const double widest = sigma_ * std::sqrt(MaxOf(c_.diagonal()));
     if (widest > 1.0) sigma_ /= widest;
   }
 
@@ -217,10 +217,10 @@ void Cmaes::Update() {
   if (static_cast<double>(evaluations_ - eigen_evaluations_) > lam / ((p.c1 + p.cmu) * n * 10.0))
     Decompose();
 
-  const double max_sd = std::sqrt(c_.diagonal().maxCoeff());
+  const double max_sd = std::sqrt(MaxOf(c_.diagonal()));
   if (sigma_ * max_sd < options_.tol_x) {
     stop_ = CmaesStop::kTolX;
-  } else if (d_.maxCoeff() * d_.maxCoeff() > options_.max_condition * d_.minCoeff() * d_.minCoeff()) {
+  } else if (MaxOf(d_) * MaxOf(d_) > options_.max_condition * MinOf(d_) * MinOf(d_)) {
     stop_ = CmaesStop::kConditionCov;
   } else {
     stop_ = CmaesStop::kNone;
@@ -234,7 +234,7 @@ void Cmaes::Decompose() {
   SymmetricEigen(c_, &values, &b_);
   // Rounding can make a tiny eigenvalue negative; keep D real and positive (a blow-up would show
   // in the condition stop).
-  const double floor_value = std::max(values.maxCoeff(), 1e-300) * 1e-20;
+  const double floor_value = std::max(MaxOf(values), 1e-300) * 1e-20;
   for (Eigen::Index i = 0; i < values.size(); ++i) values[i] = std::max(values[i], floor_value);
   d_ = values.cwiseSqrt();
 }

@@ -60,7 +60,7 @@ KDpp::KDpp(const Eigen::MatrixXd& l, int k) : k_(k) {
     throw Error("dpp: k = " + std::to_string(k) + " must be in [1, " + std::to_string(n) +
                 "] (the number of points)");
   SymmetricEigen(l, &values_, &vectors_);
-  const double top = values_.maxCoeff();
+  const double top = MaxOf(values_);
   const double tol = top * n * std::numeric_limits<double>::epsilon();
   int rank = 0;
   for (Eigen::Index i = 0; i < values_.size(); ++i) {

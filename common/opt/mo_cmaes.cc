@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "common/core/error.h"
+#include "common/opt/linalg.h"
 #include "common/core/random.h"
 #include "common/opt/exact_json.h"
 
@@ -260,7 +261,7 @@ void MoCmaes::Complete() {
   // symmetry), and cap each σ·max √C_ii at one box width (see Cmaes::Update).
   for (Individual& p : parents_) {
     for (int i = 0; i < n_; ++i) p.u[i] -= 2.0 * std::floor(0.5 * (p.u[i] + 1.0));
-    const double widest = p.sigma * std::sqrt(p.c.diagonal().maxCoeff());
+    const double widest = p.sigma * std::sqrt(MaxOf(p.c.diagonal()));
     if (widest > 1.0) p.sigma /= widest;
   }
   Record();

@@ -5,3 +5,4 @@ gtos_test(opt_test SOURCES
   mo_cmaes_test.cc
   pareto_test.cc
   LIBS gtos_opt Eigen3::Eigen)
+target_compile_options(opt_test PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})  # see common/opt

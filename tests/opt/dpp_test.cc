@@ -121,7 +121,8 @@ TEST(DppTest, MarginalsMatchBruteForceSubsetSum) {
         for (int i : idx) brute[i] += d;
       }
   EXPECT_NEAR(total, dpp.NormalizerEk(), 1e-10 * total);
-  EXPECT_LT((dpp.Marginals() - brute / total).cwiseAbs().maxCoeff(), 1e-10);
+  const Eigen::VectorXd err = (dpp.Marginals() - brute / total).cwiseAbs();
+  for (Eigen::Index i = 0; i < err.size(); ++i) EXPECT_LT(err[i], 1e-10);
 }
 
 TEST(DppTest, DisjointSubsetsAreDisjointDeterministicAndSpread) {

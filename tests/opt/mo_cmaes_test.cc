@@ -110,8 +110,10 @@ TEST(MoCmaesTest, HypervolumeHistoryIsRecordedAndArchiveNeverShrinks) {
     EXPECT_GT(front[k - 1][1], front[k][1]);
   }
   const Eigen::MatrixXd x = es.PopulationPoints();
-  EXPECT_GE(x.minCoeff(), 0.0);
-  EXPECT_LE(x.maxCoeff(), 1.0);
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    EXPECT_GE(x.data()[i], 0.0);
+    EXPECT_LE(x.data()[i], 1.0);
+  }
 }
 
 // Saved mid-generation and restored: bitwise the same as an uninterrupted twin, and results
