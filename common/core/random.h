@@ -17,6 +17,15 @@ inline std::uint64_t SplitMix64(std::uint64_t* state) {
   return z ^ (z >> 31);
 }
 
+// SplitMix64's output function of one 64-bit counter: a stateless hash, the i-th output of a
+// counter-based generator (used where draws must be independent and vectorizable).
+inline std::uint64_t Mix64(std::uint64_t z) {
+  z += 0x9E3779B97F4A7C15ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
 // Combines a seed with a stream id (car index, task id, ...) into an independent seed.
 inline std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
   std::uint64_t s = seed ^ (0xD1B54A32D192ED03ULL * (stream + 1));
@@ -57,19 +66,20 @@ class Rng {
   // Standard normal from a 4096-piece linear inverse-CDF table: one 32-bit draw, no libm call,
   // cheap enough for 1080 LiDAR beams a scan. Tails are cut at |z| = 4.89 (p = 2^-20); the
   // variance is within 0.5 % of 1 (tested).
-  float FastNormal() {
-    const std::uint32_t u = NextU32();
+  float FastNormal() { return NormalFromBits(NextU32()); }
+  // The same table applied to 32 given random bits (for counter-based, vectorizable draws).
+  static float NormalFromBits(std::uint32_t u) {
     const std::uint32_t i = u >> 20;
     const float frac = static_cast<float>(u & 0xFFFFFu) * 0x1.0p-20f;
     const float* t = NormalTable();
     return t[i] + frac * (t[i + 1] - t[i]);
   }
+  static const float* NormalTable();  // 4097 entries
 
   bool operator==(const Rng& other) const = default;
 
  private:
   static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  static const float* NormalTable();  // 4097 entries
 
   std::array<std::uint64_t, 4> s_{};
 };

@@ -175,11 +175,16 @@ void Lidar::CastBoxes(double x, double y, double yaw, std::span<const OrientedBo
   }
 }
 
-void Lidar::AddNoise(Rng* rng, std::span<float> ranges) const {
+void Lidar::AddNoise(std::uint64_t seed, std::span<float> ranges) const {
   if (config_.noise_std == 0.0) return;
   const float sigma = static_cast<float>(config_.noise_std);
   const float max_range = static_cast<float>(config_.max_range);
-  for (float& r : ranges) r = std::clamp(r + sigma * rng->FastNormal(), 0.0f, max_range);
+  const std::size_t n = ranges.size();
+  float* r = ranges.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto u = static_cast<std::uint32_t>(Mix64(seed + 0xD1B54A32D192ED03ULL * i) >> 32);
+    r[i] = std::clamp(r[i] + sigma * Rng::NormalFromBits(u), 0.0f, max_range);
+  }
 }
 
 void ScanGymReplica(const OccupancyMap& map, double x, double y, double yaw, int beams, double fov,

@@ -60,8 +60,10 @@ class Lidar {
   // ignored.
   void CastBoxes(double x, double y, double yaw, std::span<const OrientedBox> boxes,
                  std::span<float> ranges) const;
-  // Adds N(0, noise_std^2) per beam from rng and clamps to [0, max_range].
-  void AddNoise(Rng* rng, std::span<float> ranges) const;
+  // Adds N(0, noise_std^2) per beam and clamps to [0, max_range]. Beam i's draw is a pure
+  // function of (seed, i) (counter-based: Mix64(seed + i * golden) through the normal table), so
+  // the loop vectorizes and a scan's noise needs no generator state.
+  void AddNoise(std::uint64_t seed, std::span<float> ranges) const;
 
  private:
   LidarConfig config_;

@@ -179,8 +179,7 @@ std::span<const float> World::Scan(int car) {
     if (j != car) others[k++] = Footprint(j);
   }
   lidar_.CastBoxes(x[kX], x[kY], x[kPsi], std::span<const OrientedBox>(others.data(), k), out);
-  Rng rng(DeriveSeed(state_.cars[car].noise_seed, static_cast<std::uint64_t>(state_.step)));
-  lidar_.AddNoise(&rng, out);
+  lidar_.AddNoise(DeriveSeed(state_.cars[car].noise_seed, static_cast<std::uint64_t>(state_.step)), out);
   scan_step_[car] = state_.step;
   return out;
 }

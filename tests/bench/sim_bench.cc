@@ -38,11 +38,11 @@ void BM_Scan(benchmark::State& state) {
   const Lidar lidar;
   const RaceLine& rl = t.raceline();
   std::vector<float> r(1080);
-  Rng rng(1);
+  std::uint64_t seed = 1;
   int i = 0;
   for (auto _ : state) {
     lidar.ScanMap(t.map(), rl.line.x()[i], rl.line.y()[i], rl.psi[i], r);
-    lidar.AddNoise(&rng, r);
+    lidar.AddNoise(seed++, r);
     benchmark::DoNotOptimize(r.data());
     i = (i + 7) % rl.line.size();
   }

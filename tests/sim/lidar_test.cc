@@ -144,8 +144,7 @@ TEST(LidarTest, NoiseHasTheConfiguredSpreadAndIsSeeded) {
   int n = 0;
   for (int rep = 0; rep < 50; ++rep) {
     a = clean;
-    Rng rng(rep);
-    lidar.AddNoise(&rng, a);
+    lidar.AddNoise(static_cast<std::uint64_t>(rep), a);
     for (int i = 0; i < 1080; ++i) {
       const double e = a[i] - clean[i];
       sum += e;
@@ -158,10 +157,12 @@ TEST(LidarTest, NoiseHasTheConfiguredSpreadAndIsSeeded) {
   EXPECT_NEAR(sd, 0.01, 0.0005);
   a = clean;
   b = clean;
-  Rng r1(7), r2(7);
-  lidar.AddNoise(&r1, a);
-  lidar.AddNoise(&r2, b);
+  lidar.AddNoise(7, a);
+  lidar.AddNoise(7, b);
   EXPECT_EQ(a, b);
+  std::vector<float> c = clean;
+  lidar.AddNoise(8, c);
+  EXPECT_NE(a, c);
 }
 
 }  // namespace
