@@ -10,6 +10,11 @@
 // are drawn from Rng(DeriveSeed(seed, generation)): no generator state is carried between
 // generations, and SaveState()/RestoreState() (JSON, doubles as hex floats) resume a run —
 // also in the middle of a generation, with some results told — bitwise identically.
+//
+// Threads: the const accessors (Candidate, told, ...) may run concurrently with each other;
+// Tell mutates and must be serialized (e.g. one coordinator thread receiving results from a
+// pool or from DDS). Results should be persisted by (generation, index) before Tell so that a
+// restarted coordinator can restore the state and re-tell them.
 #pragma once
 
 #include <cstdint>

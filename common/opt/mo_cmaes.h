@@ -31,8 +31,9 @@
 // (Contributions of +inf for the ends would keep them but stall their step sizes: an end's
 // offspring could never beat its parent.) Sampling uses a Cholesky factor of each C.
 //
-// Ask/tell as in Cmaes: generation 0 evaluates the μ initial points, generation g ≥ 1 the μ
-// offspring (offspring k comes from parent k). Results are keyed by (generation, index).
+// Ask/tell as in Cmaes (same threading rules): generation 0 evaluates the μ initial points,
+// generation g ≥ 1 the μ offspring (offspring k comes from parent k). Results are keyed by
+// (generation, index). For GTOS the two objectives are (−f_agg, −f_res).
 // Hypervolume tracking: after each generation, the hypervolume (w.r.t. reference_point) of the
 // population and of the archive front (the non-dominated set of every point ever evaluated).
 #pragma once
