@@ -7,6 +7,8 @@
 #include <set>
 
 #include "common/core/error.h"
+#include "common/opt/bounds.h"
+#include "common/opt/mo_cmaes.h"
 
 namespace gtos::opt {
 namespace {
@@ -87,6 +89,77 @@ TEST(ArchiveTest, InverseMapIsNearestNeighbourWithLowestIdOnTies) {
   const std::vector<int> candidates{24, 20};
   EXPECT_EQ(a.Nearest({0.0, 0.0}, candidates), 20);  // (4, 0) is nearer than (4, 4)
   EXPECT_EQ(a[a.Nearest({4.2, 0.1})].theta[1], 1.0);  // F⁻¹ returns a θ: the record's
+}
+
+// The issue-5 pipeline on a synthetic Objective Space: MO-CMA-ES over the planner's θ box
+// (μ = 100) maximizing V = (f_agg, f_res) of a DTLZ2-like map (front: the quarter circle of
+// radius 4), every genome archived, then the sets. Checked against definitions: P_pf is exactly
+// the non-dominated set of −V (brute force), every P_no point lies within d_near of a P_pf point
+// and every other point farther, the DPP subsets are disjoint N = 20 subsets of P_no.
+TEST(ArchiveTest, PopulationSynthesisPipelineOnASyntheticObjectiveSpace) {
+  const BoxTransform box = PlannerThetaBox();
+  MoCmaesOptions o;
+  o.lower = box.lower();
+  o.upper = box.upper();
+  o.mu = 100;
+  o.seed = 5;
+  o.reference_point = {0.0, 0.0};  // objectives −V ≤ 0 on the interesting part
+  auto v_of = [&](const Eigen::VectorXd& theta) {
+    const Eigen::VectorXd u = box.ToNormalized(theta);
+    double g = 0;
+    for (Eigen::Index i = 1; i < u.size(); ++i) g += (u[i] - 0.5) * (u[i] - 0.5);
+    const double a = u[0] * std::numbers::pi / 2;
+    return Point2{4.0 * std::cos(a) / (1 + g), 4.0 * std::sin(a) / (1 + g)};
+  };
+  MoCmaes es(o);
+  Archive archive;
+  for (int gen = 0; gen < 30; ++gen) {
+    for (int i = 0; i < es.batch_size(); ++i) {
+      GenomeRecord r;
+      r.generation = gen;
+      r.index = i;
+      const Eigen::VectorXd theta = es.Candidate(i);
+      r.theta.assign(theta.data(), theta.data() + theta.size());
+      r.v = v_of(theta);
+      archive.Add(r);
+      es.Tell(gen, i, {-r.v[0], -r.v[1]});
+    }
+  }
+  ASSERT_EQ(archive.size(), 3000);
+  EXPECT_GT(es.history().back().archive_hypervolume, es.history().front().archive_hypervolume);
+  SetsOptions so;
+  so.seed = 11;
+  const PopulationSets sets = ComputeSets(archive, so);
+  const Eigen::MatrixXd v = archive.ObjectiveSpace();
+  std::printf("P_all %d, P_pf %zu, P_no %zu, archive HV %.4f (true front 4pi = %.4f)\n",
+              archive.size(), sets.pareto.size(), sets.near_optimal.size(),
+              es.history().back().archive_hypervolume, 4.0 * std::numbers::pi);
+  std::vector<int> brute_front;
+  for (int i = 0; i < archive.size(); ++i) {
+    bool dominated = false;
+    for (int j = 0; j < archive.size() && !dominated; ++j)
+      dominated = v(j, 0) >= v(i, 0) && v(j, 1) >= v(i, 1) && (v(j, 0) > v(i, 0) || v(j, 1) > v(i, 1));
+    if (!dominated) brute_front.push_back(i);
+  }
+  EXPECT_EQ(sets.pareto, brute_front);
+  std::set<int> near(sets.near_optimal.begin(), sets.near_optimal.end());
+  for (int i = 0; i < archive.size(); ++i) {
+    double d = 1e300;
+    for (int q : sets.pareto) d = std::min(d, (v.row(i) - v.row(q)).norm());
+    EXPECT_EQ(near.count(i) == 1, d <= so.d_near) << "point " << i;
+  }
+  ASSERT_EQ(sets.dpp.size(), 2u);
+  std::set<int> seen;
+  for (const auto& subset : sets.dpp) {
+    EXPECT_EQ(subset.size(), 20u);
+    for (int id : subset) {
+      EXPECT_EQ(near.count(id), 1u);
+      EXPECT_TRUE(seen.insert(id).second);
+    }
+  }
+  // F⁻¹ of a front point's V returns that point's θ.
+  const int p = sets.pareto[sets.pareto.size() / 2];
+  EXPECT_EQ(archive.Nearest(archive[p].v), p);
 }
 
 TEST(ArchiveTest, BadRecordsAreErrors) {
