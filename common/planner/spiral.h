@@ -24,8 +24,9 @@ struct Pose2 {
 void SpiralCoefficients(const Spiral& sp, double* a, double* b, double* c, double* d);
 double SpiralCurvature(const Spiral& sp, double s);
 double SpiralHeading(const Spiral& sp, double s);
-// End pose by composite Simpson integration with `intervals` (even) sub-intervals.
-Pose2 SpiralEndPose(const Spiral& sp, int intervals = 24);
+// End pose by composite Simpson integration with `intervals` (even) sub-intervals (12: error
+// below 1e-6 m for the planner's spirals, far inside the solver's 1 mm tolerance).
+Pose2 SpiralEndPose(const Spiral& sp, int intervals = 12);
 // Samples n >= 2 points equally spaced in arc length from 0 to S (both included).
 void SampleSpiral(const Spiral& sp, std::span<SpiralPoint> out);
 
