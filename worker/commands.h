@@ -9,5 +9,7 @@ namespace gtos::cli {
 
 // Registers `gtos sim`; returns the function that runs it after parsing.
 std::function<int()> RegisterSim(CLI::App* app);
+// Registers `gtos raceline` (minimum-curvature race line of a track).
+std::function<int()> RegisterRaceline(CLI::App* app);
 
 }  // namespace gtos::cli

@@ -16,6 +16,10 @@ int main(int argc, char** argv) {
     CLI::App* sim = app.add_subcommand("sim", "Drive one car solo laps on a track with pure pursuit on its race line");
     commands.emplace_back(sim, gtos::cli::RegisterSim(sim));
   }
+  {
+    CLI::App* rl = app.add_subcommand("raceline", "Optimize a minimum-curvature race line with a velocity profile for a track");
+    commands.emplace_back(rl, gtos::cli::RegisterRaceline(rl));
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -7,6 +7,7 @@
 
 #include "common/control/solo_laps.h"
 #include "common/core/error.h"
+#include "common/raceline/min_curvature.h"
 #include "common/viz/map_canvas.h"
 #include "worker/commands.h"
 
@@ -19,18 +20,29 @@ struct SimArgs {
   bool json = false;
   std::string render;
   std::string vehicle;
+  std::string raceline;            // drive this TUM-format line instead of the shipped one
+  bool optimize_raceline = false;  // drive GTOS's minimum-curvature line
   double start_s = 0.0;
   double start_d = 0.0;
   double time_limit = 0.0;
   double speed_scale = 1.0;
-  double min_clearance = 0.45;
+  double min_clearance = -1.0;     // < 0: 0.45 m for the shipped line, 0 for our own lines
   PurePursuitConfig pursuit{};
   std::uint64_t seed = 1;
 };
 
 int RunSim(const SimArgs& a) {
-  const TrackModel track = TrackModel::Load(a.track);
+  const bool own_line = !a.raceline.empty() || a.optimize_raceline;
+  if (!a.raceline.empty() && a.optimize_raceline) {
+    throw Error("sim: give --raceline FILE or --optimize-raceline, not both");
+  }
+  TrackModel track = TrackModel::Load(a.track);
   const VehicleParams params = a.vehicle.empty() ? VehicleParams{} : LoadVehicleParams(a.vehicle);
+  if (a.optimize_raceline) {
+    track.SetRaceLine(OptimizeMinCurvature(track, params, MinCurvatureOptions{}, VelocityProfileOptions{8.0, 1.0}).line);
+  } else if (!a.raceline.empty()) {
+    track.SetRaceLine(ReadRaceLineCsv(a.raceline));
+  }
   SoloLapsOptions o;
   o.laps = a.laps;
   o.start_s = a.start_s;
@@ -39,7 +51,8 @@ int RunSim(const SimArgs& a) {
   o.seed = a.seed;
   o.pursuit = a.pursuit;
   o.pursuit.speed_scale = a.speed_scale;
-  o.min_clearance = a.min_clearance;
+  // Our optimized lines carry their own wall margin; the shipped TUM lines touch the walls.
+  o.min_clearance = a.min_clearance >= 0.0 ? a.min_clearance : (own_line ? 0.0 : 0.45);
   o.record_every = a.render.empty() ? 0 : 2;
   const SoloLapsResult r = RunSoloLaps(track, params, o);
 
@@ -114,13 +127,18 @@ std::function<int()> RegisterSim(CLI::App* app) {
   app->add_flag("--json", a->json, "Print one JSON object: laps_completed, lap_times_s, collision, ...");
   app->add_option("--render", a->render, "Write a PNG of the map, the race line and the driven path coloured by speed");
   app->add_option("--vehicle", a->vehicle, "YAML of vehicle parameters (default: F1TENTH gym parameters)");
+  app->add_option("--raceline", a->raceline, "Drive this race line (TUM CSV, e.g. from `gtos raceline`) instead "
+                  "of the track's shipped one; Frenet progress and laps follow it too");
+  app->add_flag("--optimize-raceline", a->optimize_raceline, "Drive GTOS's minimum-curvature race line, "
+                "optimized at start (see `gtos raceline`)");
   app->add_option("--start-s", a->start_s, "Start at this arc length (m) of the race line")->capture_default_str();
   app->add_option("--start-d", a->start_d, "Start this far (m) to the left (+) or right (-) of the race line")->capture_default_str();
   app->add_option("--time-limit", a->time_limit, "Simulated-time limit in s (0: laps * length / 2 m/s + 10 s)")->capture_default_str();
   app->add_option("--speed-scale", a->speed_scale, "Scale of the race line's speed profile")->check(CLI::Range(0.05, 2.0))->capture_default_str();
   app->add_option("--min-clearance", a->min_clearance, "Move the followed line this far (m) from wall "
-                  "cells where it passes closer (the shipped lines touch walls); 0: follow it as is")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+                  "cells where it passes closer (the shipped lines touch walls); 0: follow it as is. Default 0.45 for "
+                  "the shipped line, 0 with --raceline / --optimize-raceline (our lines keep their own margin)")
+      ->check(CLI::Range(0.0, 1.0));
   app->add_option("--lookahead-min", a->pursuit.lookahead_min, "Pure pursuit: lookahead at standstill (m)")->capture_default_str();
   app->add_option("--lookahead-gain", a->pursuit.lookahead_gain, "Pure pursuit: lookahead growth with speed (s)")->capture_default_str();
   app->add_option("--lookahead-max", a->pursuit.lookahead_max, "Pure pursuit: largest lookahead (m)")->capture_default_str();
