@@ -6,7 +6,8 @@ set(GTOS_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_library(gtos_test_support STATIC support/test_paths.cc support/synthetic_track.cc)
 target_include_directories(gtos_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(gtos_test_support PUBLIC
-  GTOS_TEST_DATA_DIR="${GTOS_TEST_DATA}" GTOS_DEPLOY_DIR="${GTOS_DEPLOY_DIR}")
+  GTOS_TEST_DATA_DIR="${GTOS_TEST_DATA}" GTOS_DEPLOY_DIR="${GTOS_DEPLOY_DIR}"
+  GTOS_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
 target_link_libraries(gtos_test_support PUBLIC gtos_track gtos_core GTest::gtest
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 
@@ -26,7 +27,7 @@ if(GTOS_BUILD_TESTS)
   gtos_test(control_test SOURCES control/solo_laps_test.cc LIBS gtos_control)
   add_subdirectory(cli)
   # Areas with their own tests/<area>/CMakeLists.txt (using gtos_test()).
-  foreach(area io stats raceline planner opt game nn)
+  foreach(area io stats raceline planner opt game nn coordinator)
     if(NOT area IN_LIST GTOS_SKIP_AREAS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
       add_subdirectory(${area})
     endif()

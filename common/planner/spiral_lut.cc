@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <unistd.h>
 
 #include "common/core/error.h"
 
@@ -89,7 +90,8 @@ std::filesystem::path SpiralLut::DefaultPath() {
 void SpiralLut::Save(const std::filesystem::path& path) const {
   std::error_code ec;
   if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path(), ec);
-  const std::filesystem::path tmp = path.string() + ".partial";
+  // A temporary name of this process, renamed into place: concurrent builders never interleave.
+  const std::filesystem::path tmp = path.string() + ".partial-" + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(tmp.string() + ": cannot write the spiral table (check the cache folder)");

@@ -30,7 +30,7 @@ TEST(AllocationTest, PlanTrackStepAndScanAllocateNothing) {
   const TrackModel track = TrackModel::Load(testing::TrackDir("Spielberg"));
   const VehicleParams vp;
   const RaceLine line = PlannerLine(track, vp);
-  const SpiralLut& lut = SharedSpiralLut(testing::MakeTempDir("alloc") / "lut.bin");
+  const SpiralLut& lut = SharedSpiralLut(testing::TestLutPath());
   const LatticePlanner planner(track, line, lut, vp);
   World world(track, vp);
   const CarStart starts[2] = {Race::OnLine(line, 0.0, 0.0, 2.0), Race::OnLine(line, 5.0, 0.0, 2.0)};

@@ -31,7 +31,7 @@ struct Fixture {
   }();
   VehicleParams vehicle;
   RaceLine line = PlannerLine(track, vehicle);
-  const SpiralLut& lut = SharedSpiralLut(dir / "lut.bin");
+  const SpiralLut& lut = SharedSpiralLut(testing::TestLutPath());
   LatticePlanner planner{track, line, lut, vehicle};
   PlannerScratch scratch;
 

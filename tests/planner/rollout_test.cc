@@ -13,7 +13,7 @@
 namespace gtos {
 namespace {
 
-const SpiralLut& Lut() { return SharedSpiralLut(testing::MakeTempDir("rollout-lut") / "lut.bin"); }
+const SpiralLut& Lut() { return SharedSpiralLut(testing::TestLutPath()); }
 
 AgentParams Agent(std::array<double, 8> t) {
   AgentParams a;

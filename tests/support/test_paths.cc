@@ -9,6 +9,8 @@ std::filesystem::path GoldenDir() { return std::filesystem::path(GTOS_TEST_DATA_
 std::filesystem::path TracksDir() { return std::filesystem::path(GTOS_DEPLOY_DIR) / "tracks"; }
 std::filesystem::path TrackDir(const std::string& name) { return TracksDir() / name; }
 
+std::filesystem::path TestLutPath() { return std::filesystem::path(GTOS_TEST_CACHE_DIR) / "spiral_lut.bin"; }
+
 std::filesystem::path MakeTempDir(const std::string& tag) {
   static std::atomic<int> counter{0};
   auto dir = std::filesystem::temp_directory_path() /
