@@ -1,0 +1,76 @@
+// The coordinator's run configuration (DESIGN §7, STYLE §6): a typed struct with one section per
+// stage, loaded from strict YAML (an unknown section or key, a wrong type or an out-of-range value
+// is a one-line gtos::Error naming the file and the key), and written back into the run directory
+// in canonical form (every key, defaults included) with its SHA-256.
+//
+//   run:        { seed, track }
+//   synthesize: { generations, population, scenarios, segment_s, ... }   (issue 5)
+// Later stages (enumerate, train) add their sections here. Missing keys keep their defaults (the
+// paper's values); the canonical file records what was used.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace gtos::coord {
+
+struct RunSection {
+  std::uint64_t seed = 1;
+  // A track folder: a path (absolute, or relative to the working directory), or the name of a
+  // shipped track under deploy/tracks/.
+  std::string track = "Spielberg";
+  bool operator==(const RunSection&) const = default;
+};
+
+// Population synthesis (DESIGN §1): MO-CMA-ES over θ against a fixed scenario set.
+struct SynthesizeSection {
+  int generations = 50;    // optimizer generations, generation 0 = the initial population
+  int population = 100;    // genomes per generation (MO-CMA-ES μ)
+  int scenarios = 120;     // fixed (opponent θ, track section) scenarios per genome
+  double segment_s = 8.0;  // s, one rollout
+  // Scenario starts: the ego at a uniform random arc length of the planner line, the opponent
+  // on the line ahead (probability 1/2) or behind, at a uniform gap in [gap_min_m, gap_max_m];
+  // both start on the line at min(start_speed_mps, line speed there).
+  double gap_min_m = 3.0;
+  double gap_max_m = 8.0;
+  double start_speed_mps = 3.0;
+  double tau_max_s = 10.0;  // cap of one LiDAR step's time to collision in f_res
+  // Exploration bonus (DESIGN §1): per rollout, an overtake by the ego adds overtake_agg_bonus ·
+  // |f_agg|; a car–car collision of the ego adds crash_agg_bonus · |f_agg| and crash_res_bonus (s).
+  double overtake_agg_bonus = 0.1;
+  double crash_agg_bonus = 0.1;
+  double crash_res_bonus = 1.0;
+  double sigma0 = 0.2;  // initial MO-CMA-ES step size, in box widths
+  // Hypervolume reference in V = (f_agg m, f_res s): the worst values counted. The optimizer
+  // minimizes (−f_agg, −f_res) against (−ref_agg_m, −ref_res_s).
+  double ref_agg_m = -20.0;
+  double ref_res_s = 0.0;
+  // Sets (DESIGN §1): P_no radius (raw V), two disjoint k-DPP subsets of dpp_size each.
+  double d_near = 0.3;
+  int dpp_size = 20;
+  bool operator==(const SynthesizeSection&) const = default;
+};
+
+struct CoordinatorConfig {
+  RunSection run;
+  SynthesizeSection synthesize;
+
+  // Throws gtos::Error ("<where>: <section>.<key> ...") when a value is out of range.
+  void Validate(const std::string& where = "config") const;
+  bool operator==(const CoordinatorConfig&) const = default;
+};
+
+// Strict load; errors name the file and the key.
+CoordinatorConfig LoadConfig(const std::filesystem::path& path);
+CoordinatorConfig ParseConfig(const std::string& yaml_text, const std::string& where);
+
+// Canonical YAML: every section and key in a fixed order, doubles with 17 significant digits,
+// so ParseConfig(ToYaml(c)) == c and equal configs hash equally.
+std::string ToYaml(const CoordinatorConfig& config);
+std::string ConfigHash(const CoordinatorConfig& config);  // SHA-256 hex of ToYaml
+
+// Resolves run.track to a folder (see RunSection::track). Throws gtos::Error when none exists.
+std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir);
+
+}  // namespace gtos::coord

@@ -1,0 +1,109 @@
+// Genome evaluation for population synthesis (issue 5, DESIGN §1).
+//
+// A run has one fixed scenario set, drawn from the run seed (identical for every generation and
+// genome): scenario j = a random opponent θ (uniform in the planner box) and a random track
+// section (the ego at a uniform arc length of the planner line, the opponent a few metres ahead
+// or behind, see SynthesizeSection), with its own simulator seed. A genome plays each scenario
+// for segment_s seconds as car 0; its Objective-Space point V is the mean over scenarios of the
+// rollout's (f_agg, f_res) after the exploration bonus.
+//
+// The unit of work is an EvalTask (one genome × a list of scenarios) → EvalResult. It is a pure
+// function of the task and the EvalContext (track, line, scenario set, rollout settings): every
+// random draw comes from (run seed, stage, scenario index) through DeriveSeed, so the result
+// does not depend on the thread, process or host that computes it. This is the interface the
+// DDS executor (distributed issue) plugs into: it ships tasks and receives results.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "common/planner/agent.h"
+#include "common/planner/rollout.h"
+#include "common/planner/spiral_lut.h"
+#include "common/sim/vehicle.h"
+#include "common/track/track.h"
+#include "coordinator/config.h"
+
+namespace gtos::coord {
+
+// Stage ids for DeriveSeed(run seed, stage): every stage draws from its own stream.
+inline constexpr std::uint64_t kStageSynthesize = 5;
+
+struct Scenario {
+  AgentParams opponent;
+  double ego_s = 0.0;      // m, arc length on the planner line
+  double opp_offset = 0.0; // m, opponent's arc length minus the ego's (signed: + ahead)
+  double ego_v = 0.0, opp_v = 0.0;  // m/s start speeds
+  std::uint64_t sim_seed = 0;       // the world's seed (LiDAR noise)
+};
+
+// The run's scenario set: scenario j from Rng(DeriveSeed(DeriveSeed(seed, kStageSynthesize), j)).
+std::vector<Scenario> MakeScenarios(const SynthesizeSection& config, std::uint64_t run_seed,
+                                    const RaceLine& line);
+
+struct EvalTask {
+  std::uint64_t run_seed = 0;
+  int generation = 0;
+  int genome = 0;                 // index within the generation
+  AgentParams theta;              // the genome
+  std::vector<int> scenarios;     // indices into the scenario set, evaluated in this order
+};
+
+// One rollout's raw outcome for the ego (car 0).
+struct ScenarioOutcome {
+  double f_agg = 0.0;   // m (before the bonus)
+  double f_res = 0.0;   // s (before the bonus)
+  bool crash = false;          // any collision of the ego (wall or car)
+  bool crash_opponent = false; // a car–car collision of the ego
+  bool overtake = false;       // the ego moved ahead of the opponent at least once
+  bool operator==(const ScenarioOutcome&) const = default;
+};
+
+struct EvalResult {
+  int generation = 0;
+  int genome = 0;
+  std::vector<ScenarioOutcome> outcomes;  // one per task scenario, in task order
+  bool operator==(const EvalResult&) const = default;
+};
+
+struct BonusWeights {
+  double overtake_agg = 0.1, crash_agg = 0.1, crash_res = 1.0;
+};
+
+// The exploration bonus applied to one rollout (DESIGN §1): an overtake raises the rollout's
+// aggressiveness by overtake_agg (10 %) of its magnitude, f_agg += 0.1 |f_agg|; a crash into
+// the opponent raises it by crash_agg (10 %) and restraint by crash_res (1 s). Both events add up
+// (each 10 % of the raw |f_agg|). "Raise" is taken literally: a negative f_agg moves towards 0.
+std::array<double, 2> BonusedV(const ScenarioOutcome& o, const BonusWeights& w);
+
+// A genome's summary: V = mean of the bonused (f_agg, f_res); rates = fraction of scenarios.
+struct GenomeScore {
+  std::array<double, 2> v{0.0, 0.0};
+  double crash_rate = 0.0, overtake_rate = 0.0;
+};
+GenomeScore Score(const EvalResult& result, const BonusWeights& w);
+
+// What every evaluator shares, read-only: the constant model and the scenario set.
+struct EvalContext {
+  const TrackModel* track = nullptr;
+  const RaceLine* line = nullptr;
+  const SpiralLut* lut = nullptr;
+  VehicleParams vehicle;
+  RolloutConfig rollout;              // duration = segment_s, tau_max = tau_max_s
+  std::vector<Scenario> scenarios;
+};
+
+// One per thread: owns a Race (the mutable simulator and planner scratch).
+class Evaluator {
+ public:
+  explicit Evaluator(const EvalContext& context);
+  EvalResult Evaluate(const EvalTask& task);
+
+ private:
+  const EvalContext* ctx_;
+  Race race_;
+};
+
+}  // namespace gtos::coord

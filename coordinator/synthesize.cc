@@ -1,0 +1,452 @@
+#include "coordinator/synthesize.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "common/core/error.h"
+#include "common/core/random.h"
+#include "common/io/atomic_file.h"
+#include "common/opt/archive.h"
+#include "common/opt/bounds.h"
+#include "common/opt/exact_json.h"
+#include "common/opt/mo_cmaes.h"
+#include "common/opt/pareto.h"
+#include "common/planner/race_setup.h"
+#include "common/viz/plot.h"
+
+namespace gtos::coord {
+namespace fs = std::filesystem;
+namespace ej = opt::exact_json;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kStateVersion = 1;
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw Error(p.string() + ": cannot read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+opt::MoCmaesOptions OptimizerOptions(const CoordinatorConfig& c) {
+  const SynthesizeSection& s = c.synthesize;
+  opt::MoCmaesOptions o;
+  for (int i = 0; i < AgentParams::kDim; ++i) {
+    o.lower.push_back(AgentParams::Lower(i));
+    o.upper.push_back(AgentParams::Upper(i));
+  }
+  o.mu = s.population;
+  o.sigma0 = s.sigma0;
+  o.seed = DeriveSeed(DeriveSeed(c.run.seed, kStageSynthesize), 0x0C3A5ULL);
+  o.reference_point = {-s.ref_agg_m, -s.ref_res_s};
+  return o;
+}
+
+// --- state.json: optimizer + archive, exact ---------------------------------------------------
+
+json ArchiveToJson(const opt::Archive& a) {
+  json recs = json::array();
+  for (const opt::GenomeRecord& r : a.records()) {
+    recs.push_back({{"generation", r.generation},
+                    {"index", r.index},
+                    {"theta", ej::Doubles(r.theta)},
+                    {"v", ej::Doubles({r.v[0], r.v[1]})},
+                    {"crash_rate", ej::Double(r.crash_rate)},
+                    {"overtake_rate", ej::Double(r.overtake_rate)}});
+  }
+  return recs;
+}
+
+opt::Archive ArchiveFromJson(const json& recs, const std::string& where) {
+  opt::Archive a;
+  if (!recs.is_array()) throw Error(where + ": 'archive' must be an array");
+  for (const json& j : recs) {
+    opt::GenomeRecord r;
+    r.generation = static_cast<int>(ej::ReadInt(ej::Field(j, "generation", where), "generation"));
+    r.index = static_cast<int>(ej::ReadInt(ej::Field(j, "index", where), "index"));
+    r.theta = ej::ReadDoubles(ej::Field(j, "theta", where), "theta");
+    const std::vector<double> v = ej::ReadDoubles(ej::Field(j, "v", where), "v");
+    if (v.size() != 2) throw Error(where + ": archive record 'v' must have 2 entries");
+    r.v = {v[0], v[1]};
+    r.crash_rate = ej::ReadDouble(ej::Field(j, "crash_rate", where), "crash_rate");
+    r.overtake_rate = ej::ReadDouble(ej::Field(j, "overtake_rate", where), "overtake_rate");
+    a.Add(std::move(r));
+  }
+  return a;
+}
+
+void SaveState(const fs::path& path, const std::string& config_hash, const opt::MoCmaes& optimizer,
+               const opt::Archive& archive) {
+  json j = {{"version", kStateVersion},
+            {"config_sha256", config_hash},
+            {"optimizer", json::parse(optimizer.SaveState())},
+            {"archive", ArchiveToJson(archive)}};
+  io::WriteFileAtomic(path, j.dump() + "\n");
+}
+
+// --- progress ------------------------------------------------------------------------------
+
+std::string Clock(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  const long s = std::lround(seconds);
+  char buf[32];
+  if (s >= 3600) {
+    std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%02ld:%02ld", s / 60, s % 60);
+  }
+  return buf;
+}
+
+class ProgressBar {
+ public:
+  ProgressBar(bool enabled, int generation, int generations)
+      : enabled_(enabled), tty_(enabled && isatty(STDERR_FILENO)), gen_(generation), gens_(generations),
+        t0_(std::chrono::steady_clock::now()) {}
+
+  void Update(int done, int total) {
+    if (!tty_) return;
+    const double el = Elapsed();
+    const double rate = el > 0 ? done / el : 0.0;
+    const double eta = rate > 0 ? (total - done) / rate : std::numeric_limits<double>::quiet_NaN();
+    constexpr int kWidth = 30;
+    const int filled = total > 0 ? done * kWidth / total : kWidth;
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.resize(kWidth, '.');
+    std::fprintf(stderr, "\rsynthesize gen %d/%d [%s] %d/%d genomes  %.2f genomes/s  ETA %s   ", gen_ + 1, gens_,
+                 bar.c_str(), done, total, rate, Clock(eta).c_str());
+    std::fflush(stderr);
+  }
+
+  void Finish(int total, double archive_hv, const GenerationStats& st) {
+    if (!enabled_) return;
+    if (tty_) std::fputc('\n', stderr);
+    const double el = Elapsed();
+    std::fprintf(stderr,
+                 "synthesize gen %d/%d: %d genomes in %s (%.2f genomes/s); mean V = (%.3f m, %.3f s), crash %.2f, "
+                 "overtake %.2f, front hypervolume %.4g m*s\n",
+                 gen_ + 1, gens_, total, Clock(el).c_str(), el > 0 ? total / el : 0.0, st.mean_f_agg, st.mean_f_res,
+                 st.crash_rate, st.overtake_rate, archive_hv);
+    std::fflush(stderr);
+  }
+
+ private:
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  bool enabled_, tty_;
+  int gen_, gens_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+// --- statistics and outputs ----------------------------------------------------------------
+
+std::vector<GenerationStats> History(const opt::Archive& archive, const opt::MoCmaes& optimizer) {
+  std::vector<GenerationStats> out;
+  const auto& hist = optimizer.history();
+  for (const opt::MoGenerationRecord& h : hist) {
+    GenerationStats st;
+    st.generation = h.generation;
+    st.archive_hypervolume = h.archive_hypervolume;
+    st.population_hypervolume = h.population_hypervolume;
+    int n = 0;
+    st.best_f_agg = st.best_f_res = -std::numeric_limits<double>::infinity();
+    for (const opt::GenomeRecord& r : archive.records()) {
+      if (r.generation != h.generation) continue;
+      ++n;
+      st.mean_f_agg += r.v[0];
+      st.mean_f_res += r.v[1];
+      st.best_f_agg = std::max(st.best_f_agg, r.v[0]);
+      st.best_f_res = std::max(st.best_f_res, r.v[1]);
+      st.crash_rate += r.crash_rate;
+      st.overtake_rate += r.overtake_rate;
+    }
+    if (n > 0) {
+      st.mean_f_agg /= n;
+      st.mean_f_res /= n;
+      st.crash_rate /= n;
+      st.overtake_rate /= n;
+    }
+    out.push_back(st);
+  }
+  return out;
+}
+
+std::string Num(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", x);
+  return buf;
+}
+
+void WritePopulationCsv(const fs::path& path, const opt::Archive& archive, const opt::PopulationSets& sets) {
+  const int n = archive.size();
+  std::vector<char> pf(static_cast<std::size_t>(n)), no(pf), d1(pf), d2(pf);
+  for (int i : sets.pareto) pf[static_cast<std::size_t>(i)] = 1;
+  for (int i : sets.near_optimal) no[static_cast<std::size_t>(i)] = 1;
+  if (sets.dpp.size() > 0) for (int i : sets.dpp[0]) d1[static_cast<std::size_t>(i)] = 1;
+  if (sets.dpp.size() > 1) for (int i : sets.dpp[1]) d2[static_cast<std::size_t>(i)] = 1;
+  std::string out = "id,generation,index";
+  for (const char* name : AgentParams::kNames) out += std::string(",") + name;
+  out += ",f_agg_m,f_res_s,crash_rate,overtake_rate,p_pf,p_no,p_dpp1,p_dpp2\n";
+  for (int i = 0; i < n; ++i) {
+    const opt::GenomeRecord& r = archive[i];
+    out += std::to_string(i) + "," + std::to_string(r.generation) + "," + std::to_string(r.index);
+    for (double t : r.theta) out.append(",").append(Num(t));
+    for (double x : {r.v[0], r.v[1], r.crash_rate, r.overtake_rate}) out.append(",").append(Num(x));
+    const std::size_t k = static_cast<std::size_t>(i);
+    for (const std::vector<char>* f : {&pf, &no, &d1, &d2}) out += (*f)[k] ? ",1" : ",0";
+    out += "\n";
+  }
+  io::WriteFileAtomic(path, out);
+}
+
+void WriteFigures(const fs::path& dir, const opt::Archive& archive, const opt::PopulationSets& sets,
+                  const std::vector<GenerationStats>& hist) {
+  fs::create_directories(dir);
+  std::vector<double> g, ma, ba, mr, br, cr, ov, hv;
+  for (const GenerationStats& s : hist) {
+    g.push_back(s.generation);
+    ma.push_back(s.mean_f_agg);
+    ba.push_back(s.best_f_agg);
+    mr.push_back(s.mean_f_res);
+    br.push_back(s.best_f_res);
+    cr.push_back(s.crash_rate);
+    ov.push_back(s.overtake_rate);
+    hv.push_back(s.archive_hypervolume);
+  }
+  const Rgb blue{31, 119, 180}, orange{255, 127, 14}, green{44, 160, 44}, red{214, 39, 40}, grey{170, 170, 170},
+      purple{148, 103, 189};
+  std::vector<Plot> panels;
+  Plot agg("Aggressiveness per generation", "generation", "f_agg (m)");
+  agg.Line("mean", g, ma, blue);
+  agg.Line("best", g, ba, orange);
+  panels.push_back(agg);
+  Plot res("Restraint per generation", "generation", "f_res (s)");
+  res.Line("mean", g, mr, blue);
+  res.Line("best", g, br, orange);
+  panels.push_back(res);
+  Plot rates("Crash and overtake rates", "generation", "rate (fraction of scenarios)");
+  rates.Line("crash rate", g, cr, red);
+  rates.Line("overtake rate", g, ov, green);
+  rates.SetYRange(0.0, 1.0);
+  panels.push_back(rates);
+  Plot hvp("Hypervolume of the front of P_all", "generation", "hypervolume (m*s)");
+  hvp.Line("front of P_all", g, hv, purple);
+  panels.push_back(hvp);
+  SavePlots(dir / "cmaes_progress.png", panels, 2, 760, 520);
+
+  auto xy = [&](const std::vector<int>& ids, std::vector<double>* x, std::vector<double>* y) {
+    for (int i : ids) {
+      x->push_back(archive[i].v[0]);
+      y->push_back(archive[i].v[1]);
+    }
+  };
+  Plot os("Objective Space: P_all, P_no, P_pf, DPP subsets", "f_agg (m)", "f_res (s)");
+  std::vector<int> all(static_cast<std::size_t>(archive.size()));
+  for (int i = 0; i < archive.size(); ++i) all[static_cast<std::size_t>(i)] = i;
+  std::vector<double> x, y;
+  xy(all, &x, &y);
+  os.Scatter("P_all (" + std::to_string(all.size()) + ")", x, y, grey, 2);
+  x.clear();
+  y.clear();
+  xy(sets.near_optimal, &x, &y);
+  os.Scatter("P_no (" + std::to_string(sets.near_optimal.size()) + ")", x, y, blue, 3);
+  x.clear();
+  y.clear();
+  xy(sets.pareto, &x, &y);
+  os.Scatter("P_pf (" + std::to_string(sets.pareto.size()) + ")", x, y, red, 4);
+  const Rgb dpp_colors[2] = {green, orange};
+  for (std::size_t s = 0; s < sets.dpp.size() && s < 2; ++s) {
+    x.clear();
+    y.clear();
+    xy(sets.dpp[s], &x, &y);
+    os.Scatter("P_DPP" + std::to_string(s + 1) + " (" + std::to_string(sets.dpp[s].size()) + ")", x, y,
+               dpp_colors[s], 7, /*hollow=*/true);
+  }
+  SavePlots(dir / "objective_space.png", {os}, 1, 1000, 760);
+}
+
+void WriteSummary(const fs::path& path, const std::vector<GenerationStats>& hist, const opt::Archive& archive,
+                  const opt::PopulationSets& sets, const std::string& sets_error) {
+  json gens = json::array();
+  for (const GenerationStats& s : hist) {
+    gens.push_back({{"generation", s.generation},
+                    {"mean_f_agg_m", s.mean_f_agg},
+                    {"mean_f_res_s", s.mean_f_res},
+                    {"best_f_agg_m", s.best_f_agg},
+                    {"best_f_res_s", s.best_f_res},
+                    {"crash_rate", s.crash_rate},
+                    {"overtake_rate", s.overtake_rate},
+                    {"archive_hypervolume", s.archive_hypervolume},
+                    {"population_hypervolume", s.population_hypervolume}});
+  }
+  json dpp = json::array();
+  for (const auto& d : sets.dpp) dpp.push_back(d.size());
+  json j = {{"generations", gens},
+            {"p_all", archive.size()},
+            {"p_pf", sets.pareto.size()},
+            {"p_no", sets.near_optimal.size()},
+            {"p_dpp", dpp}};
+  if (!sets_error.empty()) j["sets_error"] = sets_error;
+  io::WriteJsonAtomic(path, j);
+}
+
+}  // namespace
+
+void PrepareRunDir(const CoordinatorConfig& config, const fs::path& run_dir) {
+  config.Validate();
+  std::error_code ec;
+  fs::create_directories(run_dir, ec);
+  if (ec || !fs::is_directory(run_dir)) {
+    throw Error(run_dir.string() + ": cannot create the run directory (" + ec.message() + ")");
+  }
+  const std::string yaml = ToYaml(config);
+  const std::string hash = ConfigHash(config);
+  const fs::path hash_file = run_dir / "config.sha256";
+  if (fs::exists(hash_file)) {
+    std::string old = ReadText(hash_file);
+    old = old.substr(0, old.find_first_of(" \n"));
+    if (old != hash) {
+      throw Error(run_dir.string() + ": the run directory holds another config (sha256 " + old.substr(0, 12) +
+                  "..., this one " + hash.substr(0, 12) + "...); use a new --run-dir or the same config");
+    }
+  }
+  io::WriteFileAtomic(run_dir / "config.yaml", yaml);
+  io::WriteFileAtomic(hash_file, hash + "  config.yaml\n");
+}
+
+SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOptions& options) {
+  config.Validate();
+  const SynthesizeSection& sc = config.synthesize;
+  const std::string hash = ConfigHash(config);
+  const fs::path stage_dir = options.run_dir / "synthesize";
+  fs::create_directories(stage_dir);
+  const fs::path state_path = stage_dir / "state.json";
+
+  // The constant model.
+  const fs::path track_dir = ResolveTrack(config.run.track, options.deploy_dir);
+  const TrackModel track = TrackModel::Load(track_dir);
+  EvalContext ctx;
+  ctx.vehicle = VehicleParams{};
+  const RaceLine line = PlannerLine(track, ctx.vehicle);
+  ctx.track = &track;
+  ctx.line = &line;
+  ctx.lut = &SharedSpiralLut(options.lut_path, [](const std::string& m) {
+    std::fprintf(stderr, "gtos-coordinator: %s\n", m.c_str());
+  });
+  ctx.rollout.duration = sc.segment_s;
+  ctx.rollout.tau_max = sc.tau_max_s;
+  ctx.scenarios = MakeScenarios(sc, config.run.seed, line);
+  const BonusWeights bonus{sc.overtake_agg_bonus, sc.crash_agg_bonus, sc.crash_res_bonus};
+
+  // Fresh start or resume.
+  opt::MoCmaes optimizer(OptimizerOptions(config));
+  opt::Archive archive;
+  if (fs::exists(state_path)) {
+    const std::string where = state_path.string();
+    const json j = ej::Parse(ReadText(state_path), where);
+    if (ej::ReadInt(ej::Field(j, "version", where), "version") != kStateVersion) throw Error(where + ": unsupported state version");
+    if (ej::Field(j, "config_sha256", where).get<std::string>() != hash) {
+      throw Error(where + ": state of another config; use a new --run-dir");
+    }
+    optimizer = opt::MoCmaes::RestoreState(ej::Field(j, "optimizer", where).dump());
+    archive = ArchiveFromJson(ej::Field(j, "archive", where), where);
+  }
+
+  SynthesisSummary summary;
+  std::unique_ptr<Executor> executor =
+      options.executor ? options.executor(ctx) : std::make_unique<ThreadPoolExecutor>(ctx, options.workers);
+  std::vector<int> all_scenarios(static_cast<std::size_t>(sc.scenarios));
+  for (int j = 0; j < sc.scenarios; ++j) all_scenarios[static_cast<std::size_t>(j)] = j;
+  std::vector<EvalTask> tasks(static_cast<std::size_t>(sc.population));
+  while (optimizer.generation() < sc.generations &&
+         (options.max_generations < 0 || summary.generations_run < options.max_generations)) {
+    const int g = optimizer.generation();
+    for (int i = 0; i < sc.population; ++i) {
+      EvalTask& t = tasks[static_cast<std::size_t>(i)];
+      t.run_seed = config.run.seed;
+      t.generation = g;
+      t.genome = i;
+      const Eigen::VectorXd x = optimizer.Candidate(i);
+      for (int k = 0; k < AgentParams::kDim; ++k) {
+        t.theta.theta[k] = std::clamp(x[k], AgentParams::Lower(k), AgentParams::Upper(k));
+      }
+      t.scenarios = all_scenarios;
+    }
+    ProgressBar bar(options.progress, g, sc.generations);
+    const std::vector<EvalResult> results =
+        executor->Run(tasks, [&](int done, int total) { bar.Update(done, total); });
+    for (int i = 0; i < sc.population; ++i) {
+      const EvalResult& r = results[static_cast<std::size_t>(i)];
+      if (r.generation != g || r.genome != i || r.outcomes.size() != all_scenarios.size()) {
+        throw Error("synthesize: executor returned a result for (generation " + std::to_string(r.generation) +
+                    ", genome " + std::to_string(r.genome) + ") in place of (" + std::to_string(g) + ", " +
+                    std::to_string(i) + ")");
+      }
+      const GenomeScore s = Score(r, bonus);
+      opt::GenomeRecord rec;
+      rec.generation = g;
+      rec.index = i;
+      rec.theta.assign(tasks[static_cast<std::size_t>(i)].theta.theta.begin(),
+                       tasks[static_cast<std::size_t>(i)].theta.theta.end());
+      rec.v = {s.v[0], s.v[1]};
+      rec.crash_rate = s.crash_rate;
+      rec.overtake_rate = s.overtake_rate;
+      archive.Add(std::move(rec));
+      optimizer.Tell(g, i, {-s.v[0], -s.v[1]});
+    }
+    SaveState(state_path, hash, optimizer, archive);
+    ++summary.generations_run;
+    const std::vector<GenerationStats> hist = History(archive, optimizer);
+    bar.Finish(sc.population, hist.back().archive_hypervolume, hist.back());
+  }
+  summary.generations_done = optimizer.generation();
+  summary.history = History(archive, optimizer);
+  if (optimizer.generation() < sc.generations) return summary;
+
+  // Sets and outputs.
+  opt::SetsOptions so;
+  so.d_near = sc.d_near;
+  so.dpp.k = sc.dpp_size;
+  so.dpp.count = 2;
+  so.seed = DeriveSeed(DeriveSeed(config.run.seed, kStageSynthesize), 0xD99ULL);
+  opt::PopulationSets sets;
+  std::string sets_error;
+  try {
+    sets = opt::ComputeSets(archive, so);
+  } catch (const Error& e) {
+    sets_error = e.what();
+    const Eigen::MatrixXd v = archive.ObjectiveSpace();
+    sets.pareto = opt::ParetoFront(-v);
+    sets.near_optimal = opt::NearOptimal(v, sets.pareto, sc.d_near);
+    sets.dpp.clear();
+  }
+  WritePopulationCsv(options.run_dir / "population.csv", archive, sets);
+  WriteFigures(options.run_dir / "figures", archive, sets, summary.history);
+  WriteSummary(stage_dir / "summary.json", summary.history, archive, sets, sets_error);
+  summary.p_all = archive.size();
+  summary.p_pf = static_cast<int>(sets.pareto.size());
+  summary.p_no = static_cast<int>(sets.near_optimal.size());
+  for (const auto& d : sets.dpp) summary.dpp_sizes.push_back(static_cast<int>(d.size()));
+  if (!sets_error.empty()) {
+    throw Error("synthesize: population.csv and figures written without DPP subsets: " + sets_error +
+                " (P_no has " + std::to_string(sets.near_optimal.size()) + " points; raise synthesize.d_near or "
+                "generations, or lower synthesize.dpp_size)");
+  }
+  summary.finished = true;
+  return summary;
+}
+
+}  // namespace gtos::coord

@@ -1,0 +1,63 @@
+// The population-synthesis stage (issue 5): MO-CMA-ES over θ, one generation = one batch of
+// EvalTasks, every genome archived (P_all), then the sets P_pf, P_no, P_DPP1, P_DPP2.
+//
+// Run directory (DESIGN §7):
+//   config.yaml, config.sha256        the effective config (PrepareRunDir)
+//   synthesize/state.json             after each generation, atomically: optimizer state and
+//                                      archive (exact hex floats), so a killed run resumes at the
+//                                      last finished generation and ends with identical outputs
+//   synthesize/summary.json           per generation: mean/best V, rates, hypervolumes; set sizes
+//   population.csv                    P_all: id, generation, index, θ, V, rates, set flags
+//   figures/cmaes_progress.png        objectives, crash and overtake rates, hypervolume per generation
+//   figures/objective_space.png       P_all, P_no, P_pf and the DPP subsets in V
+// Every output is a deterministic function of the config: the same bytes for any number of
+// workers and across resumes.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coordinator/config.h"
+#include "coordinator/executor.h"
+
+namespace gtos::coord {
+
+// Creates the run directory and writes config.yaml + config.sha256; if the directory already
+// holds a config with another hash, throws gtos::Error (a run directory belongs to one config).
+void PrepareRunDir(const CoordinatorConfig& config, const std::filesystem::path& run_dir);
+
+using ExecutorFactory = std::function<std::unique_ptr<Executor>(const EvalContext&)>;
+
+struct SynthesisOptions {
+  std::filesystem::path run_dir;
+  std::filesystem::path deploy_dir;   // where shipped tracks live (run.track by name)
+  std::filesystem::path lut_path;     // spiral table; empty: SpiralLut::DefaultPath()
+  int workers = 2;                    // thread pool size when `executor` is empty
+  ExecutorFactory executor;           // empty: ThreadPoolExecutor(workers)
+  int max_generations = -1;           // run at most this many generations in this call (tests)
+  bool progress = true;               // progress bar / per-generation lines on stderr
+};
+
+struct GenerationStats {
+  int generation = 0;
+  double mean_f_agg = 0, mean_f_res = 0, best_f_agg = 0, best_f_res = 0;  // m, s
+  double crash_rate = 0, overtake_rate = 0;  // means over the generation's genomes
+  double archive_hypervolume = 0;            // of the front of P_all, m·s, w.r.t. the reference
+  double population_hypervolume = 0;
+};
+
+struct SynthesisSummary {
+  bool finished = false;       // all configured generations done and outputs written
+  int generations_done = 0;
+  int generations_run = 0;     // in this call
+  std::vector<GenerationStats> history;
+  int p_all = 0, p_pf = 0, p_no = 0;
+  std::vector<int> dpp_sizes;
+};
+
+SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOptions& options);
+
+}  // namespace gtos::coord

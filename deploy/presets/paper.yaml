@@ -1,0 +1,26 @@
+# Paper preset: the sizes of Zheng et al. (AAMAS 2024) for population synthesis: generations of
+# 100 genomes, each against the same 120 random (opponent theta, track section) scenarios of 8 s;
+# Pareto front, near-optimal set (d_near = 0.3) and two disjoint DPP subsets of N = 20.
+#   build/bin/gtos-coordinator run --config deploy/presets/paper.yaml --run-dir runs/paper --stages synthesize
+# The paper does not state its number of generations; 50 is GTOS's choice (see coordinator/README.md
+# for the measured cost per generation).
+run:
+  seed: 1
+  track: Spielberg
+synthesize:
+  generations: 50
+  population: 100
+  scenarios: 120
+  segment_s: 8.0
+  gap_min_m: 3.0
+  gap_max_m: 8.0
+  start_speed_mps: 3.0
+  tau_max_s: 10.0
+  overtake_agg_bonus: 0.1
+  crash_agg_bonus: 0.1
+  crash_res_bonus: 1.0
+  sigma0: 0.2
+  ref_agg_m: -20.0
+  ref_res_s: 0.0
+  d_near: 0.3
+  dpp_size: 20

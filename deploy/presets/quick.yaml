@@ -1,0 +1,23 @@
+# Quick preset: population synthesis in a few minutes on 2 cores (measured: see coordinator/README.md).
+# Smaller than the paper (paper.yaml) in every size except the segment length.
+#   build/bin/gtos-coordinator run --config deploy/presets/quick.yaml --run-dir runs/quick --stages synthesize
+run:
+  seed: 1
+  track: Spielberg
+synthesize:
+  generations: 8        # optimizer generations (0 = the initial population)
+  population: 16        # genomes per generation (MO-CMA-ES mu)
+  scenarios: 12         # fixed (random opponent theta, random track section) scenarios per genome
+  segment_s: 8.0        # s per rollout (the paper's T/m)
+  gap_min_m: 3.0        # opponent start gap, ahead or behind (m)
+  gap_max_m: 8.0
+  start_speed_mps: 3.0  # both cars start at min(this, line speed)
+  tau_max_s: 10.0       # cap of one step's time to collision in f_res
+  overtake_agg_bonus: 0.1
+  crash_agg_bonus: 0.1
+  crash_res_bonus: 1.0
+  sigma0: 0.2           # initial step size, in box widths
+  ref_agg_m: -20.0      # hypervolume reference in V (worst f_agg counted, m)
+  ref_res_s: 0.0        # (worst f_res counted, s)
+  d_near: 0.3           # P_no radius in raw V
+  dpp_size: 5           # points per DPP subset (two disjoint subsets)

@@ -1,0 +1,124 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "common/core/error.h"
+#include "common/io/sha256.h"
+#include "coordinator/config.h"
+#include "coordinator/synthesize.h"
+#include "tests/support/test_paths.h"
+
+namespace gtos::coord {
+namespace {
+
+// The message of the gtos::Error thrown by parsing `yaml`, or "" when it parses.
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    ParseConfig(yaml, "cfg.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void ExpectOneLineError(const std::string& yaml, const std::string& key, const std::string& what) {
+  const std::string msg = ErrorOf(yaml);
+  ASSERT_FALSE(msg.empty()) << yaml;
+  EXPECT_EQ(msg.rfind("cfg.yaml: ", 0), 0u) << msg;  // names the file first
+  EXPECT_NE(msg.find(key), std::string::npos) << msg;
+  EXPECT_NE(msg.find(what), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+}
+
+TEST(ConfigTest, EmptyFileGivesThePapersDefaults) {
+  const CoordinatorConfig c = ParseConfig("", "cfg.yaml");
+  EXPECT_EQ(c.synthesize.population, 100);
+  EXPECT_EQ(c.synthesize.scenarios, 120);
+  EXPECT_EQ(c.synthesize.segment_s, 8.0);
+  EXPECT_EQ(c.synthesize.dpp_size, 20);
+  EXPECT_EQ(c.synthesize.d_near, 0.3);
+  EXPECT_EQ(c.synthesize.overtake_agg_bonus, 0.1);
+  EXPECT_EQ(c.synthesize.crash_agg_bonus, 0.1);
+  EXPECT_EQ(c.synthesize.crash_res_bonus, 1.0);
+  EXPECT_EQ(c.run.track, "Spielberg");
+}
+
+TEST(ConfigTest, UnknownKeysAndSectionsAreRejected) {
+  ExpectOneLineError("synthesize:\n  populaton: 10\n", "synthesize.populaton", "unknown key");
+  ExpectOneLineError("run:\n  sed: 3\n", "run.sed", "unknown key");
+  ExpectOneLineError("enumerate:\n  pairs: 3\n", "'enumerate'", "unknown section");
+}
+
+TEST(ConfigTest, WrongTypesAreRejected) {
+  ExpectOneLineError("synthesize:\n  population: many\n", "synthesize.population", "expected an integer");
+  ExpectOneLineError("synthesize:\n  population: 10.5\n", "synthesize.population", "expected an integer");
+  ExpectOneLineError("synthesize:\n  segment_s: fast\n", "synthesize.segment_s", "expected a number");
+  ExpectOneLineError("run:\n  seed: -1\n", "run.seed", "expected an integer");
+  ExpectOneLineError("synthesize:\n  population: [1, 2]\n", "synthesize.population", "scalar");
+  ExpectOneLineError("synthesize: 3\n", "'synthesize'", "mapping");
+  ExpectOneLineError("run: {seed: 1\n", "cfg.yaml", "malformed YAML");
+}
+
+TEST(ConfigTest, OutOfRangeValuesAreRejected) {
+  ExpectOneLineError("synthesize:\n  population: 1\n", "synthesize.population", "outside [2, 100000]");
+  ExpectOneLineError("synthesize:\n  generations: 0\n", "synthesize.generations", "outside");
+  ExpectOneLineError("synthesize:\n  segment_s: 0\n", "synthesize.segment_s", "outside");
+  ExpectOneLineError("synthesize:\n  d_near: -0.1\n", "synthesize.d_near", "outside");
+  ExpectOneLineError("synthesize:\n  sigma0: .nan\n", "synthesize.sigma0", "outside");
+  ExpectOneLineError("synthesize:\n  gap_min_m: 9\n  gap_max_m: 4\n", "synthesize.gap_min_m", "exceeds");
+  ExpectOneLineError("run:\n  track: ''\n", "run.track", "empty");
+  CoordinatorConfig c;
+  c.synthesize.dpp_size = 0;
+  EXPECT_THROW(c.Validate(), Error);
+}
+
+TEST(ConfigTest, CanonicalYamlRoundTripsAndHashes) {
+  CoordinatorConfig c;
+  c.run.seed = 12345678901234ULL;
+  c.run.track = "a \"quoted\" \\ path";
+  c.synthesize.segment_s = 0.1 + 0.2;  // not a short decimal: needs 17 digits
+  c.synthesize.population = 7;
+  const std::string yaml = ToYaml(c);
+  EXPECT_TRUE(ParseConfig(yaml, "canonical") == c) << yaml;
+  EXPECT_EQ(ConfigHash(c), io::Sha256Hex(yaml));
+  CoordinatorConfig d = c;
+  d.synthesize.dpp_size = 19;
+  EXPECT_NE(ConfigHash(c), ConfigHash(d));
+  EXPECT_EQ(ConfigHash(c), ConfigHash(ParseConfig(yaml, "canonical")));
+}
+
+TEST(ConfigTest, PresetsLoad) {
+  const auto presets = testing::TracksDir().parent_path() / "presets";
+  const CoordinatorConfig paper = LoadConfig(presets / "paper.yaml");
+  EXPECT_EQ(paper.synthesize.population, 100);
+  EXPECT_EQ(paper.synthesize.scenarios, 120);
+  EXPECT_EQ(paper.synthesize.segment_s, 8.0);
+  EXPECT_EQ(paper.synthesize.dpp_size, 20);
+  EXPECT_EQ(paper.synthesize.d_near, 0.3);
+  const CoordinatorConfig quick = LoadConfig(presets / "quick.yaml");
+  EXPECT_EQ(quick.run.track, "Spielberg");
+  EXPECT_NO_THROW(ResolveTrack(quick.run.track, testing::TracksDir().parent_path()));
+  EXPECT_THROW(ResolveTrack("NoSuchTrack", testing::TracksDir().parent_path()), Error);
+  EXPECT_THROW(LoadConfig(presets / "missing.yaml"), Error);
+}
+
+TEST(ConfigTest, RunDirRecordsTheConfigAndRefusesAnother) {
+  const auto dir = testing::MakeTempDir("coord-config") / "run";
+  CoordinatorConfig c;
+  c.synthesize.population = 10;
+  PrepareRunDir(c, dir);
+  const CoordinatorConfig back = LoadConfig(dir / "config.yaml");
+  EXPECT_TRUE(back == c);
+  std::ifstream in(dir / "config.sha256");
+  std::string hash;
+  in >> hash;
+  EXPECT_EQ(hash, io::Sha256File(dir / "config.yaml"));
+  EXPECT_NO_THROW(PrepareRunDir(c, dir));  // the same config again: fine (resume)
+  CoordinatorConfig other = c;
+  other.run.seed = 2;
+  EXPECT_THROW(PrepareRunDir(other, dir), Error);
+}
+
+}  // namespace
+}  // namespace gtos::coord
