@@ -133,6 +133,8 @@ std::function<int()> RegisterRaceline(CLI::App* app) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   app->add_option("--max-iterations", a->opt.iters_max, "Most IQP re-linearizations")
       ->check(CLI::Range(3, 200))->capture_default_str();
+  app->add_option("--patience", a->opt.patience, "Exact-IQP steps without improvement before stopping")
+      ->check(CLI::Range(1, 100))->capture_default_str();
   app->add_option("--output-step", a->opt.output_step, "Spacing of the written line (m)")
       ->check(CLI::Range(0.01, 2.0))->capture_default_str();
   app->add_option("--v-cap", a->profile.v_cap, "Speed cap of the velocity profile (m/s)")

@@ -17,7 +17,10 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Extra clearance demanded at the knots, so that the spline between knots (0.4 m apart, bending
 // at most ~1/m) keeps the margin: the chord sag is h²κ/8 ≈ 0.02 m at worst, mostly much less.
-constexpr double kKnotSlack = 0.01;
+constexpr double kKnotSlack = 0.015;
+// An iterate counts as keeping the clearance when no point between its knots is closer to a wall
+// than the clearance by more than this (the map's pixels make the wall distance itself jump).
+constexpr double kClearTol = 0.003;
 
 void LeftNormals(const ClosedCubicSpline& sp, std::vector<double>* nx, std::vector<double>* ny) {
   const int n = sp.size();
@@ -41,6 +44,7 @@ void MinCurvatureOptions::Validate() const {
   if (!(safety_margin >= 0.0 && safety_margin <= 2.0)) bad("safety_margin", "must be in [0, 2] m");
   if (!(curvature_limit > 0.0)) bad("curvature_limit", "must be > 0 rad/m");
   if (patience < 1) bad("patience", "must be >= 1");
+  if (iters_exact < 1) bad("iters_exact", "must be >= 1");
   if (iters_min < 1 || iters_max < iters_min) bad("iters_min/iters_max", "need 1 <= iters_min <= iters_max");
   if (!(curvature_error_allowed > 0.0)) bad("curvature_error_allowed", "must be > 0 rad/m");
   if (!(corridor_search > 0.0)) bad("corridor_search", "must be > 0 m");
@@ -310,7 +314,8 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
     slack_l.assign(ref.x.size(), kKnotSlack);
     slack_r.assign(ref.x.size(), kKnotSlack);
   }
-  for (int k = 1; k <= o.iters_max; ++k) {
+  const int iters_this_phase = phase == 1 ? o.iters_max : o.iters_exact;
+  for (int k = 1; k <= iters_this_phase; ++k) {
     const int n = static_cast<int>(ref.x.size());
     for (std::vector<double>* sl : {&slack_l, &slack_r}) {
       if (static_cast<int>(sl->size()) == n) continue;  // re-sampling changed the count: map by index
@@ -410,7 +415,7 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
     const int k_min = phase == 1 ? o.iters_min : 1;
     // Clearance between the knots (the QP constrains the knots only) and the true objective
     // ∫κ² ds of this iterate; the best clear, accurate iterate is the result.
-    bool clear = true;
+    double max_deficit = 0.0;
     const ClosedCubicSpline sp(px, py);
     const std::vector<double> seg = sp.SegmentLengths();
     double objective = 0.0;
@@ -427,17 +432,18 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
       if (deficit_l > 0.0) {
         slack_l[i] += deficit_l + 0.002;
         slack_l[(i + 1) % n] += deficit_l + 0.002;
-        clear = false;
       }
       if (deficit_r > 0.0) {
         slack_r[i] += deficit_r + 0.002;
         slack_r[(i + 1) % n] += deficit_r + 0.002;
-        clear = false;
       }
+      max_deficit = std::max({max_deficit, deficit_l, deficit_r});
       const double kk = sp.KnotCurvature(i);
       objective += kk * kk * 0.5 * (seg[i] + seg[(i + n - 1) % n]);
     }
     res.iterations.back().true_objective = objective;
+    res.iterations.back().clearance_deficit = max_deficit;
+    const bool clear = max_deficit <= kClearTol;
     const bool accurate = k >= k_min && q.curvature_error <= o.curvature_error_allowed;
     if (accurate && clear && objective < best_objective) {
       best_objective = objective;

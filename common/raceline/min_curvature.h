@@ -35,7 +35,8 @@ struct MinCurvatureOptions {
   double safety_margin = 0.12;        // m beyond half the car width (VehicleParams::width / 2)
   double curvature_limit = 1.0;       // rad/m (the F1TENTH car turns at most ~1.35 rad/m)
   int iters_min = 3;                  // TUM iqp_iters_min
-  int iters_max = 40;                 // per phase
+  int iters_max = 40;                 // of phase 1
+  int iters_exact = 10;               // of phase 2
   // Phase 1 (TUM): IQP with x', y' frozen, damped for iters_min steps, until its curvature error
   // is below the tolerance; it finds the outside-inside-outside line of a corner. Phase 2: the
   // exact first-order linearisation from there (the true stationary point of Σκ²), with a trust
@@ -107,6 +108,7 @@ struct MinCurvatureIteration {
   double max_abs_alpha = 0.0;     // m
   double objective = 0.0;         // Σ κ_lin² of the QP
   double true_objective = 0.0;    // ∫ κ² ds of the spline through the new points (1/m)
+  double clearance_deficit = 0.0; // m, worst approach below the clearance between the knots
 };
 
 struct MinCurvatureResult {

@@ -1,5 +1,5 @@
 gtos_test(raceline_test
-  SOURCES sparse_qp_test.cc min_curvature_test.cc
+  SOURCES sparse_qp_test.cc min_curvature_test.cc shipped_tracks_test.cc
   LIBS gtos_raceline gtos_control Eigen3::Eigen)
 
 # The command as a user runs it: JSON figures, and one-line errors on bad input.
