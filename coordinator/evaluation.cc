@@ -66,6 +66,10 @@ Evaluator::Evaluator(const EvalContext& context)
     : ctx_(&context), race_(*context.track, *context.line, *context.lut, context.vehicle) {}
 
 EvalResult Evaluator::Evaluate(const EvalTask& task) {
+  if (task.run_seed != ctx_->run_seed) {
+    throw Error("evaluation: task of run seed " + std::to_string(task.run_seed) + " on a scenario set of seed " +
+                std::to_string(ctx_->run_seed));
+  }
   EvalResult r;
   r.generation = task.generation;
   r.genome = task.genome;

@@ -44,7 +44,7 @@ std::vector<Scenario> MakeScenarios(const SynthesizeSection& config, std::uint64
                                     const RaceLine& line);
 
 struct EvalTask {
-  std::uint64_t run_seed = 0;
+  std::uint64_t run_seed = 0;     // must equal the context's (guards a stale scenario set)
   int generation = 0;
   int genome = 0;                 // index within the generation
   AgentParams theta;              // the genome
@@ -87,6 +87,7 @@ GenomeScore Score(const EvalResult& result, const BonusWeights& w);
 
 // What every evaluator shares, read-only: the constant model and the scenario set.
 struct EvalContext {
+  std::uint64_t run_seed = 0;         // the scenario set's seed; tasks must carry the same
   const TrackModel* track = nullptr;
   const RaceLine* line = nullptr;
   const SpiralLut* lut = nullptr;

@@ -117,8 +117,19 @@ class ProgressBar {
         t0_(std::chrono::steady_clock::now()) {}
 
   void Update(int done, int total) {
-    if (!tty_) return;
+    if (!enabled_) return;
     const double el = Elapsed();
+    if (!tty_) {
+      // A log, not a terminal: one line per tenth of the generation.
+      const int decile = total > 0 ? done * 10 / total : 10;
+      if (decile <= last_decile_ || done >= total) return;
+      last_decile_ = decile;
+      const double r = el > 0 ? done / el : 0.0;
+      std::fprintf(stderr, "synthesize gen %d/%d: %d/%d genomes  %.2f genomes/s  ETA %s\n", gen_ + 1, gens_, done,
+                   total, r, Clock(r > 0 ? (total - done) / r : std::numeric_limits<double>::quiet_NaN()).c_str());
+      std::fflush(stderr);
+      return;
+    }
     const double rate = el > 0 ? done / el : 0.0;
     const double eta = rate > 0 ? (total - done) / rate : std::numeric_limits<double>::quiet_NaN();
     constexpr int kWidth = 30;
@@ -148,6 +159,7 @@ class ProgressBar {
   }
   bool enabled_, tty_;
   int gen_, gens_;
+  int last_decile_ = 0;
   std::chrono::steady_clock::time_point t0_;
 };
 
@@ -339,6 +351,7 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
   const fs::path track_dir = ResolveTrack(config.run.track, options.deploy_dir);
   const TrackModel track = TrackModel::Load(track_dir);
   EvalContext ctx;
+  ctx.run_seed = config.run.seed;
   ctx.vehicle = VehicleParams{};
   const RaceLine line = PlannerLine(track, ctx.vehicle);
   ctx.track = &track;

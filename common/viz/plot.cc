@@ -107,19 +107,42 @@ void DrawPanel(cv::Mat& img, const Plot& p) {
     rotated(cv::Rect(0, 0, rotated.cols, rows)).copyTo(img(cv::Rect(4, y0, rotated.cols, rows)));
   }
 
-  // Legend, top right inside the axes.
-  int row = 0;
-  int widest = 0;
-  for (const PlotSeries& s : p.series()) {
-    if (!s.label.empty()) widest = std::max(widest, TextWidth(s.label, 0.45));
-  }
-  const int lx = area.x + area.width - widest - 50;
+  // Legend inside the axes, in the corner that covers the fewest data points.
+  int widest = 0, entries = 0;
   for (const PlotSeries& s : p.series()) {
     if (s.label.empty()) continue;
-    const int ly = area.y + 18 + 20 * row++;
-    cv::rectangle(img, cv::Rect(lx - 6, ly - 13, widest + 52, 20), cv::Scalar(255, 255, 255), cv::FILLED);
+    widest = std::max(widest, TextWidth(s.label, 0.45));
+    ++entries;
+  }
+  if (entries == 0) return;
+  const int box_w = widest + 52, box_h = 20 * entries + 6;
+  cv::Rect best;
+  long best_count = -1;
+  for (int corner = 0; corner < 4; ++corner) {  // top right, top left, bottom right, bottom left
+    const int bx = corner % 2 == 0 ? area.x + area.width - box_w - 4 : area.x + 4;
+    const int by = corner < 2 ? area.y + 4 : area.y + area.height - box_h - 4;
+    const cv::Rect box(bx, by, box_w, box_h);
+    long count = 0;
+    for (const PlotSeries& s : p.series()) {
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      for (std::size_t i = 0; i < n; ++i) {
+        if (std::isfinite(s.x[i] + s.y[i]) && box.contains(pt(s.x[i], s.y[i]))) ++count;
+      }
+    }
+    if (best_count < 0 || count < best_count) {
+      best_count = count;
+      best = box;
+    }
+  }
+  cv::rectangle(img, best, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(img, best, kGrid, 1);
+  int row = 0;
+  const int lx = best.x + 6;
+  for (const PlotSeries& s : p.series()) {
+    if (s.label.empty()) continue;
+    const int ly = best.y + 18 + 20 * row++;
     if (s.style == SeriesStyle::kScatter) {
-      cv::circle(img, cv::Point(lx + 12, ly - 4), std::max(3, s.marker_px), Bgr(s.color),
+      cv::circle(img, cv::Point(lx + 12, ly - 4), std::max(3, std::min(7, s.marker_px)), Bgr(s.color),
                  s.hollow ? 2 : cv::FILLED, cv::LINE_AA);
     } else {
       cv::line(img, cv::Point(lx, ly - 4), cv::Point(lx + 24, ly - 4), Bgr(s.color), s.thickness, cv::LINE_AA);

@@ -262,15 +262,21 @@ TEST(SynthesizeTest, ExecutorRethrowsATaskError) {
   ctx.line = &line;
   ctx.lut = &SharedSpiralLut(Lut());
   ctx.rollout.duration = 0.5;
+  ctx.run_seed = 1;
   ctx.scenarios = MakeScenarios(Tiny().synthesize, 1, line);
   ThreadPoolExecutor ex(ctx, 2);
   std::vector<EvalTask> tasks(3);
   for (int i = 0; i < 3; ++i) {
+    tasks[i].run_seed = 1;
     tasks[i].genome = i;
     tasks[i].scenarios = {0};
   }
   tasks[1].scenarios = {7};  // outside the set of 3
   EXPECT_THROW(ex.Run(tasks, {}), Error);
+  tasks[1].scenarios = {0};
+  tasks[2].run_seed = 2;  // a task of another run
+  EXPECT_THROW(ex.Run(tasks, {}), Error);
+  tasks[2].run_seed = 1;
   tasks[1].scenarios = {2, 1};
   const std::vector<EvalResult> r = ex.Run(tasks, {});
   ASSERT_EQ(r.size(), 3u);
