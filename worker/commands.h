@@ -4,6 +4,11 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <vector>
+
+#include "common/sim/world.h"
+#include "common/track/track.h"
 
 namespace gtos::cli {
 
@@ -11,5 +16,20 @@ namespace gtos::cli {
 std::function<int()> RegisterSim(CLI::App* app);
 // Registers `gtos raceline` (minimum-curvature race line of a track).
 std::function<int()> RegisterRaceline(CLI::App* app);
+// Registers `gtos race`.
+std::function<int()> RegisterRace(CLI::App* app);
+
+// Solo laps driven by the lattice planner (`gtos sim --agent`).
+struct SoloAgentResult {
+  int laps_completed = 0;
+  std::vector<double> lap_times;
+  bool collision = false;
+  CollisionKind collision_kind = CollisionKind::kNone;
+  double collision_time = 0.0, time = 0.0, progress = 0.0, max_speed = 0.0;
+  double line_profile_lap_time = 0.0;
+  std::vector<double> path_x, path_y, path_v;
+};
+SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_file, int laps,
+                             double start_s, double time_limit, std::uint64_t seed);
 
 }  // namespace gtos::cli

@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
     CLI::App* rl = app.add_subcommand("raceline", "Optimize a minimum-curvature race line with a velocity profile for a track");
     commands.emplace_back(rl, gtos::cli::RegisterRaceline(rl));
   }
+  {
+    CLI::App* race = app.add_subcommand("race", "One head-to-head race of two lattice-planner agents");
+    commands.emplace_back(race, gtos::cli::RegisterRace(race));
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -20,18 +20,61 @@ struct SimArgs {
   bool json = false;
   std::string render;
   std::string vehicle;
+  std::string agent;
   std::string raceline;            // drive this TUM-format line instead of the shipped one
   bool optimize_raceline = false;  // drive GTOS's minimum-curvature line
   double start_s = 0.0;
   double start_d = 0.0;
   double time_limit = 0.0;
   double speed_scale = 1.0;
-  double min_clearance = 0.45;
+  double min_clearance = -1.0;     // < 0: 0.45 m for the shipped line, 0 for our own lines
   PurePursuitConfig pursuit{};
   std::uint64_t seed = 1;
 };
 
+int RunSimAgent(const SimArgs& a) {
+  const TrackModel track = TrackModel::Load(a.track);
+  if (!a.vehicle.empty()) throw Error("sim: --vehicle is not supported together with --agent yet");
+  if (!a.raceline.empty() || a.optimize_raceline) {
+    throw Error("sim: --agent plans around the track's race line; --raceline/--optimize-raceline are not supported with it yet");
+  }
+  const SoloAgentResult r = RunSoloAgent(track, a.agent, a.laps, a.start_s, a.time_limit, a.seed);
+  if (!a.render.empty()) {
+    MapCanvas canvas(track);
+    canvas.DrawPolyline(track.reference().x(), track.reference().y(), {120, 120, 255}, 1, true);
+    canvas.DrawLegendEntry("race line", {120, 120, 255}, 0);
+    canvas.DrawColoredPath(r.path_x, r.path_y, r.path_v, 0.0, std::max(1.0, r.max_speed), "speed (m/s)");
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "%s, lattice planner: %d/%d laps%s", track.name().c_str(), r.laps_completed,
+                  a.laps, r.collision ? ", COLLISION" : "");
+    canvas.DrawText(buf, 0);
+    canvas.Save(a.render);
+  }
+  nlohmann::json j;
+  j["track"] = track.name();
+  j["driver"] = "lattice planner";
+  j["agent"] = a.agent;
+  j["laps_requested"] = a.laps;
+  j["laps_completed"] = r.laps_completed;
+  j["lap_times_s"] = r.lap_times;
+  j["collision"] = r.collision;
+  j["collision_kind"] = CollisionKindName(r.collision_kind);
+  if (r.collision) j["collision_time_s"] = r.collision_time;
+  j["sim_time_s"] = r.time;
+  j["progress_m"] = r.progress;
+  j["max_speed_mps"] = r.max_speed;
+  j["line_profile_lap_time_s"] = r.line_profile_lap_time;
+  if (a.json) {
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("%s\n", j.dump(2).c_str());
+  }
+  return r.collision || r.laps_completed < a.laps ? 3 : 0;
+}
+
 int RunSim(const SimArgs& a) {
+  if (!a.agent.empty()) return RunSimAgent(a);
+  const bool own_line = !a.raceline.empty() || a.optimize_raceline;
   if (!a.raceline.empty() && a.optimize_raceline) {
     throw Error("sim: give --raceline FILE or --optimize-raceline, not both");
   }
@@ -50,9 +93,8 @@ int RunSim(const SimArgs& a) {
   o.seed = a.seed;
   o.pursuit = a.pursuit;
   o.pursuit.speed_scale = a.speed_scale;
-  // The demo's tracker margin applies to every line: pure pursuit strays up to ~0.3-0.45 m
-  // from a line at these speeds, more than the optimizer's wall margin (measured, see README).
-  o.min_clearance = a.min_clearance;
+  // Our optimized lines carry their own wall margin; the shipped TUM lines touch the walls.
+  o.min_clearance = a.min_clearance >= 0.0 ? a.min_clearance : (own_line ? 0.0 : 0.45);
   o.record_every = a.render.empty() ? 0 : 2;
   const SoloLapsResult r = RunSoloLaps(track, params, o);
 
@@ -126,6 +168,8 @@ std::function<int()> RegisterSim(CLI::App* app) {
   app->add_option("--laps", a->laps, "Laps to drive")->check(CLI::Range(1, 1000))->capture_default_str();
   app->add_flag("--json", a->json, "Print one JSON object: laps_completed, lap_times_s, collision, ...");
   app->add_option("--render", a->render, "Write a PNG of the map, the race line and the driven path coloured by speed");
+  app->add_option("--agent", a->agent, "Drive with the lattice planner and this agent YAML (gamma, w_mc, ..., w_v2) "
+                  "instead of pure pursuit on the race line");
   app->add_option("--vehicle", a->vehicle, "YAML of vehicle parameters (default: F1TENTH gym parameters)");
   app->add_option("--raceline", a->raceline, "Drive this race line (TUM CSV, e.g. from `gtos raceline`) instead "
                   "of the track's shipped one; Frenet progress and laps follow it too");
@@ -136,8 +180,9 @@ std::function<int()> RegisterSim(CLI::App* app) {
   app->add_option("--time-limit", a->time_limit, "Simulated-time limit in s (0: laps * length / 2 m/s + 10 s)")->capture_default_str();
   app->add_option("--speed-scale", a->speed_scale, "Scale of the race line's speed profile")->check(CLI::Range(0.05, 2.0))->capture_default_str();
   app->add_option("--min-clearance", a->min_clearance, "Move the followed line this far (m) from wall "
-                  "cells where it passes closer (the shipped lines touch walls); 0: follow it as is")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+                  "cells where it passes closer (the shipped lines touch walls); 0: follow it as is. Default 0.45 for "
+                  "the shipped line, 0 with --raceline / --optimize-raceline (our lines keep their own margin)")
+      ->check(CLI::Range(0.0, 1.0));
   app->add_option("--lookahead-min", a->pursuit.lookahead_min, "Pure pursuit: lookahead at standstill (m)")->capture_default_str();
   app->add_option("--lookahead-gain", a->pursuit.lookahead_gain, "Pure pursuit: lookahead growth with speed (s)")->capture_default_str();
   app->add_option("--lookahead-max", a->pursuit.lookahead_max, "Pure pursuit: largest lookahead (m)")->capture_default_str();

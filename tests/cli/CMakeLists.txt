@@ -42,3 +42,15 @@ gtos_expect_error(outside_start "gtos: error: .*outside the drivable corridor"
   ${GTOS_BIN} sim --track ${T}/Spielberg --start-d 5)
 gtos_expect_error(bad_vehicle_key "gtos: error: .*unknown key 'mass'"
   ${GTOS_BIN} sim --track ${T}/Spielberg --vehicle ${CMAKE_CURRENT_SOURCE_DIR}/bad_vehicle.yaml)
+
+# The lattice planner from the command line: solo laps with the default agent, and a race.
+set(AGENT ${GTOS_DEPLOY_DIR}/agents/default.yaml)
+add_test(NAME cli.sim_agent_spielberg COMMAND ${GTOS_BIN} sim --track ${T}/Spielberg --agent ${AGENT} --laps 1 --json)
+set_tests_properties(cli.sim_agent_spielberg PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"laps_completed\":1" FAIL_REGULAR_EXPRESSION "\"collision\":true" TIMEOUT 180)
+add_test(NAME cli.race_json_video COMMAND ${GTOS_BIN} race --track ${T}/Oschersleben --ego ${AGENT} --opp ${AGENT}
+  --duration 4 --json --render ${CMAKE_CURRENT_BINARY_DIR}/race.png --video ${CMAKE_CURRENT_BINARY_DIR}/race.avi)
+set_tests_properties(cli.race_json_video PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"ego\":\\{.*\"f_agg\".*\"f_res\".*\"progress_m\".*\"opp\".*\"overtakes\"" TIMEOUT 180)
+gtos_expect_error(race_bad_agent "gtos: error: .*bad_vehicle.yaml: unknown key 'mu'"
+  ${GTOS_BIN} race --track ${T}/Spielberg --ego ${CMAKE_CURRENT_SOURCE_DIR}/bad_vehicle.yaml --opp ${AGENT})
