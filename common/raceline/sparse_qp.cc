@@ -288,6 +288,7 @@ SparseQpResult SolveSparseQp(const SparseQp& orig, const SparseQpSettings& s) {
   double eps_abs = std::max(s.eps_abs, s.polish ? 1e-3 : s.eps_abs);
   double eps_rel = std::max(s.eps_rel, s.polish ? 1e-3 : s.eps_rel);
   int k = 0;
+  int polish_attempts = 0;
   bool admm_done = false;
   // Each stage runs until its tolerance or its iteration budget; polishing (an active-set
   // Newton method) usually finishes from a rough ADMM point.
@@ -384,7 +385,11 @@ SparseQpResult SolveSparseQp(const SparseQp& orig, const SparseQpSettings& s) {
       return res;
     }
     QpKktResiduals(orig, res.x, res.y, &res);
-    if (s.polish && Polish(orig, s, res.z, res.y, &res)) break;
+    // Polish after the first stage and at the end only (each attempt factors up to
+    // polish_rounds KKT matrices).
+    const bool last_stage = k >= s.max_iter ||
+                            (stage_converged && eps_abs <= s.eps_abs && eps_rel <= s.eps_rel);
+    if (s.polish && (polish_attempts++ == 0 || last_stage) && Polish(orig, s, res.z, res.y, &res)) break;
     admm_done = stage_converged && eps_abs <= s.eps_abs && eps_rel <= s.eps_rel;
     if (admm_done || k >= s.max_iter) break;
     if (stage_converged) {

@@ -17,3 +17,20 @@ if(TARGET gtos)
     -P ${PROJECT_SOURCE_DIR}/tests/cli/expect_error.cmake)
   set_tests_properties(cli.raceline_missing_track PROPERTIES TIMEOUT 60)
 endif()
+
+# Bad centerlines: one-line errors naming the file and the fix.
+if(TARGET gtos)
+  set(BADRL ${CMAKE_CURRENT_BINARY_DIR}/bad)
+  add_test(NAME cli.raceline_make_bad COMMAND ${CMAKE_COMMAND} -DSRC=${GTOS_DEPLOY_DIR}/tracks/Spielberg
+    -DOUT=${BADRL} -P ${CMAKE_CURRENT_SOURCE_DIR}/make_bad_centerlines.cmake)
+  set_tests_properties(cli.raceline_make_bad PROPERTIES FIXTURES_SETUP bad_centerlines TIMEOUT 60)
+  foreach(kind_regex "open;the centerline is open" "nan;field 3 is not finite" "few;needs at least 10")
+    list(GET kind_regex 0 kind)
+    list(GET kind_regex 1 regex)
+    add_test(NAME cli.raceline_bad_${kind} COMMAND ${CMAKE_COMMAND}
+      "-DCMD=$<TARGET_FILE:gtos> raceline --track ${BADRL}/${kind}/Spielberg --out ${BADRL}/x.csv"
+      "-DREGEX=gtos: error: .*Spielberg_centerline.csv.*${regex}"
+      -P ${PROJECT_SOURCE_DIR}/tests/cli/expect_error.cmake)
+    set_tests_properties(cli.raceline_bad_${kind} PROPERTIES FIXTURES_REQUIRED bad_centerlines TIMEOUT 60)
+  endforeach()
+endif()

@@ -12,8 +12,10 @@
 //    cell centres, i.e. they use corridor that a 0.275 m clearance forbids (0.137 m is less than
 //    the car's half width, 0.155 m); with the margin at 0 (clearance 0.155 m) ours is lower on
 //    every track.
-//  * solve time <= 2 s: Spielberg and Oschersleben (MoscowRaceway ~3 s, Monza ~12 s); not
-//    asserted.
+//  * solve time <= 2 s: Spielberg and Oschersleben (MoscowRaceway 3-5 s, Monza 12-15 s: its QPs
+//    do not polish, so each runs the full ADMM budget); not asserted.
+//  * Why Oschersleben's lap is slower: the exact IQP (phase 2) moves the hairpins to the outside
+//    wall (a longer arc has less ∫κ² ds), which lowers Σκ² but lengthens the lap.
 // The assertions below are exactly those lines.
 #include <gtest/gtest.h>
 
