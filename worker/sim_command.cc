@@ -27,7 +27,7 @@ struct SimArgs {
   double start_d = 0.0;
   double time_limit = 0.0;
   double speed_scale = 1.0;
-  double min_clearance = -1.0;     // < 0: 0.45 m for the shipped line, 0 for our own lines
+  double min_clearance = 0.45;
   PurePursuitConfig pursuit{};
   std::uint64_t seed = 1;
 };
@@ -74,7 +74,6 @@ int RunSimAgent(const SimArgs& a) {
 
 int RunSim(const SimArgs& a) {
   if (!a.agent.empty()) return RunSimAgent(a);
-  const bool own_line = !a.raceline.empty() || a.optimize_raceline;
   if (!a.raceline.empty() && a.optimize_raceline) {
     throw Error("sim: give --raceline FILE or --optimize-raceline, not both");
   }
@@ -93,8 +92,9 @@ int RunSim(const SimArgs& a) {
   o.seed = a.seed;
   o.pursuit = a.pursuit;
   o.pursuit.speed_scale = a.speed_scale;
-  // Our optimized lines carry their own wall margin; the shipped TUM lines touch the walls.
-  o.min_clearance = a.min_clearance >= 0.0 ? a.min_clearance : (own_line ? 0.0 : 0.45);
+  // The demo's tracker margin applies to every line: pure pursuit strays 0.25-0.45 m from a line
+  // at these speeds, more than the optimizer's wall margin (tests/raceline/shipped_tracks_test).
+  o.min_clearance = a.min_clearance;
   o.record_every = a.render.empty() ? 0 : 2;
   const SoloLapsResult r = RunSoloLaps(track, params, o);
 
@@ -180,9 +180,8 @@ std::function<int()> RegisterSim(CLI::App* app) {
   app->add_option("--time-limit", a->time_limit, "Simulated-time limit in s (0: laps * length / 2 m/s + 10 s)")->capture_default_str();
   app->add_option("--speed-scale", a->speed_scale, "Scale of the race line's speed profile")->check(CLI::Range(0.05, 2.0))->capture_default_str();
   app->add_option("--min-clearance", a->min_clearance, "Move the followed line this far (m) from wall "
-                  "cells where it passes closer (the shipped lines touch walls); 0: follow it as is. Default 0.45 for "
-                  "the shipped line, 0 with --raceline / --optimize-raceline (our lines keep their own margin)")
-      ->check(CLI::Range(0.0, 1.0));
+                  "cells where it passes closer (the shipped lines touch walls); 0: follow it as is")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   app->add_option("--lookahead-min", a->pursuit.lookahead_min, "Pure pursuit: lookahead at standstill (m)")->capture_default_str();
   app->add_option("--lookahead-gain", a->pursuit.lookahead_gain, "Pure pursuit: lookahead growth with speed (s)")->capture_default_str();
   app->add_option("--lookahead-max", a->pursuit.lookahead_max, "Pure pursuit: largest lookahead (m)")->capture_default_str();
