@@ -454,9 +454,10 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
   summary.p_no = static_cast<int>(sets.near_optimal.size());
   for (const auto& d : sets.dpp) summary.dpp_sizes.push_back(static_cast<int>(d.size()));
   if (!sets_error.empty()) {
-    throw Error("synthesize: population.csv and figures written without DPP subsets: " + sets_error +
-                " (P_no has " + std::to_string(sets.near_optimal.size()) + " points; raise synthesize.d_near or "
-                "generations, or lower synthesize.dpp_size)");
+    throw Error("synthesize: no DPP subsets (P_no has " + std::to_string(sets.near_optimal.size()) + " points, 2 x " +
+                "synthesize.dpp_size = " + std::to_string(2 * sc.dpp_size) + " needed; raise synthesize.d_near or " +
+                "synthesize.generations, or lower synthesize.dpp_size); population.csv and figures written " +
+                "without them [" + sets_error + "]");
   }
   summary.finished = true;
   return summary;
