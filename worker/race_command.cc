@@ -200,10 +200,7 @@ SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_f
     out.path_v.push_back(p.v);
     out.max_speed = std::max(out.max_speed, p.v);
   }
-  const int n = line.line.size();
-  std::vector<double> ds(n);
-  for (int i = 0; i < n; ++i) ds[i] = (i + 1 < n ? line.line.s()[i + 1] : line.line.length()) - line.line.s()[i];
-  out.line_profile_lap_time = LapTime(ds, line.vx);
+  out.line_profile_lap_time = ProfileLapTime(line);
   return out;
 }
 

@@ -20,11 +20,8 @@ RaceLine DriveLine(const TrackModel& track, const VehicleParams& params,
   }
   if (min_clearance > 0.0) line = EnforceClearance(line, track, min_clearance, report);
   const int n = line.line.size();
-  std::vector<double> ds(n);
-  for (int i = 0; i < n; ++i) {
-    ds[i] = (i + 1 < n ? line.line.s()[i + 1] : line.line.length()) - line.line.s()[i];
-  }
-  const std::vector<double> v = ProfileSpeeds(PolylineCurvature(line.line, 3), ds, params, profile);
+  const std::vector<double> v =
+      ProfileSpeeds(PolylineCurvature(line.line, 3), line.line.segment_lengths(), params, profile);
   for (int i = 0; i < n; ++i) line.vx[i] = std::min(line.vx[i], v[i]);
   return line;
 }
@@ -35,14 +32,7 @@ SoloLapsResult RunSoloLaps(const TrackModel& track, const VehicleParams& params,
   if (o.record_every < 0) throw Error("sim: 'record_every' must be >= 0");
   SoloLapsResult res;
   const RaceLine line = DriveLine(track, params, o.profile, o.min_clearance, &res.line_source, &res.clearance);
-  {
-    const int n = line.line.size();
-    std::vector<double> ds(n);
-    for (int i = 0; i < n; ++i) {
-      ds[i] = (i + 1 < n ? line.line.s()[i + 1] : line.line.length()) - line.line.s()[i];
-    }
-    res.line_profile_lap_time = LapTime(ds, line.vx);  // of the line as driven (capped speeds)
-  }
+  res.line_profile_lap_time = ProfileLapTime(line);  // of the line as driven (capped speeds)
   World world(track, params, o.world);
   CarStart start;
   line.line.PointAt(o.start_s, &start.x, &start.y);

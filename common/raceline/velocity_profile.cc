@@ -74,16 +74,14 @@ double LapTime(const std::vector<double>& ds, const std::vector<double>& v) {
   return t;
 }
 
+double ProfileLapTime(const RaceLine& line) { return LapTime(line.line.segment_lengths(), line.vx); }
+
 RaceLine RaceLineFromPath(const ClosedPolyline& path, const VehicleParams& params,
                           const VelocityProfileOptions& options) {
   RaceLine rl;
   rl.line = path;
   const int n = path.size();
-  std::vector<double> ds(n);
-  for (int i = 0; i < n; ++i) {
-    const double s1 = i + 1 < n ? path.s()[i + 1] : path.length();
-    ds[i] = s1 - path.s()[i];
-  }
+  const std::vector<double>& ds = path.segment_lengths();
   rl.kappa = PolylineCurvature(path);
   rl.vx = ProfileSpeeds(rl.kappa, ds, params, options);
   rl.s = path.s();

@@ -25,6 +25,8 @@ std::vector<double> ProfileSpeeds(const std::vector<double>& kappa, const std::v
 
 // Lap time of a closed path driven at the given point speeds (trapezoidal in 1/v).
 double LapTime(const std::vector<double>& ds, const std::vector<double>& v);
+// The lap time of a race line's own speed profile.
+double ProfileLapTime(const RaceLine& line);
 
 // A race line in the TUM layout from any closed path (e.g. a centerline), with speeds from the
 // profile above.

@@ -25,6 +25,7 @@ class ClosedPolyline {
   const std::vector<double>& x() const { return x_; }
   const std::vector<double>& y() const { return y_; }
   const std::vector<double>& s() const { return s_; }  // s of each point, s[0] = 0
+  const std::vector<double>& segment_lengths() const { return seg_len_; }  // i -> i+1, closing last
 
   // Global projection: nearest point over all segments.
   FrenetPoint Project(double x, double y) const;

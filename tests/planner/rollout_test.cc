@@ -170,10 +170,7 @@ void ExpectTwoLapsWithinFifteenPercent(const TrackModel& track) {
   const RolloutResult r = race.Run(s0, std::span<const AgentParams>(&a, 1), cfg);
   ASSERT_EQ(r.cars[0].lap_times.size(), 2u) << track.name();
   EXPECT_FALSE(r.cars[0].collision) << track.name();
-  const int n = line.line.size();
-  std::vector<double> ds(n);
-  for (int i = 0; i < n; ++i) ds[i] = (i + 1 < n ? line.line.s()[i + 1] : line.line.length()) - line.line.s()[i];
-  const double profile = LapTime(ds, line.vx);
+  const double profile = ProfileLapTime(line);
   const double two = r.cars[0].lap_times[0] + r.cars[0].lap_times[1];
   EXPECT_LE(two, 1.15 * 2 * profile) << track.name() << ": " << two << " s vs " << 2 * profile;
 }
