@@ -233,10 +233,17 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
   if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi) || target < 1) return ticks;
   const double raw = (hi - lo) / target;
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  // The round step whose tick count is closest to the target (ties: the smaller step).
   double step = mag;
+  double best = 1e300;
   for (double m : {1.0, 2.0, 5.0, 10.0}) {
-    step = m * mag;
-    if (step >= raw) break;
+    const double st = m * mag;
+    const double count = std::floor(hi / st + 1e-9) - std::ceil(lo / st - 1e-9) + 1.0;
+    const double miss = std::abs(count - target);
+    if (miss < best) {
+      best = miss;
+      step = st;
+    }
   }
   const double first = std::ceil(lo / step - 1e-9);
   for (double k = first;; k += 1.0) {

@@ -18,6 +18,8 @@ TEST(PlotTest, NiceTicksAreRoundSteps) {
   ASSERT_EQ(t.size(), 7u);
   EXPECT_NEAR(t.front(), 0.18, 1e-12);
   EXPECT_NEAR(t.back(), 0.24, 1e-12);
+  // 0.18..0.32: step 0.02 (8 ticks) is nearer 6 than 0.05 (3 ticks).
+  EXPECT_EQ(NiceTicks(0.18, 0.32, 6).size(), 8u);
   EXPECT_TRUE(NiceTicks(1.0, 1.0).empty());
 }
 
