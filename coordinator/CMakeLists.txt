@@ -1,7 +1,7 @@
 # gtos-coordinator (stages, job store, DDS executor) and the monitor CLI: see README.md.
 # gtos_coordinator_lib: config, evaluation tasks, executors and stages (testable); the executable
 # is a thin CLI over it.
-if(NOT (TARGET gtos_planner AND TARGET gtos_opt AND TARGET gtos_io))
+if(NOT (TARGET gtos_planner AND TARGET gtos_opt AND TARGET gtos_io AND TARGET gtos_game))
   message(STATUS "gtos-coordinator: not built (needs the planner, opt and io areas)")
   return()
 endif()
@@ -9,11 +9,12 @@ add_library(gtos_coordinator_lib STATIC
   config.cc
   evaluation.cc
   executor.cc
+  race_segment.cc
   synthesize.cc
 )
 target_include_directories(gtos_coordinator_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gtos_coordinator_lib
-  PUBLIC gtos_planner gtos_opt gtos_core Threads::Threads
+  PUBLIC gtos_planner gtos_opt gtos_game gtos_core Threads::Threads
   PRIVATE gtos_io gtos_viz yaml-cpp nlohmann_json::nlohmann_json gtos_options)
 target_compile_options(gtos_coordinator_lib PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 

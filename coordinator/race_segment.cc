@@ -1,0 +1,42 @@
+#include "coordinator/race_segment.h"
+
+#include "common/core/error.h"
+
+namespace gtos {
+
+RaceSegmentSimulator::RaceSegmentSimulator(Race* race, const opt::Archive* population, const RolloutConfig& rollout)
+    : race_(race), population_(population), rollout_(rollout) {
+  GTOS_CHECK(race_ && population_, "race and population are required");
+  if (population_->size() == 0) throw Error("enumerate: the population is empty (run the synthesize stage first)");
+  if (population_->records().front().theta.size() != static_cast<std::size_t>(AgentParams::kDim)) {
+    throw Error("enumerate: population genomes have " + std::to_string(population_->records().front().theta.size()) +
+                " parameters, the planner needs " + std::to_string(AgentParams::kDim));
+  }
+}
+
+AgentParams RaceSegmentSimulator::InverseMap(const game::ObjectivePoint& v) const {
+  const opt::GenomeRecord& r = (*population_)[population_->Nearest(opt::Point2{v.v[0], v.v[1]})];
+  AgentParams a;
+  for (int i = 0; i < AgentParams::kDim; ++i) a.theta[i] = r.theta[static_cast<std::size_t>(i)];
+  return a;
+}
+
+game::SegmentOutcome<RaceSnapshot> RaceSegmentSimulator::Simulate(const RaceSnapshot& from,
+                                                                  const game::ObjectivePoint& v_ego,
+                                                                  const game::ObjectivePoint& v_opp,
+                                                                  double seconds) {
+  RolloutConfig cfg = rollout_;
+  cfg.duration = seconds;
+  cfg.stop_at_collision = true;
+  cfg.record_every = 0;
+  const AgentParams agents[2] = {InverseMap(v_ego), InverseMap(v_opp)};
+  const RolloutResult r = race_->Run(from, agents, cfg);
+  game::SegmentOutcome<RaceSnapshot> out;
+  out.snapshot = r.end;
+  out.progress_ego = r.end.start_offset[0] + r.end.world.cars[0].progress;
+  out.progress_opp = r.end.start_offset[1] + r.end.world.cars[1].progress;
+  out.collision = r.cars[0].collision || r.cars[1].collision;
+  return out;
+}
+
+}  // namespace gtos
