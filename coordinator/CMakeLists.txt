@@ -7,6 +7,7 @@ if(NOT (TARGET gtos_planner AND TARGET gtos_opt AND TARGET gtos_io AND TARGET gt
 endif()
 add_library(gtos_coordinator_lib STATIC
   config.cc
+  enumerate.cc
   evaluation.cc
   executor.cc
   race_segment.cc

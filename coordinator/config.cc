@@ -42,9 +42,24 @@ void VisitSynthesize(SynthesizeSection& s, V& v) {
 }
 
 template <class V>
+void VisitEnumerate(EnumerateSection& s, V& v) {
+  v.Int("segments", &s.segments, 2, 6);
+  v.Double("step", &s.step, 1e-6, 1000.0);
+  v.Double("horizon_s", &s.horizon_s, 0.1, 3600.0);
+  v.Double("lidar_hz", &s.lidar_hz, 0.0, 100.0);
+  v.Double("gap_m", &s.gap_m, 1.0, 50.0);
+  v.Double("start_speed_mps", &s.start_speed_mps, 0.0, 20.0);
+  v.Int("cfr_plus", &s.cfr_plus, 0, 1);
+  v.Int("max_iterations", &s.max_iterations, 1, 10000000);
+  v.Double("target_nash_conv", &s.target_nash_conv, 0.0, 1000.0);
+  v.Int("max_pairs", &s.max_pairs, 0, 1000000);
+}
+
+template <class V>
 void VisitSections(CoordinatorConfig& c, V& v) {
   v.Section("run", [&] { VisitRun(c.run, v); });
   v.Section("synthesize", [&] { VisitSynthesize(c.synthesize, v); });
+  v.Section("enumerate", [&] { VisitEnumerate(c.enumerate, v); });
 }
 
 std::string Num(double x) {
@@ -203,7 +218,7 @@ CoordinatorConfig ParseConfig(const std::string& yaml_text, const std::string& w
     throw Error(where + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (r.root.IsNull()) r.root.reset(YAML::Node(YAML::NodeType::Map));
-  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, synthesize)");
+  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, synthesize, enumerate)");
   CoordinatorConfig c;
   VisitSections(c, r);
   for (const auto& kv : r.root) {

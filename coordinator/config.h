@@ -5,6 +5,7 @@
 //
 //   run:        { seed, track }
 //   synthesize: { generations, population, scenarios, segment_s, ... }   (issue 5)
+//   enumerate:  { segments, step, horizon_s, ... }                         (issue 6)
 // Later stages (enumerate, train) add their sections here. Missing keys keep their defaults (the
 // paper's values); the canonical file records what was used.
 #pragma once
@@ -52,9 +53,26 @@ struct SynthesizeSection {
   bool operator==(const SynthesizeSection&) const = default;
 };
 
+// Game-tree enumeration (DESIGN §1, issue 6): every pair of P_DPP1 x P_DPP2 plays every joint
+// action sequence of an m-segment game; CFR on each tree; the regret dataset.
+struct EnumerateSection {
+  int segments = 4;           // m (m - 1 simultaneous decisions)
+  double step = 1.0;          // epsilon: an action moves V by +-step on one axis (raw V units)
+  double horizon_s = 32.0;    // T: seconds per game (T/m per segment)
+  double lidar_hz = 40.0;     // f_res LiDAR rate inside the segments
+  double gap_m = 4.0;         // start: the second car this far ahead on the planner line
+  double start_speed_mps = 3.0;
+  int cfr_plus = 1;           // 1: CFR+, 0: vanilla CFR
+  int max_iterations = 10000; // CFR iterations per tree at most
+  double target_nash_conv = 1e-3;  // m: stop CFR at this NashConv of the average policy
+  int max_pairs = 0;          // 0: all |P_DPP1| x |P_DPP2| pairs; else the first max_pairs
+  bool operator==(const EnumerateSection&) const = default;
+};
+
 struct CoordinatorConfig {
   RunSection run;
   SynthesizeSection synthesize;
+  EnumerateSection enumerate;
 
   // Throws gtos::Error ("<where>: <section>.<key> ...") when a value is out of range.
   void Validate(const std::string& where = "config") const;

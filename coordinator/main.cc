@@ -11,6 +11,7 @@
 
 #include "common/core/error.h"
 #include "coordinator/config.h"
+#include "coordinator/enumerate.h"
 #include "coordinator/synthesize.h"
 
 #ifndef GTOS_DEPLOY_DIR
@@ -19,7 +20,7 @@
 
 namespace {
 
-constexpr const char* kStages[] = {"synthesize"};
+constexpr const char* kStages[] = {"synthesize", "enumerate"};
 
 std::vector<std::string> SplitStages(const std::string& list) {
   std::vector<std::string> out;
@@ -29,10 +30,10 @@ std::vector<std::string> SplitStages(const std::string& list) {
     if (item.empty()) continue;
     bool known = false;
     for (const char* k : kStages) known = known || item == k;
-    if (!known) throw gtos::Error("--stages: unknown stage '" + item + "' (known: synthesize)");
+    if (!known) throw gtos::Error("--stages: unknown stage '" + item + "' (known: synthesize, enumerate)");
     out.push_back(item);
   }
-  if (out.empty()) throw gtos::Error("--stages: give at least one stage (known: synthesize)");
+  if (out.empty()) throw gtos::Error("--stages: give at least one stage (known: synthesize, enumerate)");
   return out;
 }
 
@@ -58,6 +59,20 @@ int Run(const std::string& config_path, const std::string& run_dir, const std::s
                    "P_no %d, DPP [%s]; outputs in %s\n",
                    s.generations_done, s.generations_run, wall, workers, s.p_all, s.p_pf, s.p_no, dpp.c_str(),
                    run_dir.c_str());
+    } else if (stage == "enumerate") {
+      gtos::coord::EnumerationOptions o;
+      o.run_dir = run_dir;
+      o.deploy_dir = deploy_dir;
+      o.workers = workers;
+      o.progress = !quiet;
+      const gtos::coord::EnumerationSummary s = gtos::coord::RunEnumeration(config, o);
+      std::fprintf(stderr,
+                   "enumerate: %d trees, %lld games, %lld segments simulated (full replay: %lld), NashConv mean "
+                   "%.2e max %.2e m, %lld dataset rows, %.1f s (%.1f games/s); outputs in %s/dataset\n",
+                   s.trees, static_cast<long long>(s.games), static_cast<long long>(s.segments_simulated),
+                   static_cast<long long>(s.segments_naive), s.mean_nash_conv, s.max_nash_conv,
+                   static_cast<long long>(s.dataset_rows), s.seconds,
+                   s.seconds > 0 ? static_cast<double>(s.games) / s.seconds : 0.0, run_dir.c_str());
     }
   }
   return 0;
@@ -75,7 +90,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   run->add_option("--config", config, "Run configuration (strict YAML; see deploy/presets/)")->required();
   run->add_option("--run-dir", run_dir, "Run directory (created; config.yaml and outputs go here)")->required();
-  run->add_option("--stages", stages, "Comma-separated stages to run, in order (known: synthesize)")
+  run->add_option("--stages", stages, "Comma-separated stages to run, in order (known: synthesize, enumerate)")
       ->capture_default_str();
   run->add_option("--workers", workers, "Evaluation threads (results do not depend on it)")
       ->capture_default_str()

@@ -24,3 +24,14 @@ synthesize:
   ref_res_s: 0.0
   d_near: 0.3
   dpp_size: 20
+enumerate:
+  segments: 4           # m = 4: 1 + 16 + 256 + 4,096 = 4,369 segments per tree
+  step: 1.0             # epsilon = d_move
+  horizon_s: 32.0       # 8-s segments
+  lidar_hz: 40.0
+  gap_m: 4.0
+  start_speed_mps: 3.0
+  cfr_plus: 1
+  max_iterations: 10000
+  target_nash_conv: 0.001
+  max_pairs: 0          # all 20 x 20 = 400 pairs: 1,638,400 games

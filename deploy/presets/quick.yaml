@@ -1,6 +1,6 @@
 # Quick preset: population synthesis in a few minutes on 2 cores (measured: see coordinator/README.md).
 # Smaller than the paper (paper.yaml) in every size except the segment length.
-#   build/bin/gtos-coordinator run --config deploy/presets/quick.yaml --run-dir runs/quick --stages synthesize
+#   build/bin/gtos-coordinator run --config deploy/presets/quick.yaml --run-dir runs/quick --stages synthesize,enumerate
 run:
   seed: 1
   track: Spielberg
@@ -21,3 +21,14 @@ synthesize:
   ref_res_s: 0.0        # (worst f_res counted, s)
   d_near: 0.3           # P_no radius in raw V
   dpp_size: 5           # points per DPP subset (two disjoint subsets)
+enumerate:
+  segments: 3           # m: 2 simultaneous decisions, 1 + 16 + 256 = 273 segments per tree
+  step: 1.0             # epsilon: an action moves V by +-1 on one axis
+  horizon_s: 6.0        # T: 2-s segments (the paper: m = 4, T = 32 s)
+  lidar_hz: 40.0
+  gap_m: 4.0            # the second car starts this far ahead (which one: drawn per pair)
+  start_speed_mps: 3.0
+  cfr_plus: 1
+  max_iterations: 10000
+  target_nash_conv: 0.001
+  max_pairs: 0          # all 5 x 5 pairs

@@ -3,6 +3,7 @@ if(TARGET gtos_coordinator_lib)
     config_test.cc
     evaluation_test.cc
     plot_test.cc
+    enumerate_test.cc
     race_segment_test.cc
     synthesize_test.cc
     LIBS gtos_coordinator_lib gtos_io gtos_viz gtos_opt gtos_game opencv_core opencv_imgcodecs)

@@ -47,7 +47,7 @@ TEST(ConfigTest, EmptyFileGivesThePapersDefaults) {
 TEST(ConfigTest, UnknownKeysAndSectionsAreRejected) {
   ExpectOneLineError("synthesize:\n  populaton: 10\n", "synthesize.populaton", "unknown key");
   ExpectOneLineError("run:\n  sed: 3\n", "run.sed", "unknown key");
-  ExpectOneLineError("enumerate:\n  pairs: 3\n", "'enumerate'", "unknown section");
+  ExpectOneLineError("enumerat:\n  pairs: 3\n", "'enumerat'", "unknown section");
 }
 
 TEST(ConfigTest, WrongTypesAreRejected) {

@@ -1,0 +1,44 @@
+// The game-tree stage (issue 6): for every pair (V_ego in P_DPP1, V_opp in P_DPP2) of the
+// population written by the synthesize stage, enumerate every joint action sequence of the
+// m-segment game on the racing simulator (prefix sharing: each decision node's segment is
+// simulated once and branched from its snapshot), solve each tree with CFR to convergence
+// (exact NashConv), and write the regret dataset.
+//
+// Inputs: population.csv in the run directory (theta, V and the P_DPP1 / P_DPP2 flags).
+// Outputs:
+//   dataset/regret_*.npy + regret_dataset.json   (common/game/dataset.h; atomic, sidecar last)
+//   enumerate/report.json   games, segments simulated vs full replay, NashConv per tree, games/s
+// Work is split into tasks of one subtree below a first joint action (J = 4k^2 per tree); a
+// task is a pure function of (config, pair, first joint action), run on a thread pool, merged by
+// index: the outputs are byte-identical for any number of threads.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "coordinator/config.h"
+
+namespace gtos::coord {
+
+struct EnumerationOptions {
+  std::filesystem::path run_dir;
+  std::filesystem::path deploy_dir;
+  std::filesystem::path lut_path;  // empty: SpiralLut::DefaultPath()
+  int workers = 2;
+  bool progress = true;
+};
+
+struct EnumerationSummary {
+  int trees = 0;
+  std::int64_t games = 0;
+  std::int64_t segments_simulated = 0;
+  std::int64_t segments_naive = 0;  // what replaying every game from the start would cost
+  double mean_nash_conv = 0.0, max_nash_conv = 0.0;  // metres
+  double seconds = 0.0;
+  std::int64_t dataset_rows = 0;
+};
+
+EnumerationSummary RunEnumeration(const CoordinatorConfig& config, const EnumerationOptions& options);
+
+}  // namespace gtos::coord

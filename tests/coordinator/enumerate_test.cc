@@ -1,0 +1,94 @@
+// The game-tree stage end to end on a tiny run: synthesize a population, enumerate the
+// P_DPP1 x P_DPP2 trees on the racing simulator, solve them with CFR, write the dataset.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "common/core/csv.h"
+#include "common/core/error.h"
+#include "coordinator/enumerate.h"
+#include "coordinator/synthesize.h"
+#include "tests/support/test_paths.h"
+
+namespace gtos::coord {
+namespace {
+
+CoordinatorConfig Tiny() {
+  return ParseConfig(
+      "run: {seed: 3, track: Spielberg}\n"
+      "synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}\n"
+      "enumerate: {segments: 2, horizon_s: 2.0, lidar_hz: 10.0}\n",
+      "tiny");
+}
+
+std::string Bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::filesystem::path RunTiny(int workers) {
+  const auto dir = testing::MakeTempDir("enumerate");
+  const CoordinatorConfig c = Tiny();
+  PrepareRunDir(c, dir);
+  SynthesisOptions s;
+  s.run_dir = dir;
+  s.deploy_dir = testing::TracksDir().parent_path();
+  s.lut_path = testing::TestLutPath();
+  s.workers = 2;
+  s.progress = false;
+  EXPECT_TRUE(RunSynthesis(c, s).finished);
+  EnumerationOptions e;
+  e.run_dir = dir;
+  e.deploy_dir = s.deploy_dir;
+  e.lut_path = s.lut_path;
+  e.workers = workers;
+  e.progress = false;
+  const EnumerationSummary sum = RunEnumeration(c, e);
+  // 2 x 2 DPP pairs; m = 2, k = 2: 16 games a tree; a subtree task replays the root segment.
+  EXPECT_EQ(sum.trees, 4);
+  EXPECT_EQ(sum.games, 4 * 16);
+  EXPECT_EQ(sum.segments_naive, 4 * 16 * 2);
+  EXPECT_LE(sum.segments_simulated, 4 * 16 * 2);
+  EXPECT_LE(sum.max_nash_conv, 1e-3 + 1e-12);  // every tree solved to the target
+  return dir;
+}
+
+TEST(EnumerateTest, DatasetIsCompleteAndIndependentOfTheWorkerCount) {
+  const auto a = RunTiny(1), b = RunTiny(2);
+  for (const char* f : {"regret_features.npy", "regret_targets.npy", "regret_meta.npy", "regret_aux.npy",
+                        "regret_dataset.json"}) {
+    EXPECT_EQ(Bytes(a / "dataset" / f), Bytes(b / "dataset" / f)) << f;
+  }
+  const nlohmann::json side = nlohmann::json::parse(Bytes(a / "dataset" / "regret_dataset.json"));
+  const nlohmann::json report = nlohmann::json::parse(Bytes(a / "enumerate" / "report.json"));
+  // One decision point: each tree has player 0's root infoset and player 1's, 4 actions each.
+  EXPECT_EQ(report["dataset_rows"].get<int>(), 4 * 2 * 4);
+  EXPECT_EQ(report["per_tree"].size(), 4u);
+  EXPECT_EQ(report["segments_per_tree_prefix_shared"].get<int>(), 17);
+  EXPECT_FALSE(side.empty());
+  // Every tree is a pair of a P_DPP1 and a P_DPP2 genome of population.csv.
+  CsvOptions o;
+  o.header_row = true;
+  const NumericTable pop = ReadNumericCsv(a / "population.csv", o);
+  for (const auto& t : report["per_tree"]) {
+    EXPECT_EQ(pop.at(t["ego_id"].get<std::size_t>(), 17), 1.0);
+    EXPECT_EQ(pop.at(t["opp_id"].get<std::size_t>(), 18), 1.0);
+  }
+}
+
+TEST(EnumerateTest, WithoutAPopulationItSaysWhichStageToRun) {
+  const auto dir = testing::MakeTempDir("enumerate-empty");
+  EnumerationOptions e;
+  e.run_dir = dir;
+  e.deploy_dir = testing::TracksDir().parent_path();
+  try {
+    RunEnumeration(Tiny(), e);
+    FAIL() << "no error";
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("run the synthesize stage first"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace gtos::coord
