@@ -5,7 +5,7 @@
 #   3. the quick preset: population synthesis (MO-CMA-ES over planner policies; population.csv,
 #      Pareto front, near-optimal set, DPP subsets, figures) and the game trees of every DPP pair
 #      on the simulator, solved with CFR+, into the regret dataset (out/quick/dataset/).
-# Outputs go to out/. Later stages (game trees, trainer, DDS pipeline) extend this script.
+# Outputs go to out/. Later stages (trainer, DDS pipeline) extend this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/setup.sh
