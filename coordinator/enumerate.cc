@@ -187,6 +187,8 @@ EnumerationSummary RunEnumeration(const CoordinatorConfig& config, const Enumera
                            {"segments_per_tree_prefix_shared", g.num_segment_nodes()},
                            {"mean_nash_conv_m", sum.mean_nash_conv},
                            {"max_nash_conv_m", sum.max_nash_conv},
+                           {"mean_exploitability_m", 0.5 * sum.mean_nash_conv},  // NashConv / 2
+                           {"max_exploitability_m", 0.5 * sum.max_nash_conv},
                            {"dataset_rows", sum.dataset_rows},
                            {"wall_s", sum.seconds},
                            {"games_per_s", sum.seconds > 0 ? static_cast<double>(sum.games) / sum.seconds : 0.0},
