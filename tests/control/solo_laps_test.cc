@@ -32,15 +32,7 @@ TEST(SoloLapsTest, TwoCleanLapsOnUnseenTracksInTheSameFormat) {
   testing::SyntheticTrackSpec a;
   a.name = "Lobes";
   ExpectTwoCleanLaps(TrackModel::Load(testing::WriteSyntheticTrack(dir, a)));
-  testing::SyntheticTrackSpec b;  // clockwise, no race line, narrower, coarser map
-  b.name = "NoLine";
-  b.clockwise = true;
-  b.with_raceline = false;
-  b.half_width = 0.9;
-  b.resolution = 0.08;
-  b.lobes = 4;
-  b.wobble = 0.12;
-  ExpectTwoCleanLaps(TrackModel::Load(testing::WriteSyntheticTrack(dir, b)));
+  ExpectTwoCleanLaps(TrackModel::Load(testing::WriteSyntheticTrack(dir, testing::UnseenNoLineSpec())));
 }
 
 }  // namespace

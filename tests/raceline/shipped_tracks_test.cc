@@ -93,15 +93,7 @@ TEST(ShippedTracksTest, PurePursuitDrivesOurLineTwoLapsWithoutCollision) {
 
 TEST(ShippedTracksTest, WorksOnUnseenTracksInTheSameFormat) {
   const auto dir = testing::MakeTempDir("rlunseen");
-  testing::SyntheticTrackSpec b;  // clockwise, no race line, narrower, coarser map
-  b.name = "NoLine";
-  b.clockwise = true;
-  b.with_raceline = false;
-  b.half_width = 0.9;
-  b.resolution = 0.08;
-  b.lobes = 4;
-  b.wobble = 0.12;
-  ExpectTwoCleanLapsOnOurLine(TrackModel::Load(testing::WriteSyntheticTrack(dir, b)));
+  ExpectTwoCleanLapsOnOurLine(TrackModel::Load(testing::WriteSyntheticTrack(dir, testing::UnseenNoLineSpec())));
 }
 
 }  // namespace

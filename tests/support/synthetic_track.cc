@@ -9,6 +9,18 @@
 
 namespace gtos::testing {
 
+SyntheticTrackSpec UnseenNoLineSpec() {
+  SyntheticTrackSpec b;
+  b.name = "NoLine";
+  b.clockwise = true;
+  b.with_raceline = false;
+  b.half_width = 0.9;
+  b.resolution = 0.08;
+  b.lobes = 4;
+  b.wobble = 0.12;
+  return b;
+}
+
 std::filesystem::path WriteSyntheticTrack(const std::filesystem::path& dir,
                                           const SyntheticTrackSpec& spec) {
   const std::filesystem::path folder = dir / spec.name;

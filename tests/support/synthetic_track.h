@@ -28,6 +28,10 @@ struct SyntheticTrackSpec {
   double csv_width = -1.0;
 };
 
+// An "unseen" track unlike the shipped ones: clockwise, four lobes, no race line CSV, a narrower
+// corridor (0.9 m to the walls) on a coarser map (0.08 m/px).
+SyntheticTrackSpec UnseenNoLineSpec();
+
 // Creates dir/<name>/ and returns that folder.
 std::filesystem::path WriteSyntheticTrack(const std::filesystem::path& dir,
                                           const SyntheticTrackSpec& spec);
