@@ -1,1 +1,20 @@
-# gtos-trainer (regret MLP): see README.md.
+# gtos-trainer (regret MLP, issue 7): see README.md. gtos_trainer_lib holds the testable parts
+# (config, dataset reader, metrics, the run); the executable is a thin CLI over it.
+if(NOT (TARGET gtos_nn AND TARGET gtos_io AND TARGET gtos_viz))
+  message(STATUS "gtos-trainer: not built (needs the nn, io and viz areas)")
+  return()
+endif()
+add_library(gtos_trainer_lib STATIC
+  config.cc
+  metrics.cc
+  regret_data.cc
+  run.cc
+)
+target_include_directories(gtos_trainer_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gtos_trainer_lib
+  PUBLIC gtos_nn gtos_io gtos_core nlohmann_json::nlohmann_json
+  PRIVATE gtos_viz yaml-cpp gtos_options)
+target_compile_options(gtos_trainer_lib PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
+
+add_executable(gtos-trainer main.cc)
+target_link_libraries(gtos-trainer PRIVATE gtos_trainer_lib CLI11::CLI11 gtos_options)

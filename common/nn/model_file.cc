@@ -1,0 +1,222 @@
+#include "common/nn/model_file.h"
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "common/core/error.h"
+#include "common/io/atomic_file.h"
+#include "common/io/sha256.h"
+
+namespace gtos::nn {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "the model file is little endian");
+
+constexpr std::size_t kHashHex = 64;
+
+void PutU32(std::string* out, std::uint32_t v) { out->append(reinterpret_cast<const char*>(&v), 4); }
+void PutU64(std::string* out, std::uint64_t v) { out->append(reinterpret_cast<const char*>(&v), 8); }
+void PutFloats(std::string* out, const float* p, Eigen::Index n) {
+  out->append(reinterpret_cast<const char*>(p), static_cast<std::size_t>(n) * sizeof(float));
+}
+
+bool IsHex64(std::string_view s) {
+  if (s.size() != kHashHex) return false;
+  for (char c : s) {
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  }
+  return true;
+}
+
+// Reads fields of a byte string front to back; every read is bounds-checked.
+class Cursor {
+ public:
+  Cursor(std::string_view bytes, const std::string& where) : b_(bytes), where_(where) {}
+  std::string_view Take(std::size_t n, const char* what) {
+    if (b_.size() - pos_ < n) {
+      throw Error(where_ + ": truncated model file (" + std::to_string(b_.size()) + " bytes, ends inside the " + what +
+                  "); write it again with gtos-trainer");
+    }
+    const std::string_view s = b_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  std::uint32_t U32(const char* what) {
+    std::uint32_t v;
+    std::memcpy(&v, Take(4, what).data(), 4);
+    return v;
+  }
+  std::uint64_t U64(const char* what) {
+    std::uint64_t v;
+    std::memcpy(&v, Take(8, what).data(), 8);
+    return v;
+  }
+  void Floats(float* out, Eigen::Index n, const char* what) {
+    const std::size_t bytes = static_cast<std::size_t>(n) * sizeof(float);
+    std::memcpy(out, Take(bytes, what).data(), bytes);
+  }
+  std::size_t pos() const { return pos_; }
+
+ private:
+  std::string_view b_;
+  const std::string& where_;
+  std::size_t pos_ = 0;
+};
+
+std::string Payload(const MlpModel& m) {
+  const ParamLayout layout(m.spec);
+  std::string p;
+  PutFloats(&p, m.standardizer.mean.data(), m.standardizer.mean.size());
+  PutFloats(&p, m.standardizer.scale.data(), m.standardizer.scale.size());
+  for (int l = 0; l < m.spec.num_layers(); ++l) {
+    const Eigen::Index in = m.spec.sizes[static_cast<std::size_t>(l)], out = m.spec.sizes[static_cast<std::size_t>(l) + 1];
+    PutFloats(&p, m.params.data() + layout.weights(l), out * in);
+    PutFloats(&p, m.params.data() + layout.bias(l), out);
+  }
+  return p;
+}
+
+std::uint64_t PayloadBytes(const MlpSpec& spec) {
+  const ParamLayout layout(spec);
+  return (2 * static_cast<std::uint64_t>(spec.inputs()) + static_cast<std::uint64_t>(layout.num_values())) *
+         sizeof(float);
+}
+
+}  // namespace
+
+std::string FeatureLayoutHash(const std::vector<std::string>& names) {
+  std::string joined;
+  for (std::size_t i = 0; i < names.size(); ++i) joined += (i ? "\n" : "") + names[i];
+  return io::Sha256Hex(joined);
+}
+
+std::string EncodeModel(const MlpModel& m) {
+  m.spec.Validate();
+  GTOS_CHECK(m.standardizer.features() == m.spec.inputs(), "standardizer size differs from the inputs");
+  GTOS_CHECK(m.params.size() == ParamLayout(m.spec).size(), "parameter vector size differs from the layout");
+  GTOS_CHECK(IsHex64(m.feature_layout_hash) && IsHex64(m.train_config_hash), "hashes must be 64 lower-case hex");
+  const std::string payload = Payload(m);
+  std::string h(kModelMagic, sizeof(kModelMagic));
+  PutU32(&h, kModelFormatVersion);
+  const std::size_t header_bytes = 8 + 4 * 4 + 4 * m.spec.sizes.size() + 3 * kHashHex + 8 + kHashHex;
+  PutU32(&h, static_cast<std::uint32_t>(header_bytes));
+  PutU32(&h, static_cast<std::uint32_t>(m.spec.activation));
+  PutU32(&h, static_cast<std::uint32_t>(m.spec.sizes.size()));
+  for (int s : m.spec.sizes) PutU32(&h, static_cast<std::uint32_t>(s));
+  h += m.feature_layout_hash;
+  h += m.train_config_hash;
+  PutU64(&h, payload.size());
+  h += io::Sha256Hex(payload);
+  h += io::Sha256Hex(h);
+  GTOS_CHECK(h.size() == header_bytes, "header size");
+  return h + payload;
+}
+
+MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std::string& expected_layout_hash) {
+  Cursor c(bytes, where);
+  if (c.Take(sizeof(kModelMagic), "magic") != std::string_view(kModelMagic, sizeof(kModelMagic))) {
+    throw Error(where + ": not a GTOS model file (wrong magic; expected a .gtosnn written by gtos-trainer)");
+  }
+  const std::uint32_t version = c.U32("format version");
+  if (version != kModelFormatVersion) {
+    throw Error(where + ": model format version " + std::to_string(version) + ", this build reads version " +
+                std::to_string(kModelFormatVersion) + " (retrain with this gtos-trainer)");
+  }
+  const std::uint32_t header_bytes = c.U32("header size");
+  if (header_bytes < 8 + 4 * 4 + 4 * 2 + 4 * kHashHex + 8 || header_bytes > 1 << 16) {
+    throw Error(where + ": corrupt model file (header size " + std::to_string(header_bytes) + ")");
+  }
+  if (bytes.size() < header_bytes) {
+    throw Error(where + ": truncated model file (" + std::to_string(bytes.size()) + " bytes, header alone is " +
+                std::to_string(header_bytes) + "); write it again with gtos-trainer");
+  }
+  const std::string_view header = bytes.substr(0, header_bytes);
+  if (io::Sha256Hex(header.substr(0, header_bytes - kHashHex)) != header.substr(header_bytes - kHashHex)) {
+    throw Error(where + ": corrupt model file (header SHA-256 mismatch)");
+  }
+  MlpModel m;
+  const std::uint32_t act = c.U32("activation");
+  if (act > static_cast<std::uint32_t>(Activation::kLinear)) {
+    throw Error(where + ": corrupt model file (activation code " + std::to_string(act) + ")");
+  }
+  m.spec.activation = static_cast<Activation>(act);
+  const std::uint32_t n_sizes = c.U32("layer count");
+  if (n_sizes < 2 || n_sizes > 64) throw Error(where + ": corrupt model file (" + std::to_string(n_sizes) + " layer sizes)");
+  m.spec.sizes.clear();
+  for (std::uint32_t i = 0; i < n_sizes; ++i) m.spec.sizes.push_back(static_cast<int>(c.U32("layer sizes")));
+  try {
+    m.spec.Validate();
+  } catch (const Error& e) {
+    throw Error(where + ": corrupt model file (" + e.what() + ")");
+  }
+  m.feature_layout_hash = std::string(c.Take(kHashHex, "feature layout hash"));
+  m.train_config_hash = std::string(c.Take(kHashHex, "training config hash"));
+  const std::uint64_t payload_bytes = c.U64("payload size");
+  const std::string payload_sha(c.Take(kHashHex, "payload SHA-256"));
+  c.Take(kHashHex, "header SHA-256");
+  if (c.pos() != header_bytes || payload_bytes != PayloadBytes(m.spec)) {
+    throw Error(where + ": corrupt model file (header fields do not add up to its sizes)");
+  }
+  if (bytes.size() != header_bytes + payload_bytes) {
+    throw Error(where + (bytes.size() < header_bytes + payload_bytes ? ": truncated model file (" : ": corrupt model file (") +
+                std::to_string(bytes.size()) + " bytes, expected " + std::to_string(header_bytes + payload_bytes) +
+                "); write it again with gtos-trainer");
+  }
+  if (io::Sha256Hex(bytes.substr(header_bytes)) != payload_sha) {
+    throw Error(where + ": corrupt model file (payload SHA-256 mismatch)");
+  }
+  const int in = m.spec.inputs();
+  m.standardizer = Standardizer::Identity(in);
+  c.Floats(m.standardizer.mean.data(), in, "standardization");
+  c.Floats(m.standardizer.scale.data(), in, "standardization");
+  const ParamLayout layout(m.spec);
+  m.params = Eigen::VectorXf::Zero(layout.size());
+  for (int l = 0; l < m.spec.num_layers(); ++l) {
+    const Eigen::Index li = m.spec.sizes[static_cast<std::size_t>(l)], lo = m.spec.sizes[static_cast<std::size_t>(l) + 1];
+    c.Floats(m.params.data() + layout.weights(l), lo * li, "weights");
+    c.Floats(m.params.data() + layout.bias(l), lo, "weights");
+  }
+  if (!m.params.allFinite() || !m.standardizer.mean.allFinite() || !m.standardizer.scale.allFinite() ||
+      (m.standardizer.scale.array() <= 0.0f).any()) {
+    throw Error(where + ": corrupt model file (non-finite weights or non-positive scales)");
+  }
+  if (!expected_layout_hash.empty() && m.feature_layout_hash != expected_layout_hash) {
+    throw Error(where + ": feature layout mismatch: the model was trained on features with layout hash " +
+                m.feature_layout_hash.substr(0, 12) + "…, these features have " + expected_layout_hash.substr(0, 12) +
+                "… (retrain on a dataset of this layout)");
+  }
+  return m;
+}
+
+std::string SaveModel(const std::filesystem::path& path, const MlpModel& model) {
+  const std::string bytes = EncodeModel(model);
+  io::WriteFileAtomic(path, bytes);
+  return io::Sha256Hex(bytes);
+}
+
+MlpModel LoadModel(const std::filesystem::path& path, const std::string& expected_layout_hash) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot open the model file (train one with gtos-trainer)");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return DecodeModel(bytes, path.string(), expected_layout_hash);
+}
+
+Predictor::Predictor(const MlpModel& model, int max_rows)
+    : model_(model), layout_(model.spec), x_(model.spec.inputs(), max_rows), ws_(model.spec, max_rows) {
+  GTOS_CHECK(max_rows >= 1, "max_rows must be positive");
+}
+
+void Predictor::Predict(const float* features, int rows, float* out) {
+  GTOS_CHECK(rows >= 0 && rows <= x_.cols(), "more rows than the predictor was built for");
+  const int in = model_.spec.inputs(), outs = model_.spec.outputs();
+  for (int r = 0; r < rows; ++r) model_.standardizer.Apply(features + static_cast<std::ptrdiff_t>(r) * in, x_.col(r).data());
+  ForwardChunk<float>(model_.spec, layout_, model_.params.data(), x_, 0, rows, &ws_);
+  // act.back() is (outputs x rows) column-major = rows x outputs row-major.
+  std::memcpy(out, ws_.act.back().data(), static_cast<std::size_t>(rows) * outs * sizeof(float));
+}
+
+}  // namespace gtos::nn

@@ -1,0 +1,55 @@
+// The trainer's configuration (STYLE §6): the `train:` section of a YAML file, a typed struct
+// with the paper's values as defaults (App. C), strict keys (an unknown section or key, a wrong
+// type or an out-of-range value is a one-line gtos::Error naming the file and the key), written
+// back into the output run directory in canonical form; its SHA-256 goes into the model header.
+// The sections of gtos-coordinator's run config (run, synthesize, enumerate) are allowed and
+// skipped, so one preset file can hold every stage's section.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/nn/mlp.h"
+#include "common/nn/train.h"
+
+namespace gtos::trainer {
+
+struct TrainConfig {
+  std::uint64_t seed = 1;           // init, shuffling and the tree split derive from it
+  std::vector<int> hidden{2048};    // hidden layer widths (inputs come from the dataset, output 1)
+  std::string activation = "leaky_relu";  // leaky_relu (slope 0.01) | relu | tanh | linear
+  std::string loss = "l1";          // l1 | l2 (mean reduction)
+  double lr = 0.005;                // Adam learning rate
+  int batch_size = 1024;
+  int epochs = 2000;
+  double adam_beta1 = 0.9;
+  double adam_beta2 = 0.999;
+  double adam_eps = 1e-8;
+  double plateau_factor = 0.1;      // ReduceLROnPlateau on the validation loss (mode min, rel)
+  int plateau_patience = 10;
+  double plateau_threshold = 1e-4;
+  int plateau_cooldown = 0;
+  double plateau_min_lr = 0.0;
+  int early_stop_patience = 0;      // epochs without a new best validation loss; 0: off
+  bool restore_best = true;         // keep the parameters of the best validation epoch
+  double val_fraction = 0.2;        // of the trees (not rows) held out for validation
+  bool standardize = true;          // features → (x − mean) / std of the training split
+  int slices = 2;                   // parts of each batch (results depend on it, not on --threads)
+
+  bool operator==(const TrainConfig&) const = default;
+  // The network for a dataset with `inputs` features.
+  nn::MlpSpec Spec(int inputs) const;
+  // Training options; threads is not part of the config (results do not depend on it).
+  nn::TrainOptions Options(int threads) const;
+};
+
+TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& where);
+TrainConfig LoadTrainConfig(const std::filesystem::path& path);
+// Canonical YAML (a `train:` section, every key, doubles with 17 significant digits):
+// ParseTrainConfig(ToYaml(c)) == c.
+std::string ToYaml(const TrainConfig& config);
+std::string ConfigHash(const TrainConfig& config);  // SHA-256 hex of ToYaml
+
+}  // namespace gtos::trainer

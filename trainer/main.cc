@@ -1,0 +1,69 @@
+// gtos-trainer: fits the counterfactual-regret approximator g_φ on a run's regret dataset
+// (issue 7) and writes the model, its sidecar, the effective config and the training curve into
+// a run directory. See trainer/README.md.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "common/core/error.h"
+#include "trainer/run.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gtos-trainer: trains the regret MLP (40 -> 2048 -> 1 by default) on RUN_DIR/dataset and writes\n"
+               "OUT/model/regret_mlp.gtosnn (+ .json sidecar, train_config.yaml, history.csv) and\n"
+               "OUT/figures/training_curve.png."};
+  gtos::trainer::RunOptions o;
+  std::string dataset, out, config;
+  std::optional<int> epochs;
+  std::optional<std::uint64_t> seed;
+  bool json = false, quiet = false;
+  app.add_option("--dataset", dataset, "Run directory whose dataset/ holds regret_dataset.json (or that folder)")
+      ->required();
+  app.add_option("--out", out, "Output run directory (model/ and figures/ are written there)")->required();
+  app.add_option("--config", config, "YAML file with a train: section (strict keys; see trainer/presets/)");
+  app.add_option("--epochs", epochs, "Override train.epochs")->check(CLI::Range(1, 1000000));
+  app.add_option("--seed", seed, "Override train.seed (init, shuffling, tree split)");
+  app.add_option("--threads", o.threads, "Threads running the batch slices (results do not depend on it)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_flag("--json", json, "Print the metrics (the model sidecar) as JSON on stdout");
+  app.add_flag("--quiet", quiet, "No per-epoch progress lines on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  o.dataset = dataset;
+  o.out = out;
+  o.config = config;
+  o.epochs = epochs;
+  o.seed = seed;
+  o.progress = !quiet;
+  try {
+    const nlohmann::json m = gtos::trainer::RunTrainer(o);
+    const nlohmann::json& v = m["validation"];
+    const nlohmann::json& c = m["baselines"]["constant_per_action"];
+    const nlohmann::json& r = m["baselines"]["uniform_random"];
+    std::fprintf(stderr,
+                 "gtos-trainer: %d epochs in %.1f s; held-out (%d trees, %d infosets): L1 %.4f m, argmax agreement "
+                 "%.3f (constant %.3f, random %.3f), regret given up %.4f m (constant %.4f, random %.4f); model in "
+                 "%s/model\n",
+                 m["training"]["epochs_run"].get<int>(), m["training"]["wall_s"].get<double>(),
+                 static_cast<int>(m["split"]["val_trees"].size()), v["infosets"].get<int>(), v["l1_m"].get<double>(),
+                 v["argmax_agreement"].get<double>(), c["argmax_agreement"].get<double>(),
+                 r["argmax_agreement"].get<double>(), v["regret_given_up_mean_m"].get<double>(),
+                 c["regret_given_up_mean_m"].get<double>(), r["regret_given_up_mean_m"].get<double>(), out.c_str());
+    if (json) std::cout << m.dump(2) << "\n";
+    return 0;
+  } catch (const gtos::Error& e) {
+    std::fprintf(stderr, "gtos-trainer: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gtos-trainer: internal error: %s\n", e.what());
+    return 70;
+  }
+}
