@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Every Cyclone XML config under deploy/ is well-formed and makes a working participant (Cyclone
+# refuses unknown elements and bad values at participant creation); loopback.xml carries data
+# and admits more than the 10 processes per host of Cyclone's default; the configs that need
+# environment variables fail with a message naming the missing one.
+# usage: check_configs.sh PROBE DEPLOY_DIR      exit 0 pass, 1 fail
+set -uo pipefail
+PROBE=$1 DEPLOY=$2
+say() { echo "check_configs: $*"; }
+failures=0
+check() {
+  local what=$1; shift
+  if "$@"; then say "ok   $what"; else say "FAIL $what"; failures=$((failures + 1)); fi
+}
+WORK=$(mktemp -d /tmp/gtos-dds-configs.XXXXXX)
+trap 'rm -rf "$WORK"' EXIT
+DOMAIN=$((100 + RANDOM % 120))
+run() { timeout -k 2 20 "$PROBE" "$@" --domain "$DOMAIN"; }
+creates() {  # creates FILE [env args]: the config makes a participant
+  local f=$1; shift
+  env "$@" CYCLONEDDS_URI="file://$f" timeout -k 2 20 "$PROBE" create --domain "$DOMAIN" \
+    >"$WORK/create.out" 2>&1
+}
+missing() {  # missing FILE VAR [env args]: without VAR, creation fails with a message naming it
+  local f=$1 var=$2; shift 2
+  ! creates "$f" -u "$var" "$@" && grep -q "$var" "$WORK/create.out"
+}
+
+if command -v xmllint >/dev/null; then
+  for f in "$DEPLOY"/dds/*.xml "$DEPLOY"/netns/*.xml; do
+    check "well-formed: ${f#"$DEPLOY"/}" xmllint --noout "$f"
+  done
+fi
+
+check "loopback.xml creates a participant" creates "$DEPLOY/dds/loopback.xml"
+check "cluster.xml creates a participant (interface lo, peers 127.0.0.1,localhost)" \
+  creates "$DEPLOY/dds/cluster.xml" GTOS_DDS_INTERFACE=lo GTOS_DDS_PEERS=127.0.0.1,localhost
+check "cluster.xml without GTOS_DDS_INTERFACE fails naming it" \
+  missing "$DEPLOY/dds/cluster.xml" GTOS_DDS_INTERFACE GTOS_DDS_PEERS=127.0.0.1
+check "cluster.xml without GTOS_DDS_PEERS fails naming it" \
+  missing "$DEPLOY/dds/cluster.xml" GTOS_DDS_PEERS GTOS_DDS_INTERFACE=lo
+check "secure-loopback.xml without GTOS_DDS_SECURITY_DIR fails naming it" \
+  missing "$DEPLOY/dds/secure-loopback.xml" GTOS_DDS_SECURITY_DIR GTOS_DDS_IDENTITY=worker
+check "netns/netns.xml creates a participant (interface lo, peer 127.0.0.1)" \
+  creates "$DEPLOY/netns/netns.xml" GTOS_NETNS_IF=lo GTOS_NETNS_PEER=127.0.0.1
+
+# Data flows over loopback.xml and over cluster.xml pointed at loopback.
+flows() {  # flows URI: a reader gets >= 10 of the ~20 samples a writer sends in 2 s
+  CYCLONEDDS_URI=$1 run sub --duration 4 >"$WORK/sub.out" 2>&1 &
+  local sub=$!
+  sleep 0.5
+  CYCLONEDDS_URI=$1 run pub --origin w --duration 2 >/dev/null 2>&1
+  wait $sub
+  local n
+  n=$(sed -n 's/^received total=\([0-9]*\).*/\1/p' "$WORK/sub.out")
+  say "     $(tail -n1 "$WORK/sub.out")"
+  [[ -n "$n" && "$n" -ge 10 ]]
+}
+check "loopback.xml carries data" flows "file://$DEPLOY/dds/loopback.xml"
+export GTOS_DDS_INTERFACE=lo GTOS_DDS_PEERS=127.0.0.1
+check "cluster.xml carries data (interface lo)" flows "file://$DEPLOY/dds/cluster.xml"
+unset GTOS_DDS_INTERFACE GTOS_DDS_PEERS
+
+# Cyclone's default MaxAutoParticipantIndex (9) fails the 11th process on a host: 14 at once.
+many() {
+  local pids=() i bad=0
+  for i in $(seq 14); do
+    CYCLONEDDS_URI="file://$DEPLOY/dds/loopback.xml" run sub --duration 3 >/dev/null 2>&1 &
+    pids+=($!)
+  done
+  for i in "${pids[@]}"; do wait "$i" || bad=$((bad + 1)); done
+  [[ $bad -eq 0 ]] || say "     $bad of 14 participants failed"
+  [[ $bad -eq 0 ]]
+}
+check "loopback.xml admits 14 processes at once" many
+
+((failures)) && { say "$failures check(s) failed"; exit 1; }
+say "PASS"
