@@ -3,10 +3,13 @@
 find_path(GTOS_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(GTOS_CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(GTOS_SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+find_library(GTOS_LDL_LIBRARY ldl REQUIRED)
+find_library(GTOS_AMD_LIBRARY amd REQUIRED)
 if(NOT TARGET gtos_suitesparse)
   add_library(gtos_suitesparse INTERFACE IMPORTED GLOBAL)
   target_include_directories(gtos_suitesparse INTERFACE ${GTOS_CHOLMOD_INCLUDE_DIR})
-  target_link_libraries(gtos_suitesparse INTERFACE ${GTOS_CHOLMOD_LIBRARY} ${GTOS_SUITESPARSECONFIG_LIBRARY})
+  target_link_libraries(gtos_suitesparse INTERFACE ${GTOS_CHOLMOD_LIBRARY} ${GTOS_LDL_LIBRARY}
+    ${GTOS_AMD_LIBRARY} ${GTOS_SUITESPARSECONFIG_LIBRARY})
 endif()
 
 add_library(gtos_raceline STATIC

@@ -5,6 +5,10 @@
 #include "common/raceline/sparse_qp.h"
 
 #include <Eigen/CholmodSupport>
+#include <amd.h>
+extern "C" {
+#include <ldl.h>  // SuiteSparse LDL has no C++ guard of its own
+}
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -256,12 +260,311 @@ SparseQp Equilibrate(const SparseQp& q, int iters, Vec* dv, Vec* ev, double* cos
 
 }  // namespace
 
+namespace {
+
+// LDLᵀ of a symmetric quasi-definite matrix with a fixed pattern: SuiteSparse AMD ordering and
+// LDL factorisation (no pivoting: a quasi-definite matrix has an LDLᵀ factorisation under any
+// symmetric permutation, Vanderbei 1995). The matrix is given in full symmetric CSC storage.
+class LdlFactor {
+ public:
+  void Analyze(const SpMat& k) {
+    n_ = static_cast<int>(k.rows());
+    ap_.assign(k.outerIndexPtr(), k.outerIndexPtr() + n_ + 1);
+    ai_.assign(k.innerIndexPtr(), k.innerIndexPtr() + k.nonZeros());
+    perm_.resize(n_);
+    pinv_.resize(n_);
+    double control[AMD_CONTROL], info[AMD_INFO];
+    amd_defaults(control);
+    if (amd_order(n_, ap_.data(), ai_.data(), perm_.data(), control, info) < AMD_OK) {
+      throw Error("sparse QP: AMD ordering of the KKT matrix failed");
+    }
+    lp_.resize(n_ + 1);
+    parent_.resize(n_);
+    lnz_.resize(n_);
+    flag_.resize(n_);
+    ldl_symbolic(n_, ap_.data(), ai_.data(), lp_.data(), parent_.data(), lnz_.data(), flag_.data(),
+                 perm_.data(), pinv_.data());
+    li_.resize(static_cast<std::size_t>(std::max(lp_[n_], 1)));
+    lx_.resize(li_.size());
+    d_.resize(n_);
+    y_.resize(n_);
+    pattern_.resize(n_);
+    tmp_.resize(n_);
+  }
+  // Numeric factorisation of the matrix with the analysed pattern and these values.
+  bool Factor(std::vector<double>* values) {
+    const int r = ldl_numeric(n_, ap_.data(), ai_.data(), values->data(), lp_.data(), parent_.data(),
+                              lnz_.data(), li_.data(), lx_.data(), d_.data(), y_.data(),
+                              pattern_.data(), flag_.data(), perm_.data(), pinv_.data());
+    return r == n_;
+  }
+  void Solve(const Vec& b, Vec* x) {
+    ldl_perm(n_, tmp_.data(), const_cast<double*>(b.data()), perm_.data());
+    ldl_lsolve(n_, tmp_.data(), lp_.data(), li_.data(), lx_.data());
+    ldl_dsolve(n_, tmp_.data(), d_.data());
+    ldl_ltsolve(n_, tmp_.data(), lp_.data(), li_.data(), lx_.data());
+    x->resize(n_);
+    ldl_permt(n_, x->data(), tmp_.data(), perm_.data());
+  }
+
+ private:
+  int n_ = 0;
+  std::vector<int> ap_, ai_, perm_, pinv_, lp_, parent_, lnz_, flag_, li_, pattern_;
+  std::vector<double> lx_, d_, y_, tmp_;
+};
+
+// Index of entry (r, c) in a compressed column-major matrix (it must exist).
+int EntryIndex(const SpMat& k, int r, int c) {
+  const int* begin = k.innerIndexPtr() + k.outerIndexPtr()[c];
+  const int* end = k.innerIndexPtr() + k.outerIndexPtr()[c + 1];
+  const int* it = std::lower_bound(begin, end, r);
+  GTOS_CHECK(it != end && *it == r, "KKT pattern entry missing");
+  return static_cast<int>(it - k.innerIndexPtr());
+}
+
+// Primal-dual interior-point method (Mehrotra predictor-corrector) on the (equilibrated) QP.
+// Rows with l = u are equalities A_E x = b; every other row with a finite bound gets slacks
+// s_l = a x - l >= 0, s_u = u - a x >= 0 and duals z_l, z_u >= 0 (y = z_u - z_l). Each
+// iteration factors the quasi-definite KKT matrix
+//   [[P + A_Iᵀ D A_I + εI, A_Eᵀ], [A_E, -εI]],  D = z_l / s_l + z_u / s_u,
+// once (LDL), solves it twice (predictor, corrector) with iterative refinement against the
+// unregularised matrix. Returns false when it does not converge (infeasible or unbounded
+// problems, which the caller then certifies with ADMM).
+bool InteriorPoint(const SparseQp& qp, const SparseQpSettings& s, Vec* x_out, Vec* y_out,
+                   int* iterations) {
+  const int n = static_cast<int>(qp.P.rows()), m = static_cast<int>(qp.A.rows());
+  std::vector<int> eq_rows;
+  std::vector<char> hl(m, 0), hu(m, 0);
+  for (int i = 0; i < m; ++i) {
+    if (qp.l[i] == qp.u[i]) {
+      eq_rows.push_back(i);
+    } else {
+      hl[i] = std::isfinite(qp.l[i]);
+      hu[i] = std::isfinite(qp.u[i]);
+    }
+  }
+  const int me = static_cast<int>(eq_rows.size());
+  int nc = 0;
+  for (int i = 0; i < m; ++i) nc += hl[i] + hu[i];
+  // A_E and b.
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> ar = qp.A;
+  std::vector<Eigen::Triplet<double>> te;
+  Vec b(me);
+  for (int e = 0; e < me; ++e) {
+    const int i = eq_rows[e];
+    b[e] = qp.l[i];
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(ar, i); it; ++it) {
+      te.emplace_back(e, static_cast<int>(it.col()), it.value());
+    }
+  }
+  SpMat ae(me, n);
+  ae.setFromTriplets(te.begin(), te.end());
+  const SpMat aet = ae.transpose();
+  const SpMat at = qp.A.transpose();
+  // KKT pattern (full symmetric): P, the diagonal, A_Iᵀ A_I, A_E and its transpose, -εI.
+  const double reg = s.ipm_regularization;
+  const int nk = n + me;
+  std::vector<Eigen::Triplet<double>> tk;
+  for (int c = 0; c < qp.P.outerSize(); ++c) {
+    for (SpMat::InnerIterator it(qp.P, c); it; ++it) tk.emplace_back(static_cast<int>(it.row()), c, it.value());
+  }
+  for (int j = 0; j < n; ++j) tk.emplace_back(j, j, 0.0);
+  for (int i = 0; i < m; ++i) {
+    if (!hl[i] && !hu[i]) continue;
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator a(ar, i); a; ++a) {
+      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator c(ar, i); c; ++c) {
+        tk.emplace_back(static_cast<int>(a.col()), static_cast<int>(c.col()), 0.0);
+      }
+    }
+  }
+  for (int c = 0; c < ae.outerSize(); ++c) {
+    for (SpMat::InnerIterator it(ae, c); it; ++it) {
+      tk.emplace_back(n + static_cast<int>(it.row()), c, it.value());
+      tk.emplace_back(c, n + static_cast<int>(it.row()), it.value());
+    }
+  }
+  for (int e = 0; e < me; ++e) tk.emplace_back(n + e, n + e, -reg);
+  SpMat kkt(nk, nk);
+  kkt.setFromTriplets(tk.begin(), tk.end());
+  kkt.makeCompressed();
+  const std::vector<double> base(kkt.valuePtr(), kkt.valuePtr() + kkt.nonZeros());
+  std::vector<int> diag(n);
+  for (int j = 0; j < n; ++j) diag[j] = EntryIndex(kkt, j, j);
+  struct Contribution {
+    int index, row;
+    double coef;
+  };
+  std::vector<Contribution> contrib;
+  for (int i = 0; i < m; ++i) {
+    if (!hl[i] && !hu[i]) continue;
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator a(ar, i); a; ++a) {
+      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator c(ar, i); c; ++c) {
+        contrib.push_back({EntryIndex(kkt, static_cast<int>(a.col()), static_cast<int>(c.col())), i,
+                           a.value() * c.value()});
+      }
+    }
+  }
+  LdlFactor f;
+  f.Analyze(kkt);
+  std::vector<double> values(base.size());
+
+  Vec x = Vec::Zero(n), ye = Vec::Zero(me);
+  Vec sl = Vec::Ones(m), zl = Vec::Zero(m), su = Vec::Ones(m), zu = Vec::Zero(m);
+  {
+    const Vec ax = qp.A * x;
+    for (int i = 0; i < m; ++i) {
+      if (hl[i]) { sl[i] = std::max(ax[i] - qp.l[i], 1.0); zl[i] = 1.0; }
+      if (hu[i]) { su[i] = std::max(qp.u[i] - ax[i], 1.0); zu[i] = 1.0; }
+    }
+  }
+  Vec d(m), yi(m), rd(n), re(me), rl(m), ru(m), rcl(m), rcu(m), g(m), rhs(nk), sol(nk), res(nk);
+  Vec dx(n), dye(me), dsl(m), dsu(m), dzl(m), dzu(m), w(m);
+  const double q_norm = InfNorm(qp.q), b_norm = me > 0 ? InfNorm(b) : 0.0;
+  // K_true v for the refinement: the unregularised Newton matrix.
+  auto apply_true = [&](const Vec& v, Vec* out) {
+    const Vec vx = v.head(n), vy = v.tail(me);
+    Vec t = qp.A * vx;
+    for (int i = 0; i < m; ++i) t[i] *= d[i];
+    out->resize(nk);
+    out->head(n) = qp.P * vx + at * t + aet * vy;
+    out->tail(me) = ae * vx;
+  };
+  // One Newton direction for the residuals (rd, re, rl, ru, rcl, rcu).
+  auto direction = [&] {
+    for (int i = 0; i < m; ++i) {
+      double gi = 0.0;
+      if (hu[i]) gi += (-rcu[i] + zu[i] * ru[i]) / su[i];
+      if (hl[i]) gi += (rcl[i] + zl[i] * rl[i]) / sl[i];
+      g[i] = gi;
+    }
+    rhs.head(n) = -rd - at * g;
+    rhs.tail(me) = -re;
+    f.Solve(rhs, &sol);
+    const double rhs_norm = std::max(InfNorm(rhs), 1e-300);
+    for (int it = 0; it < s.ipm_refine; ++it) {
+      apply_true(sol, &res);
+      res = rhs - res;
+      if (InfNorm(res) <= 1e-12 * rhs_norm) break;
+      Vec corr;
+      f.Solve(res, &corr);
+      sol += corr;
+    }
+    dx = sol.head(n);
+    dye = sol.tail(me);
+    w = qp.A * dx;
+    for (int i = 0; i < m; ++i) {
+      dsl[i] = hl[i] ? w[i] + rl[i] : 0.0;
+      dsu[i] = hu[i] ? -w[i] - ru[i] : 0.0;
+      dzl[i] = hl[i] ? (-rcl[i] - zl[i] * dsl[i]) / sl[i] : 0.0;
+      dzu[i] = hu[i] ? (-rcu[i] - zu[i] * dsu[i]) / su[i] : 0.0;
+    }
+  };
+  auto max_step = [&] {
+    double a = 1.0;
+    for (int i = 0; i < m; ++i) {
+      if (hl[i]) {
+        if (dsl[i] < 0.0) a = std::min(a, -sl[i] / dsl[i]);
+        if (dzl[i] < 0.0) a = std::min(a, -zl[i] / dzl[i]);
+      }
+      if (hu[i]) {
+        if (dsu[i] < 0.0) a = std::min(a, -su[i] / dsu[i]);
+        if (dzu[i] < 0.0) a = std::min(a, -zu[i] / dzu[i]);
+      }
+    }
+    return a;
+  };
+  for (int k = 0; k < s.ipm_max_iter; ++k) {
+    *iterations = k;
+    const Vec ax = qp.A * x;
+    for (int i = 0; i < m; ++i) yi[i] = hl[i] || hu[i] ? zu[i] - zl[i] : 0.0;
+    rd = qp.P * x + qp.q + aet * ye + at * yi;
+    re = ae * x - b;
+    double rp = me > 0 ? InfNorm(re) : 0.0, gap = 0.0;
+    for (int i = 0; i < m; ++i) {
+      rl[i] = hl[i] ? ax[i] - sl[i] - qp.l[i] : 0.0;
+      ru[i] = hu[i] ? ax[i] + su[i] - qp.u[i] : 0.0;
+      rp = std::max({rp, std::fabs(rl[i]), std::fabs(ru[i])});
+      gap += (hl[i] ? sl[i] * zl[i] : 0.0) + (hu[i] ? su[i] * zu[i] : 0.0);
+    }
+    const double mu = nc > 0 ? gap / nc : 0.0;
+    const double x_norm = InfNorm(x);
+    if (!std::isfinite(mu) || !std::isfinite(x_norm) || x_norm > 1e12) return false;
+    if (rp <= s.ipm_eps * (1.0 + std::max(b_norm, InfNorm(ax))) &&
+        InfNorm(rd) <= s.ipm_eps * (1.0 + q_norm) && mu <= s.ipm_eps) {
+      *x_out = x;
+      y_out->setZero(m);
+      for (int e = 0; e < me; ++e) (*y_out)[eq_rows[e]] = ye[e];
+      for (int i = 0; i < m; ++i) if (hl[i] || hu[i]) (*y_out)[i] = yi[i];
+      return true;
+    }
+    for (int i = 0; i < m; ++i) d[i] = (hl[i] ? zl[i] / sl[i] : 0.0) + (hu[i] ? zu[i] / su[i] : 0.0);
+    std::copy(base.begin(), base.end(), values.begin());
+    for (int j = 0; j < n; ++j) values[diag[j]] += reg;
+    for (const Contribution& c : contrib) values[c.index] += d[c.row] * c.coef;
+    if (!f.Factor(&values)) return false;
+    // Predictor (affine scaling).
+    for (int i = 0; i < m; ++i) {
+      rcl[i] = hl[i] ? sl[i] * zl[i] : 0.0;
+      rcu[i] = hu[i] ? su[i] * zu[i] : 0.0;
+    }
+    direction();
+    double sigma = 0.0;
+    if (nc > 0) {
+      const double a = max_step();
+      double gap_aff = 0.0;
+      for (int i = 0; i < m; ++i) {
+        if (hl[i]) gap_aff += (sl[i] + a * dsl[i]) * (zl[i] + a * dzl[i]);
+        if (hu[i]) gap_aff += (su[i] + a * dsu[i]) * (zu[i] + a * dzu[i]);
+      }
+      sigma = std::pow(std::max(gap_aff, 0.0) / nc / mu, 3.0);
+      // Corrector: second-order term and centring.
+      for (int i = 0; i < m; ++i) {
+        if (hl[i]) rcl[i] += dsl[i] * dzl[i] - sigma * mu;
+        if (hu[i]) rcu[i] += dsu[i] * dzu[i] - sigma * mu;
+      }
+      direction();
+    }
+    const double a = nc > 0 ? std::min(1.0, 0.995 * max_step()) : 1.0;
+    x += a * dx;
+    ye += a * dye;
+    for (int i = 0; i < m; ++i) {
+      if (hl[i]) { sl[i] += a * dsl[i]; zl[i] += a * dzl[i]; }
+      if (hu[i]) { su[i] += a * dsu[i]; zu[i] += a * dzu[i]; }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 SparseQpResult SolveSparseQp(const SparseQp& orig, const SparseQpSettings& s) {
   Validate(orig);
   Vec dv, ev;
   double cost = 1.0;
   const SparseQp qp = Equilibrate(orig, s.scaling_iterations, &dv, &ev, &cost);
   const Eigen::Index n = qp.P.rows(), m = qp.A.rows();
+  SparseQpResult res;
+  std::string ipm_note;
+  if (s.method == QpMethod::kInteriorPoint) {
+    Vec xs, ys;
+    int ipm_iterations = 0;
+    const bool ok = InteriorPoint(qp, s, &xs, &ys, &ipm_iterations);
+    res.iterations = ipm_iterations;
+    res.factorizations = ipm_iterations;
+    if (ok) {
+      res.method = QpMethod::kInteriorPoint;
+      res.x = dv.cwiseProduct(xs);
+      res.y = ev.cwiseProduct(ys) / cost;
+      res.z = orig.A * res.x;
+      QpKktResiduals(orig, res.x, res.y, &res);
+      res.status = QpStatus::kSolved;
+      return res;
+    }
+    // Not converged: infeasible, unbounded or numerically hard; ADMM decides (and certifies).
+    ipm_note = "interior point did not converge in " + std::to_string(ipm_iterations) +
+               " iterations; ";
+  }
+  res.method = QpMethod::kAdmm;
   const SpMat at = qp.A.transpose();
   // Per-row ρ: equalities stiffer, free rows soft (OSQP §5.2).
   Vec rho_scale(m);
@@ -272,7 +575,6 @@ SparseQpResult SolveSparseQp(const SparseQp& orig, const SparseQpSettings& s) {
   double rho = s.rho;
   Vec rv = rho * rho_scale;
   CholmodFactor f;
-  SparseQpResult res;
   auto refactor = [&] {
     const SpMat k = SpMat(qp.P + Identity(n, s.sigma) + SpMat(at * rv.asDiagonal() * qp.A));
     f.Factor(k);
@@ -402,11 +704,11 @@ SparseQpResult SolveSparseQp(const SparseQp& orig, const SparseQpSettings& s) {
     res.status = QpStatus::kSolved;
   } else if (std::max(res.primal_residual, res.dual_residual) < 1e-3) {
     res.status = QpStatus::kSolvedInaccurate;
-    res.message = "ADMM stopped with primal residual " + std::to_string(res.primal_residual) +
+    res.message = ipm_note + "ADMM stopped with primal residual " + std::to_string(res.primal_residual) +
                   ", dual residual " + std::to_string(res.dual_residual) + " (polishing failed)";
   } else {
     res.status = QpStatus::kMaxIter;
-    res.message = "ADMM reached max_iter with primal residual " + std::to_string(rp) +
+    res.message = ipm_note + "ADMM reached max_iter with primal residual " + std::to_string(rp) +
                   ", dual residual " + std::to_string(rd);
   }
   return res;

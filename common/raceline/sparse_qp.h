@@ -1,15 +1,25 @@
-// Sparse convex QP solver: OSQP's ADMM (Stellato et al., Math. Prog. Comp. 12, 2020) written
-// from the published algorithm, with its linear systems factored by SuiteSparse CHOLMOD.
+// Sparse convex QP solver, factored by SuiteSparse:
 //
 //   minimize ½ xᵀ P x + qᵀ x   subject to   l <= A x <= u      (P symmetric PSD, l_i may be -inf,
 //                                                              u_i +inf, l_i = u_i an equality)
 //
-// Each ADMM step solves the SPD reduced system (P + σI + Aᵀ diag(ρ) A) x̃ = rhs, factored once per
-// ρ by CHOLMOD (AMD ordering), on the Ruiz-equilibrated problem. ρ is per row (×1e3 on equalities) and adapted to balance the
-// residuals. After ADMM, "polishing" guesses the active set from the duals and solves the
+// Default: a primal-dual interior-point method (Mehrotra predictor-corrector) on the
+// Ruiz-equilibrated problem. Each iteration factors the quasi-definite KKT matrix
+// [[P + A_Iᵀ D A_I + δI, A_Eᵀ], [A_E, -δI]] (equality rows A_E, inequality rows A_I with the
+// barrier weights D) once with SuiteSparse LDL in an AMD ordering, and solves it twice with
+// iterative refinement against the unregularised matrix. It converges in 15-40 iterations to
+// KKT residuals ~1e-10, independently of the conditioning that slows first-order methods.
+//
+// Fallback (and kAdmm): OSQP's ADMM (Stellato et al., Math. Prog. Comp. 12, 2020) written from
+// the published algorithm. Each ADMM step solves the SPD reduced system
+// (P + σI + Aᵀ diag(ρ) A) x̃ = rhs, factored once per ρ by CHOLMOD (AMD ordering), on the
+// equilibrated problem; ρ is per row (×1e3 on equalities) and adapted to balance the residuals.
+// After ADMM, "polishing" guesses the active set from the duals and solves the
 // equality-constrained KKT system (δ-regularised Schur form, again CHOLMOD, with iterative
-// refinement against the exact KKT system), which gives solutions to ~1e-10 rather than ADMM's
-// ~1e-4. Primal and dual infeasibility are detected with OSQP's certificates.
+// refinement), a primal-dual active-set iteration that can cycle on large problems (it did on
+// the 1100-point Monza QPs, which is why the interior point is the default). Primal and dual
+// infeasibility are detected with OSQP's certificates: when the interior point does not
+// converge, ADMM runs and says why.
 #pragma once
 
 #include <Eigen/SparseCore>
@@ -24,7 +34,19 @@ struct SparseQp {
   Eigen::VectorXd l, u;           // m; use ±infinity for one-sided rows
 };
 
+enum class QpMethod { kInteriorPoint, kAdmm };
+
 struct SparseQpSettings {
+  // kInteriorPoint: a primal-dual interior-point method (Mehrotra predictor-corrector) whose
+  // quasi-definite KKT systems are factored by SuiteSparse LDL with an AMD ordering; when it does
+  // not converge (an infeasible or unbounded problem), ADMM runs and certifies why.
+  // kAdmm: OSQP's ADMM with CHOLMOD and active-set polishing only.
+  QpMethod method = QpMethod::kInteriorPoint;
+  int ipm_max_iter = 80;
+  double ipm_eps = 1e-10;             // on the equilibrated problem: residuals and mean s·z
+  double ipm_regularization = 1e-9;   // static δ of the KKT matrix (removed by refinement)
+  int ipm_refine = 3;                 // iterative-refinement steps per solve
+  // ADMM:
   double rho = 0.1;
   double sigma = 1e-6;
   double alpha = 1.6;         // over-relaxation
@@ -47,8 +69,9 @@ const char* QpStatusName(QpStatus s);
 
 struct SparseQpResult {
   QpStatus status = QpStatus::kMaxIter;
+  QpMethod method = QpMethod::kInteriorPoint;  // the method that produced this result
   Eigen::VectorXd x, y, z;  // primal, dual (y > 0: upper bound active, y < 0: lower), z = A x
-  int iterations = 0;
+  int iterations = 0;              // of the method that produced the result
   int factorizations = 0;
   bool polished = false;
   int polish_rounds = 0;

@@ -108,14 +108,20 @@ TEST(SparseQpTest, MatchesDenseBruteForceWithKktResidualsBelow1e6) {
   const Eigen::VectorXd x_dense = DenseBruteForce(P, q, A, l, u, &found);
   ASSERT_EQ(found, 1);
   const SparseQp qp = ToSparse(P, q, A, l, u);
-  const SparseQpResult r = SolveSparseQp(qp);
-  ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
-  EXPECT_TRUE(r.polished);
-  EXPECT_LT((r.x - x_dense).lpNorm<Eigen::Infinity>(), 1e-6);
-  EXPECT_LT(r.primal_residual, 1e-6);
-  EXPECT_LT(r.dual_residual, 1e-6);
-  EXPECT_LT(r.complementarity, 1e-6);
-  EXPECT_LT(r.dual_sign_violation, 1e-6);
+  // Both methods: the interior point (default) and ADMM with active-set polishing.
+  for (QpMethod method : {QpMethod::kInteriorPoint, QpMethod::kAdmm}) {
+    SparseQpSettings s;
+    s.method = method;
+    const SparseQpResult r = SolveSparseQp(qp, s);
+    ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+    EXPECT_EQ(r.method, method);
+    if (method == QpMethod::kAdmm) EXPECT_TRUE(r.polished);
+    EXPECT_LT((r.x - x_dense).lpNorm<Eigen::Infinity>(), 1e-6);
+    EXPECT_LT(r.primal_residual, 1e-6);
+    EXPECT_LT(r.dual_residual, 1e-6);
+    EXPECT_LT(r.complementarity, 1e-6);
+    EXPECT_LT(r.dual_sign_violation, 1e-6);
+  }
   // At least one inequality is active at the oracle (so the test exercises the active set).
   const Eigen::VectorXd ax = A * x_dense;
   int active = 0;
@@ -131,10 +137,14 @@ TEST(SparseQpTest, UnconstrainedOptimumIsTheNewtonPoint) {
   q << 1, -2, 0.5;
   Eigen::MatrixXd A = Eigen::MatrixXd::Identity(3, 3);
   Eigen::VectorXd l = Eigen::VectorXd::Constant(3, -100), u = Eigen::VectorXd::Constant(3, 100);
-  const SparseQpResult r = SolveSparseQp(ToSparse(P, q, A, l, u));
-  ASSERT_EQ(r.status, QpStatus::kSolved);
   const Eigen::VectorXd x = -P.ldlt().solve(q);
-  EXPECT_LT((r.x - x).lpNorm<Eigen::Infinity>(), 1e-8);
+  for (QpMethod method : {QpMethod::kInteriorPoint, QpMethod::kAdmm}) {
+    SparseQpSettings s;
+    s.method = method;
+    const SparseQpResult r = SolveSparseQp(ToSparse(P, q, A, l, u), s);
+    ASSERT_EQ(r.status, QpStatus::kSolved);
+    EXPECT_LT((r.x - x).lpNorm<Eigen::Infinity>(), 1e-8);
+  }
 }
 
 TEST(SparseQpTest, ContradictoryRowsAreCertifiedPrimalInfeasible) {
@@ -146,8 +156,10 @@ TEST(SparseQpTest, ContradictoryRowsAreCertifiedPrimalInfeasible) {
   Eigen::VectorXd l(2), u(2);
   l << 1, -kInf;
   u << kInf, 0;
+  // The interior point does not converge; ADMM then certifies the infeasibility.
   const SparseQpResult r = SolveSparseQp(ToSparse(P, q, A, l, u));
   EXPECT_EQ(r.status, QpStatus::kPrimalInfeasible);
+  EXPECT_EQ(r.method, QpMethod::kAdmm);
   EXPECT_NE(r.message.find("infeasible"), std::string::npos);
 }
 
