@@ -42,6 +42,16 @@ find_package(spdlog REQUIRED)
 find_package(CycloneDDS 0.10 REQUIRED)
 find_package(Threads REQUIRED)
 
+# The build's identity on the bus: workers of another build are not given tasks (their results
+# could differ in the last bits). The git commit at configure time, else the project version.
+execute_process(COMMAND git describe --always --dirty --abbrev=12 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE GTOS_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _gtos_git_rc)
+if(_gtos_git_rc EQUAL 0 AND GTOS_GIT_DESCRIBE)
+  set(GTOS_SOFTWARE_VERSION "${PROJECT_VERSION}+${GTOS_GIT_DESCRIBE}")
+else()
+  set(GTOS_SOFTWARE_VERSION "${PROJECT_VERSION}")
+endif()
+
 # Where the shipped data lives (tracks, agents, presets). Programs look here by default;
 # --track always takes an explicit folder.
 set(GTOS_DEPLOY_DIR ${CMAKE_SOURCE_DIR}/deploy)

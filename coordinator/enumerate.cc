@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +16,7 @@
 #include "common/game/dataset.h"
 #include "common/io/atomic_file.h"
 #include "common/planner/race_setup.h"
+#include "coordinator/jobs.h"
 #include "coordinator/race_segment.h"
 
 namespace gtos::coord {
@@ -57,98 +59,165 @@ Population ReadPopulation(const fs::path& csv) {
   return p;
 }
 
-// Everything a worker thread needs to play subtree tasks (its own Race: not shared).
-struct Worker {
-  std::unique_ptr<Race> race;
-  std::unique_ptr<RaceSegmentSimulator> sim;
+struct Pair {
+  int ego, opp;
+  CarStart start[2];
+  std::uint64_t seed;
 };
 
-}  // namespace
-
-EnumerationSummary RunEnumeration(const CoordinatorConfig& config, const EnumerationOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const EnumerateSection& e = config.enumerate;
-  const Population pop = ReadPopulation(options.run_dir / "population.csv");
+game::ObjectiveGameConfig GameConfig(const EnumerateSection& e) {
   game::ObjectiveGameConfig g;
   g.num_segments = e.segments;
   g.num_objectives = 2;
   g.step = e.step;
   g.horizon_s = e.horizon_s;
   g.Validate();
+  return g;
+}
+
+// The stage's constant model, built the same way by the coordinator and by every worker of an
+// enumerate job: population, track, planner line, spiral table, the pairs and their starts.
+struct EnumerationModel {
+  EnumerationModel(const CoordinatorConfig& config, const fs::path& population_csv, const fs::path& track_dir,
+                   const fs::path& lut_path)
+      : g(GameConfig(config.enumerate)),
+        pop(ReadPopulation(population_csv)),
+        track(TrackModel::Load(track_dir)),
+        line(PlannerLine(track, vehicle)),
+        lut(&SharedSpiralLut(lut_path)) {
+    const EnumerateSection& e = config.enumerate;
+    rollout.lidar_hz = e.lidar_hz;
+    // Pairs and their starts (a pure function of the run seed and the pair index).
+    for (int a : pop.dpp1) {
+      for (int b : pop.dpp2) {
+        const int idx = static_cast<int>(pairs.size());
+        Rng rng(DeriveSeed(DeriveSeed(config.run.seed, kStageId), static_cast<std::uint64_t>(idx)));
+        const double s = rng.Uniform(0.0, line.line.length());
+        const bool ego_ahead = rng.Uniform() < 0.5;
+        const double s_ego = ego_ahead ? s + e.gap_m : s, s_opp = ego_ahead ? s : s + e.gap_m;
+        Pair p{a, b, {Race::OnLine(line, s_ego, 0.0, std::min(e.start_speed_mps, line.SpeedAt(s_ego))),
+                      Race::OnLine(line, s_opp, 0.0, std::min(e.start_speed_mps, line.SpeedAt(s_opp)))},
+               rng.NextU64()};
+        pairs.push_back(p);
+        if (e.max_pairs > 0 && static_cast<int>(pairs.size()) >= e.max_pairs) break;
+      }
+      if (e.max_pairs > 0 && static_cast<int>(pairs.size()) >= e.max_pairs) break;
+    }
+  }
+  EnumerationModel(const EnumerationModel&) = delete;
+  EnumerationModel& operator=(const EnumerationModel&) = delete;
+  game::ObjectivePoint V(int id) const { return {{pop.archive[id].v[0], pop.archive[id].v[1], 0, 0}}; }
+  int num_tasks() const { return static_cast<int>(pairs.size()) * g.num_joint_actions(); }
+
+  game::ObjectiveGameConfig g;
+  Population pop;
+  TrackModel track;
+  VehicleParams vehicle;
+  RaceLine line;
+  const SpiralLut* lut;
+  RolloutConfig rollout;
+  std::vector<Pair> pairs;
+};
+
+// One thread's share: its own Race (the mutable simulator), never shared.
+class EnumerateRunner : public TaskRunner {
+ public:
+  explicit EnumerateRunner(const EnumerationModel& m)
+      : m_(m), race_(m.track, m.line, *m.lut, m.vehicle), sim_(&race_, &m.pop.archive, m.rollout) {}
+  std::string Run(std::string_view payload) override {
+    const int t = static_cast<int>(DecodeTaskIndex(payload));
+    if (t >= m_.num_tasks()) {
+      throw Error("enumerate task " + std::to_string(t) + " out of range (" + std::to_string(m_.num_tasks()) + " tasks)");
+    }
+    const int J = m_.g.num_joint_actions();
+    const Pair& p = m_.pairs[static_cast<std::size_t>(t / J)];
+    const RaceSnapshot start = race_.Start(p.start, p.seed);
+    return EncodeSubtreeResult(game::EnumerateSubtree(sim_, start, m_.V(p.ego), m_.V(p.opp), m_.g, t % J));
+  }
+
+ private:
+  const EnumerationModel& m_;
+  Race race_;
+  RaceSegmentSimulator sim_;
+};
+
+class EnumerateContext : public JobContext {
+ public:
+  EnumerateContext(const CoordinatorConfig& config, const fs::path& population, const fs::path& track_dir,
+                   const fs::path& lut)
+      : model_(config, population, track_dir, lut) {}
+  std::unique_ptr<TaskRunner> NewRunner() const override { return std::make_unique<EnumerateRunner>(model_); }
+
+ private:
+  EnumerationModel model_;
+};
+
+}  // namespace
+
+// The job spec: {"config": canonical YAML, "track_dir": asset folder, "population": asset name}.
+std::unique_ptr<JobContext> MakeEnumerateJobContext(const std::string& spec, const AssetLocator& assets,
+                                                    const JobEnvironment& env) {
+  const nlohmann::json j = nlohmann::json::parse(spec, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("config") || !j.contains("track_dir") ||
+      !j.contains("population") || !j["config"].is_string() || !j["track_dir"].is_string() ||
+      !j["population"].is_string()) {
+    throw Error("enumerate job spec: expected {\"config\": yaml, \"track_dir\": name, \"population\": name}");
+  }
+  const CoordinatorConfig config = ParseConfig(j["config"].get<std::string>(), "enumerate job spec");
+  return std::make_unique<EnumerateContext>(config, assets.File(j["population"].get<std::string>()),
+                                            assets.Dir(j["track_dir"].get<std::string>()), env.lut_path);
+}
+
+EnumerationSummary RunEnumeration(const CoordinatorConfig& config, const EnumerationOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const EnumerateSection& e = config.enumerate;
   game::SolveOptions solve;
   solve.cfr = e.cfr_plus == 1 ? game::CfrOptions::Plus() : game::CfrOptions::Vanilla();
   solve.max_iterations = e.max_iterations;
   solve.target_nash_conv = e.target_nash_conv;
   solve.Validate();
 
-  const TrackModel track = TrackModel::Load(ResolveTrack(config.run.track, options.deploy_dir));
-  const VehicleParams vehicle;
-  const RaceLine line = PlannerLine(track, vehicle);
-  const SpiralLut& lut = SharedSpiralLut(options.lut_path);
-  RolloutConfig rollout;
-  rollout.lidar_hz = e.lidar_hz;
-
-  // Pairs and their starts (a pure function of the run seed and the pair index).
-  struct Pair {
-    int ego, opp;
-    CarStart start[2];
-    std::uint64_t seed;
-  };
-  std::vector<Pair> pairs;
-  for (int a : pop.dpp1) {
-    for (int b : pop.dpp2) {
-      const int idx = static_cast<int>(pairs.size());
-      Rng rng(DeriveSeed(DeriveSeed(config.run.seed, kStageId), static_cast<std::uint64_t>(idx)));
-      const double s = rng.Uniform(0.0, line.line.length());
-      const bool ego_ahead = rng.Uniform() < 0.5;
-      const double s_ego = ego_ahead ? s + e.gap_m : s, s_opp = ego_ahead ? s : s + e.gap_m;
-      Pair p{a, b, {Race::OnLine(line, s_ego, 0.0, std::min(e.start_speed_mps, line.SpeedAt(s_ego))),
-                    Race::OnLine(line, s_opp, 0.0, std::min(e.start_speed_mps, line.SpeedAt(s_opp)))},
-             rng.NextU64()};
-      pairs.push_back(p);
-      if (e.max_pairs > 0 && static_cast<int>(pairs.size()) >= e.max_pairs) break;
-    }
-    if (e.max_pairs > 0 && static_cast<int>(pairs.size()) >= e.max_pairs) break;
-  }
+  const fs::path track_dir = ResolveTrack(config.run.track, options.deploy_dir);
+  const fs::path population_csv = options.run_dir / "population.csv";
+  const EnumerationModel model(config, population_csv, track_dir, options.lut_path);
+  const game::ObjectiveGameConfig& g = model.g;
+  const auto& pairs = model.pairs;
   const int J = g.num_joint_actions();
-  const int n_tasks = static_cast<int>(pairs.size()) * J;
-  std::vector<game::SubtreeResult> results(static_cast<std::size_t>(n_tasks));
-  std::atomic<int> next{0}, done{0};
-  std::mutex error_mutex;
-  std::string error;
-  auto work = [&] {
-    Worker w;
-    w.race = std::make_unique<Race>(track, line, lut, vehicle);
-    w.sim = std::make_unique<RaceSegmentSimulator>(w.race.get(), &pop.archive, rollout);
-    while (true) {
-      const int t = next.fetch_add(1);
-      if (t >= n_tasks) return;
-      try {
-        const Pair& p = pairs[static_cast<std::size_t>(t / J)];
-        const RaceSnapshot start = w.race->Start(p.start, p.seed);
-        game::ObjectivePoint ve, vo;
-        ve.v = {pop.archive[p.ego].v[0], pop.archive[p.ego].v[1], 0, 0};
-        vo.v = {pop.archive[p.opp].v[0], pop.archive[p.opp].v[1], 0, 0};
-        results[static_cast<std::size_t>(t)] = game::EnumerateSubtree(*w.sim, start, ve, vo, g, t % J);
-      } catch (const std::exception& ex) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = ex.what();
-        next = n_tasks;
-        return;
-      }
-      const int d = ++done;
-      if (options.progress && (d == n_tasks || d % std::max(1, n_tasks / 40) == 0)) {
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double rate = d / std::max(el, 1e-9);
-        std::fprintf(stderr, "enumerate: %d/%d subtree tasks (%d trees)  %.2f tasks/s  ETA %.0f s\n", d, n_tasks,
-                     static_cast<int>(pairs.size()), rate, (n_tasks - d) / std::max(rate, 1e-9));
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int i = 0; i < std::max(1, options.workers); ++i) threads.emplace_back(work);
-  for (auto& th : threads) th.join();
-  if (!error.empty()) throw Error("enumerate: " + error);
+  const int n_tasks = model.num_tasks();
+
+  JobSpec job;
+  job.run_id = options.run_id;
+  job.job_id = options.run_id + "/enumerate/0";
+  job.kind = kKindEnumerate;
+  job.assets = TrackAssets(track_dir);
+  const std::string first = job.assets.front().name;
+  job.assets.push_back(FileAsset("population.csv", population_csv));
+  job.spec = nlohmann::json{{"config", ToYaml(config)},
+                            {"track_dir", first.substr(0, first.rfind('/'))},
+                            {"population", "population.csv"}}
+                 .dump();
+  std::vector<std::string> payloads;
+  for (int t = 0; t < n_tasks; ++t) payloads.push_back(EncodeTaskIndex(static_cast<std::uint32_t>(t)));
+  LocalJobExecutor local(std::max(1, options.workers), JobEnvironment{options.lut_path});
+  JobExecutor* executor = options.jobs != nullptr ? options.jobs : &local;
+  std::vector<std::string> raw;
+  try {
+    raw = executor->Run(job, payloads, [&](int d, int total) {
+      if (!options.progress || (d != total && d % std::max(1, total / 40) != 0)) return;
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double rate = d / std::max(el, 1e-9);
+      std::fprintf(stderr, "enumerate: %d/%d subtree tasks (%d trees)  %.2f tasks/s  ETA %.0f s\n", d, total,
+                   static_cast<int>(pairs.size()), rate, (total - d) / std::max(rate, 1e-9));
+    });
+  } catch (const std::exception& ex) {
+    throw Error(std::string("enumerate: ") + ex.what());
+  }
+  std::vector<game::SubtreeResult> results;
+  results.reserve(raw.size());
+  for (int t = 0; t < n_tasks; ++t) {
+    results.push_back(DecodeSubtreeResult(raw[static_cast<std::size_t>(t)]));
+    if (results.back().first_joint != t % J) throw Error("enumerate: task " + std::to_string(t) + " returned another subtree");
+  }
 
   // Merge, solve and collect, in pair order.
   EnumerationSummary sum;
@@ -156,8 +225,7 @@ EnumerationSummary RunEnumeration(const CoordinatorConfig& config, const Enumera
   nlohmann::json trees = nlohmann::json::array();
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     const std::span<const game::SubtreeResult> parts(results.data() + p * J, static_cast<std::size_t>(J));
-    const game::ObjectivePoint ve{{pop.archive[pairs[p].ego].v[0], pop.archive[pairs[p].ego].v[1], 0, 0}};
-    const game::ObjectivePoint vo{{pop.archive[pairs[p].opp].v[0], pop.archive[pairs[p].opp].v[1], 0, 0}};
+    const game::ObjectivePoint ve = model.V(pairs[p].ego), vo = model.V(pairs[p].opp);
     const game::EnumeratedTree tree = game::MergeSubtrees(g, ve, vo, parts);
     std::int64_t segs = 0;
     for (const auto& part : parts) segs += part.segments_simulated;

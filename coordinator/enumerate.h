@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "coordinator/config.h"
+#include "coordinator/jobs.h"
 
 namespace gtos::coord {
 
@@ -25,7 +26,9 @@ struct EnumerationOptions {
   std::filesystem::path run_dir;
   std::filesystem::path deploy_dir;
   std::filesystem::path lut_path;  // empty: SpiralLut::DefaultPath()
-  int workers = 2;
+  int workers = 2;                 // threads of the in-process executor (when `jobs` is empty)
+  JobExecutor* jobs = nullptr;     // not owned: runs the tasks as job "<run_id>/enumerate/0"
+  std::string run_id = "local";
   bool progress = true;
 };
 

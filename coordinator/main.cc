@@ -5,12 +5,21 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <memory>
+
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "common/core/error.h"
+#include "common/dds/dds.h"
+#include "common/io/atomic_file.h"
+#include "common/io/sha256.h"
 #include "coordinator/config.h"
+#include "coordinator/dds_executor.h"
+#include "coordinator/job_store.h"
 #include "coordinator/enumerate.h"
 #include "coordinator/synthesize.h"
 
@@ -37,11 +46,40 @@ std::vector<std::string> SplitStages(const std::string& list) {
   return out;
 }
 
-int Run(const std::string& config_path, const std::string& run_dir, const std::string& stages, int workers,
-        const std::string& deploy_dir, bool quiet) {
-  const std::vector<std::string> list = SplitStages(stages);
-  const gtos::coord::CoordinatorConfig config = gtos::coord::LoadConfig(config_path);
+struct Cli {
+  std::string config, run_dir, stages = "synthesize", deploy = GTOS_DEPLOY_DIR, executor = "local", run_id;
+  int workers = 2;
+  bool quiet = false;
+  gtos::coord::DdsExecutorOptions dds;
+};
+
+// The run's id on the bus (its partition): stable across restarts of the same run directory.
+std::string DefaultRunId(const gtos::coord::CoordinatorConfig& config, const std::string& run_dir) {
+  const std::string abs = std::filesystem::absolute(run_dir).lexically_normal().string();
+  return gtos::io::Sha256Hex(gtos::coord::ConfigHash(config) + "\n" + abs).substr(0, 16);
+}
+
+int Run(const Cli& cli) {
+  const std::string& run_dir = cli.run_dir;
+  const int workers = cli.workers;
+  const bool quiet = cli.quiet;
+  const std::vector<std::string> list = SplitStages(cli.stages);
+  const gtos::coord::CoordinatorConfig config = gtos::coord::LoadConfig(cli.config);
   gtos::coord::PrepareRunDir(config, run_dir);
+  const std::string run_id = cli.run_id.empty() ? DefaultRunId(config, run_dir) : cli.run_id;
+  const std::string& deploy_dir = cli.deploy;
+  std::unique_ptr<gtos::dds::Participant> participant;
+  std::unique_ptr<gtos::coord::JobStore> store;
+  std::unique_ptr<gtos::coord::DdsJobExecutor> dds;
+  if (cli.executor == "dds") {
+    participant = std::make_unique<gtos::dds::Participant>();
+    store = std::make_unique<gtos::coord::JobStore>(std::filesystem::path(run_dir) / "jobs.sqlite");
+    gtos::coord::DdsExecutorOptions o = cli.dds;
+    o.log = !quiet;
+    dds = std::make_unique<gtos::coord::DdsJobExecutor>(participant.get(), store.get(), run_id, o);
+    std::fprintf(stderr, "gtos-coordinator: run %s on DDS domain %d (partition %s), job store %s\n", run_id.c_str(),
+                 participant->domain(), gtos::dds::RunPartition(run_id).c_str(), store->path().c_str());
+  }
   for (const std::string& stage : list) {
     if (stage == "synthesize") {
       gtos::coord::SynthesisOptions o;
@@ -49,6 +87,8 @@ int Run(const std::string& config_path, const std::string& run_dir, const std::s
       o.deploy_dir = deploy_dir;
       o.workers = workers;
       o.progress = !quiet;
+      o.jobs = dds.get();
+      o.run_id = run_id;
       const auto t0 = std::chrono::steady_clock::now();
       const gtos::coord::SynthesisSummary s = gtos::coord::RunSynthesis(config, o);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -65,6 +105,8 @@ int Run(const std::string& config_path, const std::string& run_dir, const std::s
       o.deploy_dir = deploy_dir;
       o.workers = workers;
       o.progress = !quiet;
+      o.jobs = dds.get();
+      o.run_id = run_id;
       const gtos::coord::EnumerationSummary s = gtos::coord::RunEnumeration(config, o);
       std::fprintf(stderr,
                    "enumerate: %d trees, %lld games, %lld segments simulated (full replay: %lld), NashConv mean "
@@ -74,6 +116,31 @@ int Run(const std::string& config_path, const std::string& run_dir, const std::s
                    static_cast<long long>(s.dataset_rows), s.seconds,
                    s.seconds > 0 ? static_cast<double>(s.games) / s.seconds : 0.0, run_dir.c_str());
     }
+  }
+  if (dds) {
+    const gtos::coord::DdsExecutorStats& st = dds->stats();
+    const double tasks = static_cast<double>(st.stored);
+    nlohmann::json j = {{"run_id", run_id},
+                        {"tasks_assigned", st.assigned},
+                        {"results_stored", st.stored},
+                        {"results_resumed_from_store", st.resumed},
+                        {"duplicates_ignored", st.duplicates},
+                        {"results_rejected", st.rejected},
+                        {"tasks_failed", st.failed},
+                        {"tasks_reassigned", st.reassigned},
+                        {"wall_s", st.wall_s},
+                        {"tasks_per_s", st.wall_s > 0 ? tasks / st.wall_s : 0.0},
+                        {"coordinator_cpu_s", st.coordinator_cpu_s},
+                        {"coordinator_cpu_ms_per_task", tasks > 0 ? 1e3 * st.coordinator_cpu_s / tasks : 0.0},
+                        {"worker_compute_s", st.worker_compute_s}};
+    gtos::io::WriteJsonAtomic(std::filesystem::path(run_dir) / "executor_report.json", j);
+    std::fprintf(stderr,
+                 "gtos-coordinator: DDS executor: %lld results stored (%lld resumed, %lld duplicates ignored, %lld "
+                 "rejected, %lld reassigned), %.2f tasks/s, coordinator CPU %.2f ms per task\n",
+                 static_cast<long long>(st.stored), static_cast<long long>(st.resumed),
+                 static_cast<long long>(st.duplicates), static_cast<long long>(st.rejected),
+                 static_cast<long long>(st.reassigned), st.wall_s > 0 ? tasks / st.wall_s : 0.0,
+                 tasks > 0 ? 1e3 * st.coordinator_cpu_s / tasks : 0.0);
   }
   return 0;
 }
@@ -85,25 +152,38 @@ int main(int argc, char** argv) {
                "Run `gtos-coordinator run --help` for the options."};
   app.require_subcommand(1);
   CLI::App* run = app.add_subcommand("run", "Run stages of a run (resumes a run directory where it stopped)");
-  std::string config, run_dir, stages = "synthesize", deploy = GTOS_DEPLOY_DIR;
-  int workers = 2;
-  bool quiet = false;
-  run->add_option("--config", config, "Run configuration (strict YAML; see deploy/presets/)")->required();
-  run->add_option("--run-dir", run_dir, "Run directory (created; config.yaml and outputs go here)")->required();
-  run->add_option("--stages", stages, "Comma-separated stages to run, in order (known: synthesize, enumerate)")
+  Cli c;
+  run->add_option("--config", c.config, "Run configuration (strict YAML; see deploy/presets/)")->required();
+  run->add_option("--run-dir", c.run_dir, "Run directory (created; config.yaml and outputs go here)")->required();
+  run->add_option("--stages", c.stages, "Comma-separated stages to run, in order (known: synthesize, enumerate)")
       ->capture_default_str();
-  run->add_option("--workers", workers, "Evaluation threads (results do not depend on it)")
+  run->add_option("--executor", c.executor,
+                  "local: threads in this process; dds: gtos-worker processes over Cyclone DDS (results are "
+                  "identical)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"local", "dds"}));
+  run->add_option("--workers", c.workers, "Evaluation threads of the local executor (results do not depend on it)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
-  run->add_option("--deploy-dir", deploy, "Where shipped tracks live (run.track by name)")->capture_default_str();
-  run->add_flag("--quiet", quiet, "No progress output on stderr");
+  run->add_option("--run-id", c.run_id, "The run's id on the bus (default: from the config hash and run directory)");
+  run->add_option("--lease-s", c.dds.lease_s, "dds: lease a task again when it is not back after this long")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  run->add_option("--worker-timeout-s", c.dds.worker_timeout_s, "dds: a worker without heartbeat this long is lost")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  run->add_option("--max-failures", c.dds.max_failures, "dds: failures of one task before the job fails")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  run->add_option("--deploy-dir", c.deploy, "Where shipped tracks live (run.track by name)")->capture_default_str();
+  run->add_flag("--quiet", c.quiet, "No progress output on stderr");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   try {
-    if (run->parsed()) return Run(config, run_dir, stages, workers, deploy, quiet);
+    if (run->parsed()) return Run(c);
   } catch (const gtos::Error& e) {
     std::fprintf(stderr, "gtos-coordinator: error: %s\n", e.what());
     return 1;

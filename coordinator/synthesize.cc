@@ -339,6 +339,65 @@ void PrepareRunDir(const CoordinatorConfig& config, const fs::path& run_dir) {
   io::WriteFileAtomic(hash_file, hash + "  config.yaml\n");
 }
 
+SynthesisModel::SynthesisModel(const CoordinatorConfig& config, const fs::path& track_dir, const fs::path& lut_path)
+    : track(TrackModel::Load(track_dir)), line(PlannerLine(track, VehicleParams{})) {
+  const SynthesizeSection& sc = config.synthesize;
+  ctx.run_seed = config.run.seed;
+  ctx.vehicle = VehicleParams{};
+  ctx.track = &track;
+  ctx.line = &line;
+  ctx.lut = &SharedSpiralLut(lut_path, [](const std::string& m) { std::fprintf(stderr, "gtos: %s\n", m.c_str()); });
+  ctx.rollout.duration = sc.segment_s;
+  ctx.rollout.tau_max = sc.tau_max_s;
+  ctx.scenarios = MakeScenarios(sc, config.run.seed, line);
+}
+
+JobSpec SynthesizeJob(const CoordinatorConfig& config, const std::string& run_id, const fs::path& track_dir) {
+  JobSpec job;
+  job.run_id = run_id;
+  job.kind = kKindSynthesize;
+  job.assets = TrackAssets(track_dir);
+  const std::string first = job.assets.front().name;
+  const json spec = {{"config", ToYaml(config)}, {"track_dir", first.substr(0, first.rfind('/'))}};
+  job.spec = spec.dump();
+  return job;
+}
+
+namespace {
+
+class SynthesizeRunner : public TaskRunner {
+ public:
+  explicit SynthesizeRunner(const EvalContext& ctx) : ev_(ctx) {}
+  std::string Run(std::string_view payload) override { return EncodeEvalResult(ev_.Evaluate(DecodeEvalTask(payload))); }
+
+ private:
+  Evaluator ev_;
+};
+
+class SynthesizeContext : public JobContext {
+ public:
+  SynthesizeContext(const CoordinatorConfig& config, const fs::path& track_dir, const fs::path& lut)
+      : model_(config, track_dir, lut) {}
+  std::unique_ptr<TaskRunner> NewRunner() const override { return std::make_unique<SynthesizeRunner>(model_.ctx); }
+
+ private:
+  SynthesisModel model_;
+};
+
+}  // namespace
+
+// The job spec: {"config": canonical YAML, "track_dir": asset folder of the track}.
+std::unique_ptr<JobContext> MakeSynthesizeJobContext(const std::string& spec, const AssetLocator& assets,
+                                                     const JobEnvironment& env) {
+  const json j = json::parse(spec, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("config") || !j.contains("track_dir") ||
+      !j["config"].is_string() || !j["track_dir"].is_string()) {
+    throw Error("synthesize job spec: expected {\"config\": yaml, \"track_dir\": name}");
+  }
+  const CoordinatorConfig config = ParseConfig(j["config"].get<std::string>(), "synthesize job spec");
+  return std::make_unique<SynthesizeContext>(config, assets.Dir(j["track_dir"].get<std::string>()), env.lut_path);
+}
+
 SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOptions& options) {
   config.Validate();
   const SynthesizeSection& sc = config.synthesize;
@@ -347,21 +406,10 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
   fs::create_directories(stage_dir);
   const fs::path state_path = stage_dir / "state.json";
 
-  // The constant model.
+  // The constant model (the same construction as a worker's, MakeSynthesizeJobContext).
   const fs::path track_dir = ResolveTrack(config.run.track, options.deploy_dir);
-  const TrackModel track = TrackModel::Load(track_dir);
-  EvalContext ctx;
-  ctx.run_seed = config.run.seed;
-  ctx.vehicle = VehicleParams{};
-  const RaceLine line = PlannerLine(track, ctx.vehicle);
-  ctx.track = &track;
-  ctx.line = &line;
-  ctx.lut = &SharedSpiralLut(options.lut_path, [](const std::string& m) {
-    std::fprintf(stderr, "gtos-coordinator: %s\n", m.c_str());
-  });
-  ctx.rollout.duration = sc.segment_s;
-  ctx.rollout.tau_max = sc.tau_max_s;
-  ctx.scenarios = MakeScenarios(sc, config.run.seed, line);
+  const SynthesisModel model(config, track_dir, options.lut_path);
+  const EvalContext& ctx = model.ctx;
   const BonusWeights bonus{sc.overtake_agg_bonus, sc.crash_agg_bonus, sc.crash_res_bonus};
 
   // Fresh start or resume.
@@ -379,8 +427,14 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
   }
 
   SynthesisSummary summary;
-  std::unique_ptr<Executor> executor =
-      options.executor ? options.executor(ctx) : std::make_unique<ThreadPoolExecutor>(ctx, options.workers);
+  std::unique_ptr<Executor> executor;
+  if (options.executor) {
+    executor = options.executor(ctx);
+  } else if (options.jobs != nullptr) {
+    executor = std::make_unique<JobBackedExecutor>(options.jobs, SynthesizeJob(config, options.run_id, track_dir));
+  } else {
+    executor = std::make_unique<ThreadPoolExecutor>(ctx, options.workers);
+  }
   std::vector<int> all_scenarios(static_cast<std::size_t>(sc.scenarios));
   for (int j = 0; j < sc.scenarios; ++j) all_scenarios[static_cast<std::size_t>(j)] = j;
   std::vector<EvalTask> tasks(static_cast<std::size_t>(sc.population));

@@ -20,8 +20,10 @@
 #include <string>
 #include <vector>
 
+#include "common/planner/race_setup.h"
 #include "coordinator/config.h"
 #include "coordinator/executor.h"
+#include "coordinator/jobs.h"
 
 namespace gtos::coord {
 
@@ -36,7 +38,9 @@ struct SynthesisOptions {
   std::filesystem::path deploy_dir;   // where shipped tracks live (run.track by name)
   std::filesystem::path lut_path;     // spiral table; empty: SpiralLut::DefaultPath()
   int workers = 2;                    // thread pool size when `executor` is empty
-  ExecutorFactory executor;           // empty: ThreadPoolExecutor(workers)
+  ExecutorFactory executor;           // empty: `jobs`, or ThreadPoolExecutor(workers)
+  JobExecutor* jobs = nullptr;        // not owned: runs each generation as a job (DDS or local)
+  std::string run_id = "local";       // names the jobs ("<run_id>/synthesize/g<generation>")
   int max_generations = -1;           // run at most this many generations in this call (tests)
   bool progress = true;               // progress bar / per-generation lines on stderr
 };
@@ -57,6 +61,22 @@ struct SynthesisSummary {
   int p_all = 0, p_pf = 0, p_no = 0;
   std::vector<int> dpp_sizes;
 };
+
+// The stage's constant model: track, planner line, spiral table and scenario set; built the same
+// way by the coordinator and by every worker of a synthesize job.
+struct SynthesisModel {
+  SynthesisModel(const CoordinatorConfig& config, const std::filesystem::path& track_dir,
+                 const std::filesystem::path& lut_path);
+  SynthesisModel(const SynthesisModel&) = delete;
+  SynthesisModel& operator=(const SynthesisModel&) = delete;
+  TrackModel track;
+  RaceLine line;
+  EvalContext ctx;
+};
+
+// The job of one generation (its id is set per generation): the run's canonical config and the
+// track folder as assets.
+JobSpec SynthesizeJob(const CoordinatorConfig& config, const std::string& run_id, const std::filesystem::path& track_dir);
 
 SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOptions& options);
 

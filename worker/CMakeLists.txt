@@ -2,3 +2,12 @@
 add_executable(gtos gtos_main.cc race_command.cc raceline_command.cc sim_command.cc)
 target_link_libraries(gtos PRIVATE gtos_planner gtos_control gtos_raceline gtos_viz gtos_sim gtos_track gtos_core
   CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio)
+
+# gtos-worker (and the loop gtos-trainer --watch shares): needs the stage runners.
+if(TARGET gtos_coordinator_lib)
+  add_library(gtos_worker_lib STATIC worker_loop.cc)
+  target_include_directories(gtos_worker_lib PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(gtos_worker_lib PUBLIC gtos_coordinator_lib gtos_dds gtos_io PRIVATE gtos_options)
+  add_executable(gtos-worker worker_main.cc)
+  target_link_libraries(gtos-worker PRIVATE gtos_worker_lib CLI11::CLI11 gtos_options)
+endif()

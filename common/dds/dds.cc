@@ -1,0 +1,122 @@
+#include "common/dds/dds.h"
+
+#include <algorithm>
+#include <cstdlib>
+
+namespace gtos::dds {
+
+const char* SoftwareVersion() { return GTOS_SOFTWARE_VERSION; }
+
+dds_return_t Check(dds_return_t rc, const std::string& what) {
+  if (rc < 0) throw Error(what + ": " + dds_strretcode(rc));
+  return rc;
+}
+
+namespace {
+dds_domainid_t DomainFromEnv() {
+  const char* d = std::getenv("GTOS_DDS_DOMAIN");
+  if (d == nullptr || *d == '\0') return DDS_DOMAIN_DEFAULT;
+  char* end = nullptr;
+  const long v = std::strtol(d, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232) throw Error("GTOS_DDS_DOMAIN='" + std::string(d) + "': not a domain id in [0, 232]");
+  return static_cast<dds_domainid_t>(v);
+}
+}  // namespace
+
+Participant::Participant() : domain_(DomainFromEnv()) {
+  const dds_entity_t p = dds_create_participant(domain_, nullptr, nullptr);
+  if (p < 0) {
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    throw Error(std::string("cannot create a DDS participant (") + dds_strretcode(p) +
+                "): check CYCLONEDDS_URI (" + (uri != nullptr ? uri : "unset") +
+                ") — a bad config file, a missing interface, or more than MaxAutoParticipantIndex processes");
+  }
+  participant_ = Entity(p);
+}
+
+dds_entity_t Participant::TopicFor(const char* name, const dds_topic_descriptor_t* desc, TopicKind kind) {
+  const auto it = topics_.find(name);
+  if (it != topics_.end()) return it->second;
+  const Qos q = TopicQos(kind);
+  const dds_entity_t t = Check(dds_create_topic(get(), desc, name, q.get(), nullptr), std::string("create topic ") + name);
+  topics_[name] = t;
+  return t;
+}
+
+dds_entity_t Participant::Publisher(const std::string& partition) {
+  const auto it = publishers_.find(partition);
+  if (it != publishers_.end()) return it->second;
+  const Qos q = PartitionQos(partition);
+  const dds_entity_t pub = Check(dds_create_publisher(get(), q.get(), nullptr), "create publisher " + partition);
+  publishers_[partition] = pub;
+  return pub;
+}
+
+dds_entity_t Participant::Subscriber(const std::string& partition) {
+  const auto it = subscribers_.find(partition);
+  if (it != subscribers_.end()) return it->second;
+  const Qos q = PartitionQos(partition);
+  const dds_entity_t sub = Check(dds_create_subscriber(get(), q.get(), nullptr), "create subscriber " + partition);
+  subscribers_[partition] = sub;
+  return sub;
+}
+
+namespace {
+std::string GuidHex(const dds_guid_t& g) {
+  static const char* kHex = "0123456789abcdef";
+  std::string s;
+  for (unsigned char b : g.v) {
+    s += kHex[b >> 4];
+    s += kHex[b & 15];
+  }
+  return s;
+}
+}  // namespace
+
+std::vector<std::string> MatchedReaderParticipants(dds_entity_t writer) {
+  std::vector<dds_instance_handle_t> ih(64);
+  dds_return_t n = Check(dds_get_matched_subscriptions(writer, ih.data(), ih.size()), "matched subscriptions");
+  if (n > static_cast<dds_return_t>(ih.size())) {
+    ih.resize(static_cast<std::size_t>(n) * 2);
+    n = Check(dds_get_matched_subscriptions(writer, ih.data(), ih.size()), "matched subscriptions");
+  }
+  std::vector<std::string> out;
+  for (int i = 0; i < std::min<int>(n, static_cast<int>(ih.size())); ++i) {
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer, ih[static_cast<std::size_t>(i)]);
+    if (ep == nullptr) continue;
+    out.push_back(GuidHex(ep->participant_key));
+    dds_builtintopic_free_endpoint(ep);
+  }
+  return out;
+}
+
+std::string PublicationParticipant(dds_entity_t reader, dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
+  if (ep == nullptr) return {};
+  std::string s = GuidHex(ep->participant_key);
+  dds_builtintopic_free_endpoint(ep);
+  return s;
+}
+
+WaitSet::WaitSet(Participant& p)
+    : ws_(Check(dds_create_waitset(p.get()), "create waitset")),
+      guard_(Check(dds_create_guardcondition(p.get()), "create guard condition")) {
+  Check(dds_waitset_attach(ws_.get(), guard_.get(), 0), "attach guard condition");
+}
+
+void WaitSet::Wake() { dds_set_guardcondition(guard_.get(), true); }
+
+void WaitSet::Attach(dds_entity_t reader) {
+  const dds_entity_t rc = Check(dds_create_readcondition(reader, DDS_ANY_STATE), "create read condition");
+  conditions_.push_back(rc);
+  Check(dds_waitset_attach(ws_.get(), rc, reader), "attach to waitset");
+}
+
+bool WaitSet::Wait(double seconds) {
+  const dds_return_t n = Check(dds_waitset_wait(ws_.get(), nullptr, 0, static_cast<dds_duration_t>(seconds * 1e9)), "wait");
+  bool woken = false;
+  dds_take_guardcondition(guard_.get(), &woken);
+  return n > 0;
+}
+
+}  // namespace gtos::dds

@@ -1,0 +1,415 @@
+#include "worker/worker_loop.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "common/core/error.h"
+#include "common/dds/dds.h"
+#include "common/io/atomic_file.h"
+#include "common/io/sha256.h"
+#include "coordinator/jobs.h"
+
+namespace gtos::worker {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+std::string HostName() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+fs::path DefaultCacheDir() {
+  if (const char* c = std::getenv("GTOS_CACHE_DIR"); c != nullptr && *c != '\0') return fs::path(c) / "worker";
+  if (const char* h = std::getenv("HOME"); h != nullptr && *h != '\0') return fs::path(h) / ".cache" / "gtos" / "worker";
+  return fs::temp_directory_path() / "gtos-worker-cache";
+}
+
+// A job as this worker knows it.
+struct Job {
+  dds::JobAnnouncement ann;
+  std::string key;       // SHA-256 of kind, spec and assets: jobs with one key share a context
+  bool materialized = false;
+};
+
+// A job's constant model, built once by the first thread that needs it.
+struct ContextSlot {
+  std::once_flag once;
+  std::unique_ptr<coord::JobContext> ctx;
+  std::string error;
+};
+
+struct Work {
+  std::shared_ptr<const Job> job;
+  dds::TaskAssignment task;
+};
+
+struct Outgoing {
+  std::string run_id;
+  dds::TaskResult result;
+};
+
+struct Fault {
+  std::string kind;
+  long n = 0;
+};
+
+Fault ParseFault(const std::string& s) {
+  if (s.empty()) return {};
+  const auto colon = s.find(':');
+  Fault f;
+  f.kind = s.substr(0, colon);
+  if (colon == std::string::npos || (f.kind != "corrupt" && f.kind != "version" && f.kind != "fail")) {
+    throw Error("--fault '" + s + "': expected corrupt:N, version:N or fail:N");
+  }
+  f.n = std::strtol(s.c_str() + colon + 1, nullptr, 10);
+  if (f.n < 1) throw Error("--fault '" + s + "': N must be >= 1");
+  return f;
+}
+
+class Worker {
+ public:
+  Worker(const WorkerOptions& o, const std::atomic<bool>* stop)
+      : o_(o),
+        stop_(stop),
+        fault_(ParseFault(o.fault)),
+        id_(o.id.empty() ? HostName() + "-" + std::to_string(getpid()) : o.id),
+        cache_(o.cache_dir.empty() ? DefaultCacheDir() : o.cache_dir),
+        job_r_(p_, dds::kAllRunsPartition),
+        asset_r_(p_, dds::kAllRunsPartition),
+        task_r_(p_, dds::kAllRunsPartition),
+        status_w_(p_, dds::kWorkersPartition),
+        ws_(p_) {
+    if (o.threads < 1 || o.threads > 1024) throw Error("--threads must be in [1, 1024]");
+    if (o.role != "worker" && o.role != "trainer") throw Error("role must be worker or trainer");
+    fs::create_directories(cache_ / "assets");
+    fs::create_directories(cache_ / "jobs");
+    ws_.Attach(job_r_.get());
+    ws_.Attach(asset_r_.get());
+    ws_.Attach(task_r_.get());
+  }
+
+  int Run() {
+    Log("worker " + id_ + " up: role " + o_.role + ", " + std::to_string(o_.threads) + " threads, build " +
+        dds::SoftwareVersion() + ", domain " + std::to_string(p_.domain()) + ", cache " + cache_.string());
+    std::vector<std::thread> threads;
+    for (int i = 0; i < o_.threads; ++i) threads.emplace_back([this] { TaskThread(); });
+    auto last_status = Clock::now() - std::chrono::seconds(10);
+    while (!stop_->load()) {
+      ReadJobs();
+      ReadAssets();
+      ReadTasks();
+      Dispatch();
+      Flush();
+      const auto now = Clock::now();
+      if (std::chrono::duration<double>(now - last_status).count() >= 0.5) {
+        PublishStatus();
+        last_status = now;
+      }
+      if (o_.max_tasks >= 0 && sent_ >= o_.max_tasks) break;
+      ws_.Wait(0.1);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      quit_ = true;
+      queue_.clear();
+    }
+    cv_.notify_all();
+    for (auto& t : threads) t.join();
+    dds::WorkerStatus s = Status();
+    status_w_.Dispose(s);
+    Log("worker " + id_ + " stopping after " + std::to_string(sent_) + " results");
+    return 0;
+  }
+
+ private:
+  void Log(const std::string& s) const {
+    if (o_.log) std::fprintf(stderr, "gtos-%s: %s\n", o_.role.c_str(), s.c_str());
+  }
+
+  dds::WorkerStatus Status() {
+    dds::WorkerStatus s;
+    s.worker_id = id_;
+    s.software_version = dds::SoftwareVersion();
+    s.host = HostName();
+    s.cores = static_cast<std::uint32_t>(o_.threads);
+    s.role = o_.role;
+    std::lock_guard<std::mutex> lock(mu_);
+    s.busy = static_cast<std::uint32_t>(queue_.size() + running_);
+    s.tasks_done = static_cast<std::uint64_t>(sent_);
+    return s;
+  }
+  void PublishStatus() { status_w_.Write(Status()); }
+
+  void ReadJobs() {
+    for (auto& s : job_r_.Take()) {
+      if (!s.valid) continue;
+      const dds::JobAnnouncement& a = s.data;
+      if (a.protocol_version != dds::kProtocolVersion) {
+        if (warned_.insert("job-version " + a.job_id).second) {
+          Log("ignoring job " + a.job_id + ": protocol " + std::to_string(a.protocol_version) + " (this worker speaks " +
+              std::to_string(dds::kProtocolVersion) + ")");
+        }
+        continue;
+      }
+      auto j = std::make_shared<Job>();
+      j->ann = a;
+      std::string k = a.kind + "\n" + a.spec;
+      for (const auto& r : a.assets) k += "\n" + r.name + "=" + r.sha256;
+      j->key = io::Sha256Hex(k);
+      const auto old = jobs_.find(a.job_id);
+      if (old != jobs_.end()) j->materialized = old->second->materialized && old->second->key == j->key;
+      if (a.active && (old == jobs_.end() || !old->second->ann.active)) {
+        Log("job " + a.job_id + " (" + a.kind + ", " + std::to_string(a.num_tasks) + " tasks)");
+      }
+      jobs_[a.job_id] = j;
+      if (!a.active) {
+        std::lock_guard<std::mutex> lock(mu_);
+        std::erase_if(queue_, [&](const Work& w) { return w.task.job_id == a.job_id; });
+      }
+    }
+  }
+
+  void ReadAssets() {
+    for (auto& s : asset_r_.Take()) {
+      if (!s.valid || s.data.protocol_version != dds::kProtocolVersion) continue;
+      if (io::Sha256Hex(s.data.data) != s.data.asset_id) {
+        Log("ignoring asset " + s.data.asset_id + ": content does not match its id");
+        continue;
+      }
+      const fs::path f = cache_ / "assets" / s.data.asset_id;
+      if (!fs::exists(f)) io::WriteFileAtomic(f, s.data.data);
+      have_assets_.insert(s.data.asset_id);
+    }
+  }
+
+  bool HasAsset(const std::string& sha) {
+    if (have_assets_.count(sha)) return true;
+    const fs::path f = cache_ / "assets" / sha;
+    std::error_code ec;
+    if (fs::is_regular_file(f, ec) && io::Sha256File(f) == sha) {
+      have_assets_.insert(sha);
+      return true;
+    }
+    return false;
+  }
+
+  void ReadTasks() {
+    for (auto& s : task_r_.Take()) {
+      if (!s.valid || s.data.worker_id != id_) continue;
+      if (s.data.protocol_version != dds::kProtocolVersion) {
+        Log("ignoring a task of protocol " + std::to_string(s.data.protocol_version));
+        continue;
+      }
+      waiting_.push_back(std::move(s.data));
+    }
+  }
+
+  // Moves waiting tasks whose job and assets are here onto the threads' queue.
+  void Dispatch() {
+    std::vector<dds::TaskAssignment> keep;
+    for (auto& t : waiting_) {
+      const auto it = jobs_.find(t.job_id);
+      if (it == jobs_.end()) {
+        keep.push_back(std::move(t));  // the announcement is on its way
+        continue;
+      }
+      const std::shared_ptr<Job>& job = it->second;
+      if (!job->ann.active) continue;  // the job is over: drop
+      if (!job->materialized) {
+        bool all = true;
+        for (const auto& a : job->ann.assets) all = all && HasAsset(a.sha256);
+        if (!all) {
+          keep.push_back(std::move(t));
+          continue;
+        }
+        const fs::path dir = cache_ / "jobs" / job->key.substr(0, 16);
+        for (const auto& a : job->ann.assets) {
+          const fs::path f = dir / a.name;
+          std::error_code ec;
+          if (fs::is_regular_file(f, ec) && io::Sha256File(f) == a.sha256) continue;
+          fs::create_directories(f.parent_path());
+          fs::copy_file(cache_ / "assets" / a.sha256, f, fs::copy_options::overwrite_existing);
+        }
+        job->materialized = true;
+      }
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        queue_.push_back(Work{job, std::move(t)});
+      }
+      cv_.notify_one();
+    }
+    waiting_ = std::move(keep);
+  }
+
+  void Flush() {
+    std::vector<Outgoing> out;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      out.swap(outbox_);
+    }
+    std::vector<Outgoing> keep;
+    for (auto& r : out) {
+      auto it = result_w_.find(r.run_id);
+      if (it == result_w_.end()) {
+        it = result_w_.emplace(r.run_id, std::make_unique<dds::Writer<dds::TaskResult>>(p_, dds::RunPartition(r.run_id))).first;
+      }
+      if (it->second->MatchedReaders() == 0) {  // no coordinator yet (restarting): hold it
+        keep.push_back(std::move(r));
+        continue;
+      }
+      it->second->Write(r.result);
+      ++sent_;
+    }
+    if (!keep.empty()) {
+      std::lock_guard<std::mutex> lock(mu_);
+      outbox_.insert(outbox_.end(), std::make_move_iterator(keep.begin()), std::make_move_iterator(keep.end()));
+    }
+  }
+
+  std::shared_ptr<ContextSlot> Slot(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto& s = contexts_[key];
+    if (!s) s = std::make_shared<ContextSlot>();
+    // Keep the two most recent models (a new CMA-ES generation reuses the same key).
+    recent_.erase(std::remove(recent_.begin(), recent_.end(), key), recent_.end());
+    recent_.push_back(key);
+    while (recent_.size() > 2) {
+      contexts_.erase(recent_.front());
+      recent_.erase(recent_.begin());
+    }
+    return s;
+  }
+
+  void TaskThread() {
+    std::map<const coord::JobContext*, std::unique_ptr<coord::TaskRunner>> runners;
+    std::shared_ptr<ContextSlot> last;  // keeps the context of the runners alive
+    for (;;) {
+      Work w;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [&] { return quit_ || !queue_.empty(); });
+        if (quit_) return;
+        w = std::move(queue_.front());
+        queue_.pop_front();
+        ++running_;
+      }
+      dds::TaskResult r;
+      r.job_id = w.task.job_id;
+      r.task_id = w.task.task_id;
+      r.attempt = w.task.attempt;
+      r.worker_id = id_;
+      const auto t0 = Clock::now();
+      try {
+        std::shared_ptr<ContextSlot> slot = Slot(w.job->key);
+        std::call_once(slot->once, [&] {
+          try {
+            coord::JobEnvironment env{o_.lut_path};
+            slot->ctx = coord::MakeJobContext(w.job->ann.kind, w.job->ann.spec,
+                                              coord::AssetLocator(cache_ / "jobs" / w.job->key.substr(0, 16)), env);
+          } catch (const std::exception& e) {
+            slot->error = e.what();
+          }
+        });
+        if (!slot->ctx) throw Error("cannot set up job " + w.job->ann.job_id + ": " + slot->error);
+        if (last != slot) {
+          runners.clear();
+          last = slot;
+        }
+        auto& runner = runners[slot->ctx.get()];
+        if (!runner) runner = slot->ctx->NewRunner();
+        r.payload = runner->Run(w.task.payload);
+        r.ok = true;
+      } catch (const std::exception& e) {
+        r.ok = false;
+        r.error = e.what();
+        r.payload.clear();
+      }
+      r.compute_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      r.sha256 = io::Sha256Hex(r.payload);
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        ++produced_;
+        if (fault_.n == produced_) {
+          if (fault_.kind == "corrupt" && !r.payload.empty()) r.payload[r.payload.size() / 2] ^= 0x5A;
+          if (fault_.kind == "version") r.protocol_version = dds::kProtocolVersion + 1;
+          if (fault_.kind == "fail") {
+            r.ok = false;
+            r.error = "injected fault (--fault fail)";
+          }
+          std::fprintf(stderr, "gtos-%s: injecting fault '%s' into the result of %s task %u\n", o_.role.c_str(),
+                       fault_.kind.c_str(), r.job_id.c_str(), r.task_id);
+        }
+        outbox_.push_back(Outgoing{w.job->ann.run_id, std::move(r)});
+        --running_;
+      }
+      ws_.Wake();
+    }
+  }
+
+  WorkerOptions o_;
+  const std::atomic<bool>* stop_;
+  Fault fault_;
+  std::string id_;
+  fs::path cache_;
+  dds::Participant p_;
+  dds::Reader<dds::JobAnnouncement> job_r_;
+  dds::Reader<dds::Asset> asset_r_;
+  dds::Reader<dds::TaskAssignment> task_r_;
+  dds::Writer<dds::WorkerStatus> status_w_;
+  std::map<std::string, std::unique_ptr<dds::Writer<dds::TaskResult>>> result_w_;
+  dds::WaitSet ws_;
+
+  std::map<std::string, std::shared_ptr<Job>> jobs_;
+  std::set<std::string> have_assets_;
+  std::set<std::string> warned_;
+  std::vector<dds::TaskAssignment> waiting_;
+  long sent_ = 0;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<Work> queue_;
+  std::vector<Outgoing> outbox_;
+  std::map<std::string, std::shared_ptr<ContextSlot>> contexts_;
+  std::vector<std::string> recent_;
+  int running_ = 0;
+  long produced_ = 0;
+  bool quit_ = false;
+};
+
+}  // namespace
+
+const std::atomic<bool>* InstallStopSignals() {
+  struct sigaction sa{};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  return &g_stop;
+}
+
+int RunWorker(const WorkerOptions& options, const std::atomic<bool>* stop) {
+  Worker w(options, stop);
+  return w.Run();
+}
+
+}  // namespace gtos::worker

@@ -1,0 +1,39 @@
+// The rollout worker (DESIGN §3): stateless. It announces itself (id, host, cores, build,
+// role) on gtos_worker_status every half second, learns jobs and their assets from the bus
+// (transient-local: a worker started late catches up; no shared filesystem), runs the tasks
+// leased to it — one per thread — and publishes each result with the SHA-256 of its payload.
+// A job's constant model (track, line, spiral table, population…) is built once per process
+// from the job's spec and assets and kept for the next job of the same spec (every CMA-ES
+// generation). It holds results until a coordinator's result reader is matched, so it
+// survives a coordinator restart; tasks of a job announced inactive are dropped.
+//
+// gtos-trainer --watch runs the same loop with role "trainer" (it takes only train tasks).
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <string>
+
+namespace gtos::worker {
+
+struct WorkerOptions {
+  std::string id;                    // empty: "<host>-<pid>"
+  std::string role = "worker";       // "worker" or "trainer"
+  int threads = 1;                   // tasks run at once (= cores announced)
+  std::filesystem::path cache_dir;   // assets and job folders; empty: $GTOS_CACHE_DIR/worker or ~/.cache/gtos/worker
+  std::filesystem::path lut_path;    // spiral table; empty: SpiralLut::DefaultPath()
+  // Test-only fault injection, "<kind>:<n>": the n-th result (1-based) of this process is
+  // corrupt:  its payload altered after the checksum, version: sent with another protocol
+  // version, fail: reported as TASK_FAILED.
+  std::string fault;
+  long max_tasks = -1;               // exit after this many results (tests); -1: never
+  bool log = true;
+};
+
+// Runs until *stop becomes true (signal) or max_tasks results were sent. Returns the exit code.
+int RunWorker(const WorkerOptions& options, const std::atomic<bool>* stop);
+
+// Installs SIGINT/SIGTERM handlers that set the returned flag.
+const std::atomic<bool>* InstallStopSignals();
+
+}  // namespace gtos::worker
