@@ -2,7 +2,8 @@
 # Every Cyclone XML config under deploy/ is well-formed and makes a working participant (Cyclone
 # refuses unknown elements and bad values at participant creation); loopback.xml carries data
 # and admits more than the 10 processes per host of Cyclone's default; the configs that need
-# environment variables fail with a message naming the missing one.
+# environment variables fail with a message naming the missing one; the systemd units verify and
+# the Kubernetes manifest parses and carries cluster.xml.
 # usage: check_configs.sh PROBE DEPLOY_DIR      exit 0 pass, 1 fail
 set -uo pipefail
 PROBE=$1 DEPLOY=$2
@@ -73,6 +74,47 @@ many() {
   [[ $bad -eq 0 ]]
 }
 check "loopback.xml admits 14 processes at once" many
+
+# systemd units: `systemd-analyze verify` with stand-in binaries (it wants ExecStart to exist)
+# and the shared drop-in; any warning fails.
+units() {
+  local d=$WORK/units b out
+  mkdir -p "$d/bin"
+  for b in gtos-worker gtos-coordinator gtos-trainer; do printf '#!/bin/sh\n' >"$d/bin/$b"; chmod +x "$d/bin/$b"; done
+  cp -r "$DEPLOY/systemd/gtos-.service.d" "$d/"
+  for b in "$DEPLOY"/systemd/*.service; do sed "s|/usr/local/bin/|$d/bin/|" "$b" >"$d/$(basename "$b")"; done
+  cp "$d/gtos-worker@.service" "$d/gtos-worker@0.service"
+  out=$(cd "$d" && SYSTEMD_UNIT_PATH="$d:" systemd-analyze verify gtos-worker@0.service \
+    gtos-coordinator.service gtos-trainer.service 2>&1)
+  [[ -z "$out" ]] || say "     $out"
+  [[ -z "$out" ]]
+}
+if command -v systemd-analyze >/dev/null; then
+  check "systemd units verify cleanly" units
+else
+  say "skip systemd units: no systemd-analyze"
+fi
+
+# The Kubernetes manifest parses, and its ConfigMap carries deploy/dds/cluster.xml unchanged.
+manifest() {
+  python3 - "$DEPLOY/k8s/gtos.yaml" "$DEPLOY/dds/cluster.xml" <<'EOF'
+import sys, yaml
+docs = [d for d in yaml.safe_load_all(open(sys.argv[1])) if d]
+kinds = sorted((d["kind"], d["metadata"]["name"]) for d in docs)
+need = {("ConfigMap", "gtos-dds"), ("Deployment", "gtos-worker"), ("Deployment", "gtos-trainer"),
+        ("Job", "gtos-coordinator"), ("PersistentVolumeClaim", "gtos-runs")}
+missing = need - set(kinds)
+cm = next(d for d in docs if d["kind"] == "ConfigMap")
+same = cm["data"]["cluster.xml"] == open(sys.argv[2]).read()
+print("     objects:", ", ".join(f"{k}/{n}" for k, n in kinds), "| ConfigMap == cluster.xml:", same)
+sys.exit(0 if same and not missing else 1)
+EOF
+}
+if python3 -c 'import yaml' 2>/dev/null; then
+  check "k8s/gtos.yaml parses, has its objects, carries cluster.xml" manifest
+else
+  say "skip k8s manifest: no python3 yaml module"
+fi
 
 ((failures)) && { say "$failures check(s) failed"; exit 1; }
 say "PASS"
