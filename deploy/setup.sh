@@ -13,7 +13,7 @@ PACKAGES=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # config, json, CLI, logging, job store, hashing, DDS Security material
-  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libsqlite3-dev libssl-dev openssl
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libsqlite3-dev sqlite3 libssl-dev openssl
   # integration tests: network namespaces
   iproute2
 )

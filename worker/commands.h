@@ -18,6 +18,10 @@ std::function<int()> RegisterSim(CLI::App* app);
 std::function<int()> RegisterRaceline(CLI::App* app);
 // Registers `gtos race`.
 std::function<int()> RegisterRace(CLI::App* app);
+// Registers `gtos pull-model` (fetch and verify the newest model of a name from the bus).
+std::function<int()> RegisterPullModel(CLI::App* app);
+// Registers `gtos monitor` (live progress of running jobs and the worker list).
+std::function<int()> RegisterMonitor(CLI::App* app);
 
 // Solo laps driven by the lattice planner (`gtos sim --agent`).
 struct SoloAgentResult {

@@ -24,6 +24,14 @@ int main(int argc, char** argv) {
     CLI::App* race = app.add_subcommand("race", "One head-to-head race of two lattice-planner agents");
     commands.emplace_back(race, gtos::cli::RegisterRace(race));
   }
+  {
+    CLI::App* pull = app.add_subcommand("pull-model", "Fetch the newest model of a name from the DDS bus, verifying its SHA-256");
+    commands.emplace_back(pull, gtos::cli::RegisterPullModel(pull));
+  }
+  {
+    CLI::App* mon = app.add_subcommand("monitor", "Live progress of the jobs on the DDS bus and the worker list");
+    commands.emplace_back(mon, gtos::cli::RegisterMonitor(mon));
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

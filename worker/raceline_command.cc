@@ -82,15 +82,17 @@ int RunRaceline(const RacelineArgs& a) {
     j["reference_points"] = r.reference_points;
     j["qp_primal_residual"] = last.primal_residual;
     j["qp_dual_residual"] = last.dual_residual;
-    j["qp_polished"] = last.polished;
-    j["qp_admm_iterations"] = last.qp_iterations;
+    j["solve_cpu_s"] = r.solve_cpu_s;
+    j["qp_method"] = last.qp_method == QpMethod::kInteriorPoint ? "interior_point" : "admm";
+    j["qp_iterations"] = last.qp_iterations;
     j["metric_step_m"] = a.metric_step;
     j["v_cap_mps"] = a.profile.v_cap;
     j["friction_scale"] = a.profile.friction_scale;
     nlohmann::json iters = nlohmann::json::array();
     for (const auto& it : r.iterations) {
       iters.push_back({{"curvature_error", it.curvature_error}, {"max_abs_alpha", it.max_abs_alpha},
-                       {"objective", it.objective}, {"true_objective", it.true_objective}, {"phase", it.phase}, {"admm_iterations", it.qp_iterations},
+                       {"objective", it.objective}, {"true_objective", it.true_objective}, {"phase", it.phase}, {"qp_iterations", it.qp_iterations},
+                       {"accepted", it.accepted}, {"trust_region", it.trust_region}, {"clearance_deficit", it.clearance_deficit},
                        {"primal_residual", it.primal_residual}, {"dual_residual", it.dual_residual},
                        {"polished", it.polished}});
     }
@@ -131,10 +133,14 @@ std::function<int()> RegisterRaceline(CLI::App* app) {
                   "width (m), measured on the map")->check(CLI::Range(0.0, 2.0))->capture_default_str();
   app->add_option("--curvature-limit", a->opt.curvature_limit, "Largest |curvature| (rad/m)")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  app->add_option("--max-iterations", a->opt.iters_max, "Most IQP re-linearizations")
+  app->add_option("--max-iterations", a->opt.iters_exact, "Most IQP re-linearizations (trust-region "
+                  "Gauss-Newton steps on the summed squared curvature)")
       ->check(CLI::Range(3, 200))->capture_default_str();
-  app->add_option("--patience", a->opt.patience, "Exact-IQP steps without improvement before stopping")
-      ->check(CLI::Range(1, 100))->capture_default_str();
+  app->add_option("--length-weight", a->opt.length_weight, "Weight (1/m^2) of the line's length "
+                  "next to its summed squared curvature (0: minimum curvature)")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  app->add_flag("--tum-phase", a->opt.tum_phase, "Start with TUM's IQP (frozen tangents, knot-sum "
+                "objective) before the exact IQP");
   app->add_option("--output-step", a->opt.output_step, "Spacing of the written line (m)")
       ->check(CLI::Range(0.01, 2.0))->capture_default_str();
   app->add_option("--v-cap", a->profile.v_cap, "Speed cap of the velocity profile (m/s)")

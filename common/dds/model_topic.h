@@ -1,0 +1,33 @@
+// The model topic (DESIGN §3): a trainer publishes a model file (bytes) with its sidecar JSON
+// and SHA-256 under a name; race clients pull the newest version of a name from any run's
+// partition. The topic is transient-local, so a client started late still gets it — for as
+// long as the publishing writer lives (the trainer keeps it alive in --watch mode).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/dds/dds.h"
+
+namespace gtos::dds {
+
+class ModelPublisher {
+ public:
+  ModelPublisher(Participant* p, const std::string& run_id);
+  // Publishes blob under name; version = milliseconds since the epoch (increasing per name).
+  Model Publish(const std::string& name, const std::string& blob, const std::string& metrics_json);
+
+ private:
+  std::string run_id_;
+  Writer<Model> writer_;
+};
+
+// Waits up to timeout_s for a model of that name (in run_id's partition, or any run's when
+// empty), gathers what arrives for settle_s more, and returns the newest version. Throws
+// gtos::Error if none arrives, or if its SHA-256 does not match its blob (never returns an
+// unverified model).
+Model PullModel(Participant* p, const std::string& name, const std::string& run_id, double timeout_s,
+                double settle_s = 0.5);
+
+}  // namespace gtos::dds

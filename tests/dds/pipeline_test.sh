@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# Integration tests of the distributed pipeline with real processes on loopback DDS
+# (issue 8). Every scenario compares its outputs bitwise with an in-process reference run of
+# the same config:
+#   identical            2 workers, then 1 worker, vs the local executor
+#   kill-worker          kill -9 one of two workers in the middle of enumeration
+#   restart-coordinator  kill -9 the coordinator in the middle of enumeration, start it again:
+#                        it resumes from its job store (no finished task recomputed, none stored twice)
+#   late-worker          the only worker starts after the job was announced: it gets assets and work
+#   bad-results          a worker sends one corrupt and one wrong-version result: both rejected, rerun
+# usage: pipeline_test.sh SCENARIO BIN_DIR DEPLOY_DIR DOMAIN
+set -u
+scenario=$1 bin=$2 deploy=$3 domain=$4
+work=$(mktemp -d "${TMPDIR:-/tmp}/gtos-dds-$scenario.XXXXXX")
+export GTOS_DDS_DOMAIN=$domain
+export CYCLONEDDS_URI="file://$deploy/dds/loopback.xml"
+export GTOS_CACHE_DIR=$work/cache
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do pkill -9 -P "$p" 2>/dev/null; kill -9 "$p" 2>/dev/null; done
+  wait 2>/dev/null
+  if [[ ${keep:-0} == 0 ]]; then rm -rf "$work"; else echo "kept $work"; fi
+}
+trap cleanup EXIT
+fail() { echo "FAIL [$scenario]: $*"; keep=1; for f in "$work"/*.log; do echo "--- $f"; tail -n 15 "$f"; done; exit 1; }
+
+cat > "$work/config.yaml" <<'YAML'
+run: {seed: 5, track: Spielberg}
+synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}
+enumerate: {segments: 3, horizon_s: 4.5, lidar_hz: 10.0}
+YAML
+lut=$work/cache/spiral_lut.bin
+coord() {  # coord RUN_DIR LOG [extra args]
+  local dir=$1 log=$2; shift 2
+  timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$dir" --stages synthesize,enumerate \
+    --deploy-dir "$deploy" "$@" >>"$log" 2>&1
+}
+coord_bg() {  # coord_bg RUN_DIR LOG [extra args]: in the background; sets $cpid (timeout's pid)
+  local dir=$1 log=$2; shift 2
+  timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$dir" --stages synthesize,enumerate \
+    --deploy-dir "$deploy" "$@" >>"$log" 2>&1 &
+  cpid=$!; pids+=($cpid)
+}
+worker() {  # worker ID [extra args]: in the background; sets $wpid (timeout's pid)
+  local id=$1; shift
+  timeout 300 "$bin/gtos-worker" --threads 1 --id "$id" --cache "$work/cache/$id" "$@" >"$work/$id.log" 2>&1 &
+  wpid=$!; pids+=($wpid)
+}
+kill9() {  # kill -9 the program that `timeout` (pid $1) runs, and timeout
+  pkill -9 -P "$1"; kill -9 "$1" 2>/dev/null; wait "$1" 2>/dev/null
+}
+same() {  # same DIR_A DIR_B: population and dataset bitwise equal
+  for f in population.csv synthesize/state.json dataset/regret_features.npy dataset/regret_targets.npy \
+           dataset/regret_aux.npy dataset/regret_meta.npy dataset/regret_dataset.json; do
+    cmp -s "$1/$f" "$2/$f" || fail "$f differs between $1 and $2"
+  done
+}
+report() { sed -n "s/.*\"$2\": \([0-9.e+-]*\).*/\1/p" "$1/executor_report.json"; }
+enum_done() { sqlite3 "$1/jobs.sqlite" "select count(*) from results where job_id like '%/enumerate/0'" 2>/dev/null || echo 0; }
+wait_enum() {  # wait_enum RUN_DIR N: until N enumerate results are stored
+  for _ in $(seq 1 1200); do
+    [[ $(enum_done "$1") -ge $2 ]] && return 0
+    sleep 0.1
+  done
+  fail "enumeration did not reach $2 stored results"
+}
+command -v sqlite3 >/dev/null || { echo "SKIP: sqlite3 CLI missing (bash deploy/setup.sh installs it)"; exit 77; }
+
+# The in-process reference.
+coord "$work/ref" "$work/ref.log" --executor local --workers 2 --quiet || fail "reference run failed"
+
+case $scenario in
+  identical)
+    worker w1; worker w2
+    coord "$work/two" "$work/two.log" --executor dds || fail "2-worker run failed"
+    same "$work/ref" "$work/two"
+    for p in "${pids[@]}"; do pkill -TERM -P "$p"; done; wait 2>/dev/null; pids=()
+    worker solo
+    coord "$work/one" "$work/one.log" --executor dds || fail "1-worker run failed"
+    same "$work/ref" "$work/one"
+    [[ $(report "$work/two" results_rejected) == 0 ]] || fail "unexpected rejected results"
+    echo "tasks/s: 2 workers $(report "$work/two" tasks_per_s), 1 worker $(report "$work/one" tasks_per_s);" \
+         "coordinator CPU ms/task: $(report "$work/two" coordinator_cpu_ms_per_task), $(report "$work/one" coordinator_cpu_ms_per_task)"
+    ;;
+  kill-worker)
+    worker w1; victim=$wpid; worker w2
+    coord_bg "$work/run" "$work/run.log" --executor dds --worker-timeout-s 3
+    wait_enum "$work/run" 8
+    kill9 "$victim"
+    wait "$cpid" || fail "coordinator failed after a worker was killed"
+    same "$work/ref" "$work/run"
+    grep -q "lost\|no heartbeat" "$work/run.log" || fail "the coordinator did not notice the lost worker"
+    [[ $(report "$work/run" tasks_reassigned) -ge 1 ]] || fail "no task was leased again"
+    ;;
+  restart-coordinator)
+    worker w1; worker w2
+    coord_bg "$work/run" "$work/run.log" --executor dds
+    wait_enum "$work/run" 12
+    kill9 "$cpid"
+    before=$(enum_done "$work/run")
+    coord "$work/run" "$work/run2.log" --executor dds || fail "restarted coordinator failed"
+    same "$work/ref" "$work/run"
+    resumed=$(report "$work/run" results_resumed_from_store)
+    [[ $resumed -ge $before ]] || fail "resumed $resumed results, $before were stored before the kill"
+    rows=$(sqlite3 "$work/run/jobs.sqlite" "select count(*), count(distinct task_id) from results where job_id like '%/enumerate/0'")
+    [[ $rows == "64|64" ]] || fail "enumerate results rows|distinct = $rows, expected 64|64"
+    echo "resumed $resumed of 64 enumerate results after the restart ($before stored at the kill)"
+    ;;
+  late-worker)
+    coord_bg "$work/run" "$work/run.log" --executor dds
+    sleep 4
+    grep -q "joined" "$work/run.log" && fail "a worker joined before one was started"
+    worker late
+    wait "$cpid" || fail "coordinator failed with a late worker"
+    same "$work/ref" "$work/run"
+    ls "$work/cache/late/assets" | grep -q . || fail "the late worker has no assets"
+    ;;
+  bad-results)
+    worker w1 --fault corrupt:2; worker w2 --fault version:3
+    coord "$work/run" "$work/run.log" --executor dds || fail "coordinator failed with bad results"
+    same "$work/ref" "$work/run"
+    [[ $(report "$work/run" results_rejected) == 2 ]] || fail "rejected $(report "$work/run" results_rejected) results, expected 2"
+    grep -q "does not match its SHA-256" "$work/run.log" || fail "the corrupt result was not named"
+    grep -q "protocol version" "$work/run.log" || fail "the wrong-version result was not named"
+    ;;
+  *) echo "unknown scenario $scenario"; exit 2 ;;
+esac
+echo "PASS [$scenario]"
