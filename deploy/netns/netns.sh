@@ -72,8 +72,9 @@ run_in() {
   [[ $# -ge 2 ]] || die "usage: netns.sh exec h1|h2 CMD..."
   local host=$1 ns ifname peer; shift
   case "$host" in
-    h1|"$NS1") ns=$NS1 ifname=$IF1 peer=$ADDR2 ;;
-    h2|"$NS2") ns=$NS2 ifname=$IF2 peer=$ADDR1 ;;
+    # Peers: the other host and this one (processes on one "host" discover each other too).
+    h1|"$NS1") ns=$NS1 ifname=$IF1 peer=$ADDR2,$ADDR1 ;;
+    h2|"$NS2") ns=$NS2 ifname=$IF2 peer=$ADDR1,$ADDR2 ;;
     *) die "unknown host '$host' (h1 or h2)" ;;
   esac
   have_ns "$ns" || die "namespace $ns does not exist (netns.sh up)"

@@ -8,6 +8,11 @@
 #                        it resumes from its job store (no finished task recomputed, none stored twice)
 #   late-worker          the only worker starts after the job was announced: it gets assets and work
 #   bad-results          a worker sends one corrupt and one wrong-version result: both rejected, rerun
+#   multihost            coordinator and a worker on "host" h1, a worker on h2 (network namespaces
+#                        joined by a veth pair, unicast peers: deploy/netns/): the h2 worker does
+#                        work; the link is cut while it holds a task → its task is leased again
+#                        and the job completes with identical outputs (skips where namespaces
+#                        cannot be made)
 # usage: pipeline_test.sh SCENARIO BIN_DIR DEPLOY_DIR DOMAIN
 set -u
 scenario=$1 bin=$2 deploy=$3 domain=$4
@@ -18,6 +23,8 @@ export GTOS_CACHE_DIR=$work/cache
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do pkill -9 -P "$p" 2>/dev/null; kill -9 "$p" 2>/dev/null; done
+  pkill -9 -f -- "$work/" 2>/dev/null
+  [[ -n ${GTOS_NETNS_PREFIX:-} ]] && bash "$deploy/netns/netns.sh" down
   wait 2>/dev/null
   if [[ ${keep:-0} == 0 ]]; then rm -rf "$work"; else echo "kept $work"; fi
 }
@@ -64,6 +71,10 @@ wait_enum() {  # wait_enum RUN_DIR N: until N enumerate results are stored
   done
   fail "enumeration did not reach $2 stored results"
 }
+if [[ $scenario == multihost ]]; then
+  export GTOS_NETNS_PREFIX=gp$((RANDOM % 100000))
+  msg=$(bash "$deploy/netns/netns.sh" check 2>&1) || { echo "SKIP: $msg"; unset GTOS_NETNS_PREFIX; exit 77; }
+fi
 command -v sqlite3 >/dev/null || { echo "SKIP: sqlite3 CLI missing (bash deploy/setup.sh installs it)"; exit 77; }
 
 # The in-process reference.
@@ -122,6 +133,29 @@ case $scenario in
     [[ $(report "$work/run" results_rejected) == 2 ]] || fail "rejected $(report "$work/run" results_rejected) results, expected 2"
     grep -q "does not match its SHA-256" "$work/run.log" || fail "the corrupt result was not named"
     grep -q "protocol version" "$work/run.log" || fail "the wrong-version result was not named"
+    ;;
+  multihost)
+    ns="$deploy/netns/netns.sh"
+    bash "$ns" up || fail "netns.sh up"
+    unset CYCLONEDDS_URI  # netns.sh exec points each "host" at deploy/netns/netns.xml
+    bash "$ns" exec h1 timeout 300 "$bin/gtos-worker" --threads 1 --id near --cache "$work/cache/near" >"$work/near.log" 2>&1 &
+    pids+=($!)
+    bash "$ns" exec h2 timeout 300 "$bin/gtos-worker" --threads 1 --id far --cache "$work/cache/far" >"$work/far.log" 2>&1 &
+    pids+=($!)
+    bash "$ns" exec h1 timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" \
+      --stages synthesize,enumerate --deploy-dir "$deploy" --executor dds --worker-timeout-s 3 >"$work/run.log" 2>&1 &
+    cpid=$!; pids+=($cpid)
+    far_done() { sqlite3 "$work/run/jobs.sqlite" "select count(*) from results where worker = 'far' and job_id like '%/enumerate/0'" 2>/dev/null || echo 0; }
+    for _ in $(seq 1 1200); do [[ $(far_done) -ge 2 ]] && break; sleep 0.1; done
+    [[ $(far_done) -ge 2 ]] || fail "the worker on h2 stored no enumerate results"
+    bash "$ns" cut
+    echo "cut the link after the h2 worker stored $(far_done) enumerate results"
+    wait "$cpid" || fail "coordinator failed after the link cut"
+    bash "$ns" restore
+    same "$work/ref" "$work/run"
+    grep -q "worker far sent no heartbeat\|worker far lost" "$work/run.log" || fail "the coordinator did not notice the cut"
+    [[ $(report "$work/run" tasks_reassigned) -ge 1 ]] || fail "no task was leased again after the cut"
+    echo "h2 worker stored $(far_done) enumerate results; $(report "$work/run" tasks_reassigned) task(s) leased again"
     ;;
   *) echo "unknown scenario $scenario"; exit 2 ;;
 esac
