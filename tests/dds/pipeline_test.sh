@@ -13,6 +13,11 @@
 #                        work; the link is cut while it holds a task → its task is leased again
 #                        and the job completes with identical outputs (skips where namespaces
 #                        cannot be made)
+#   secure               DDS Security on (deploy/security/make-security.sh, secure-loopback.xml):
+#                        the pipeline runs between credentialed processes with identical outputs,
+#                        while a worker without security and one with a foreign identity get no
+#                        job, and forged results from such participants never reach the
+#                        coordinator (control: the same forger with valid credentials does)
 # usage: pipeline_test.sh SCENARIO BIN_DIR DEPLOY_DIR DOMAIN
 set -u
 scenario=$1 bin=$2 deploy=$3 domain=$4
@@ -156,6 +161,47 @@ case $scenario in
     grep -q "worker far sent no heartbeat\|worker far lost" "$work/run.log" || fail "the coordinator did not notice the cut"
     [[ $(report "$work/run" tasks_reassigned) -ge 1 ]] || fail "no task was leased again after the cut"
     echo "h2 worker stored $(far_done) enumerate results; $(report "$work/run" tasks_reassigned) task(s) leased again"
+    ;;
+  secure)
+    plugins=${GTOS_DDS_SECURITY_LIBDIR:-/usr/lib/x86_64-linux-gnu/libddsc0debian}
+    [[ -f $plugins/libdds_security_auth.so ]] || { echo "SKIP: no DDS Security plugins in $plugins"; exit 77; }
+    sec=$work/sec
+    bash "$deploy/security/make-security.sh" "$sec" >"$work/make-security.log" 2>&1 || fail "make-security.sh failed"
+    secure_uri="file://$deploy/dds/secure-loopback.xml"
+    as() {  # as DIR IDENTITY CMD...: run with DDS Security as that identity
+      local d=$1 id=$2; shift 2
+      env CYCLONEDDS_URI="$secure_uri" GTOS_DDS_SECURITY_DIR="$d" GTOS_DDS_IDENTITY="$id" "$@"
+    }
+    as "$sec" worker timeout 300 "$bin/gtos-worker" --threads 1 --id good --cache "$work/cache/good" >"$work/good.log" 2>&1 &
+    pids+=($!)
+    timeout 300 "$bin/gtos-worker" --threads 1 --id plain --cache "$work/cache/plain" >"$work/plain.log" 2>&1 &
+    pids+=($!)
+    as "$sec/intruder" intruder timeout 300 "$bin/gtos-worker" --threads 1 --id intruder --cache "$work/cache/intruder" \
+      >"$work/intruder.log" 2>&1 &
+    pids+=($!)
+    run_id=securetest
+    job="$run_id/enumerate/0"
+    timeout 120 "$bin/gtos_forge_results" "$job" 60 >"$work/forge-plain.log" 2>&1 &
+    pids+=($!)
+    as "$sec/intruder" intruder timeout 120 "$bin/gtos_forge_results" "$job" 60 >"$work/forge-intruder.log" 2>&1 &
+    pids+=($!)
+    as "$sec" coordinator timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" \
+      --stages synthesize,enumerate --deploy-dir "$deploy" --executor dds --run-id $run_id --max-failures 0 \
+      >"$work/run.log" 2>&1 || fail "secured run failed (forged results got in?)"
+    same "$work/ref" "$work/run"
+    grep -q "forger" "$work/run.log" && fail "a forged result reached the coordinator"
+    grep -q "worker plain\|worker intruder" "$work/run.log" && fail "an uncredentialed worker was seen by the coordinator"
+    grep -q "job $run_id" "$work/plain.log" "$work/intruder.log" && fail "an uncredentialed worker read a job"
+    [[ $(sqlite3 "$work/run/jobs.sqlite" "select count(*) from results where worker != 'good'") == 0 ]] ||
+      fail "results stored from another worker than the credentialed one"
+    # Control: with valid credentials the same forger gets through (the assertions above can fail).
+    as "$sec" worker timeout 60 "$bin/gtos_forge_results" "$job" 30 >"$work/forge-good.log" 2>&1 &
+    pids+=($!)
+    rm -rf "$work/run2"
+    as "$sec" coordinator timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run2" \
+      --stages synthesize,enumerate --deploy-dir "$deploy" --executor dds --run-id $run_id --max-failures 0 \
+      >"$work/run2.log" 2>&1 && fail "control: a credentialed forger did not get through"
+    grep -q "failed on forger" "$work/run2.log" || fail "control: the coordinator did not see the credentialed forger"
     ;;
   *) echo "unknown scenario $scenario"; exit 2 ;;
 esac
