@@ -110,7 +110,7 @@ void ReadField(const YAML::Node& v, const Field& f, const std::string& key) {
         } else if constexpr (std::is_same_v<T, std::string*>) {
           *t = v.Scalar();
         } else {  // IntList
-          if (!v.IsSequence() || v.size() == 0) throw Error(key + ": expected a non-empty list of integers, e.g. [2048]");
+          if (!v.IsSequence()) throw Error(key + ": expected a list of integers, e.g. [2048] ([] = a linear model)");
           t.v->clear();
           for (const YAML::Node& e : v) {
             t.v->push_back(As<int>(e, key, "a list of integers"));

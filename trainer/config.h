@@ -18,7 +18,7 @@ namespace gtos::trainer {
 
 struct TrainConfig {
   std::uint64_t seed = 1;           // init, shuffling and the tree split derive from it
-  std::vector<int> hidden{2048};    // hidden layer widths (inputs come from the dataset, output 1)
+  std::vector<int> hidden{2048};    // hidden widths (inputs from the dataset, output 1); [] = linear
   std::string activation = "leaky_relu";  // leaky_relu (slope 0.01) | relu | tanh | linear
   std::string loss = "l1";          // l1 | l2 (mean reduction)
   double lr = 0.005;                // Adam learning rate

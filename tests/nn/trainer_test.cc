@@ -78,7 +78,9 @@ TEST(TrainConfigTest, StrictKeysTypesAndRanges) {
   EXPECT_NE(ConfigError("trian: {epochs: 5}").find("cfg.yaml: unknown section 'trian'"), std::string::npos);
   EXPECT_NE(ConfigError("train: {epochs: five}").find("cfg.yaml: train.epochs: expected an integer"), std::string::npos);
   EXPECT_NE(ConfigError("train: {lr: -1}").find("cfg.yaml: train.lr = -1 is outside"), std::string::npos);
-  EXPECT_NE(ConfigError("train: {hidden: 2048}").find("train.hidden: expected a non-empty list"), std::string::npos);
+  EXPECT_NE(ConfigError("train: {hidden: 2048}").find("train.hidden: expected a list of integers"), std::string::npos);
+  EXPECT_NE(ConfigError("train: {hidden: [0]}").find("train.hidden = 0 is outside [1, 65536]"), std::string::npos);
+  EXPECT_EQ(ParseTrainConfig("train: {hidden: []}", "linear").Spec(40).sizes, (std::vector<int>{40, 1}));
   EXPECT_NE(ConfigError("train: {activation: sigmoid}").find("cfg.yaml: train.activation: unknown activation 'sigmoid'"),
             std::string::npos);
   EXPECT_NE(ConfigError("train: {restore_best: maybe}").find("expected true or false"), std::string::npos);
