@@ -2,10 +2,10 @@
 //  - BM_TrainStep/threads/chunk: one training step (forward, L1 loss, backward, slice
 //    reduction, Adam) on a batch of 1024 — samples/s and the GFLOP/s of the step, next to
 //    Eigen's single-precision GEMM throughput measured in the same benchmark, on the same
-//    threads, on the step's own GEMM shapes (pct_of_gemm = train GFLOP/s ÷ GEMM GFLOP/s);
+//    threads, on the step's own GEMM shapes (pct_of_gemm = train GFLOP/s ÷ GEMM GFLOP/s;
+//    pct_of_1024cube: the same against a square 1024³ product, Eigen's best case);
 //  - BM_Gemm/shape/threads: those GEMMs alone (forward 2048x40 · 40xN, weight gradient
 //    2048xN · Nx40, N = 1024 on one thread, 512 per thread on two);
-//    (pct_of_1024cube: the same against a square 1024³ product, Eigen's best case);
 //  - BM_Infer4: one infoset's actions (4 rows) through Predictor — the online agent's path.
 //   build/bin/nn_bench --benchmark_format=json
 // FLOPs of a training sample: 2·(40·2048 + 2048) forward, 2·(40·2048 + 2048) for the weight
