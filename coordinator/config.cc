@@ -221,6 +221,14 @@ CoordinatorConfig ParseConfig(const std::string& yaml_text, const std::string& w
   if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, synthesize, enumerate)");
   CoordinatorConfig c;
   VisitSections(c, r);
+  r.known_sections.emplace_back("train");
+  if (const YAML::Node t = static_cast<const YAML::Node&>(r.root)["train"]; t) {
+    YAML::Node only(YAML::NodeType::Map);
+    only["train"] = t;
+    YAML::Emitter e;
+    e << only;
+    c.train = trainer::ParseTrainConfig(e.c_str(), where);
+  }
   for (const auto& kv : r.root) {
     const std::string name = kv.first.as<std::string>();
     bool ok = false;
@@ -252,7 +260,7 @@ std::string ToYaml(const CoordinatorConfig& config) {
   Writer w;
   w.out = "# GTOS effective run configuration (canonical form; its SHA-256 is in config.sha256)\n";
   VisitSections(copy, w);
-  return w.out;
+  return w.out + trainer::ToYaml(config.train);
 }
 
 std::string ConfigHash(const CoordinatorConfig& config) { return io::Sha256Hex(ToYaml(config)); }

@@ -6,6 +6,7 @@
 //   run:        { seed, track }
 //   synthesize: { generations, population, scenarios, segment_s, ... }   (issue 5)
 //   enumerate:  { segments, step, horizon_s, ... }                         (issue 6)
+//   train:      { epochs, hidden, lr, ... }                               (issue 7, trainer/config.h)
 // Later stages (enumerate, train) add their sections here. Missing keys keep their defaults (the
 // paper's values); the canonical file records what was used.
 #pragma once
@@ -13,6 +14,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+
+#include "trainer/config.h"
 
 namespace gtos::coord {
 
@@ -73,6 +76,9 @@ struct CoordinatorConfig {
   RunSection run;
   SynthesizeSection synthesize;
   EnumerateSection enumerate;
+  // The train stage (issue 7): the `train:` section, read by the trainer's strict parser
+  // (trainer/config.h) and written back in its canonical form.
+  trainer::TrainConfig train;
 
   // Throws gtos::Error ("<where>: <section>.<key> ...") when a value is out of range.
   void Validate(const std::string& where = "config") const;

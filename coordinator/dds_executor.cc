@@ -13,6 +13,7 @@
 
 #include "common/core/error.h"
 #include "common/io/sha256.h"
+#include "coordinator/train_stage.h"
 
 namespace gtos::coord {
 namespace {
@@ -56,6 +57,8 @@ void ValidateResult(const std::string& kind, const std::string& payload) {
     (void)DecodeEvalResult(payload);
   } else if (kind == kKindEnumerate) {
     (void)DecodeSubtreeResult(payload);
+  } else if (kind == kKindTrain) {
+    (void)DecodeBundle(payload);
   } else if (payload.empty()) {
     throw Error("empty result");
   }

@@ -11,6 +11,7 @@
 #include "common/core/error.h"
 #include "common/io/bytes.h"
 #include "common/io/sha256.h"
+#include "coordinator/train_stage.h"
 
 namespace gtos::coord {
 namespace fs = std::filesystem;
@@ -70,6 +71,7 @@ std::map<std::string, JobContextFactory>& Registry() {
   static std::map<std::string, JobContextFactory> r = {
       {kKindSynthesize, MakeSynthesizeJobContext},
       {kKindEnumerate, MakeEnumerateJobContext},
+      {kKindTrain, MakeTrainJobContext},
   };
   return r;
 }
@@ -92,8 +94,7 @@ std::unique_ptr<JobContext> MakeJobContext(const std::string& kind, const std::s
     std::lock_guard<std::mutex> lock(RegistryMutex());
     const auto it = Registry().find(kind);
     if (it == Registry().end()) {
-      throw Error("unknown task kind '" + kind + "' (this build knows synthesize.eval, enumerate.subtree" +
-                  std::string(Registry().count(kKindTrain) ? ", train" : "") + ")");
+      throw Error("unknown task kind '" + kind + "' (this build knows synthesize.eval, enumerate.subtree, train)");
     }
     f = it->second;
   }

@@ -82,6 +82,7 @@ class JobContext {
 
 struct JobEnvironment {
   std::filesystem::path lut_path;   // spiral table; empty: SpiralLut::DefaultPath()
+  bool progress = true;             // long tasks (training) may print progress on stderr
 };
 
 using JobContextFactory = std::function<std::unique_ptr<JobContext>(const std::string& spec, const AssetLocator& assets,

@@ -22,6 +22,7 @@
 #include "coordinator/job_store.h"
 #include "coordinator/enumerate.h"
 #include "coordinator/synthesize.h"
+#include "coordinator/train_stage.h"
 
 #ifndef GTOS_DEPLOY_DIR
 #define GTOS_DEPLOY_DIR "deploy"
@@ -29,7 +30,7 @@
 
 namespace {
 
-constexpr const char* kStages[] = {"synthesize", "enumerate"};
+constexpr const char* kStages[] = {"synthesize", "enumerate", "train"};
 
 std::vector<std::string> SplitStages(const std::string& list) {
   std::vector<std::string> out;
@@ -39,16 +40,17 @@ std::vector<std::string> SplitStages(const std::string& list) {
     if (item.empty()) continue;
     bool known = false;
     for (const char* k : kStages) known = known || item == k;
-    if (!known) throw gtos::Error("--stages: unknown stage '" + item + "' (known: synthesize, enumerate)");
+    if (!known) throw gtos::Error("--stages: unknown stage '" + item + "' (known: synthesize, enumerate, train)");
     out.push_back(item);
   }
-  if (out.empty()) throw gtos::Error("--stages: give at least one stage (known: synthesize, enumerate)");
+  if (out.empty()) throw gtos::Error("--stages: give at least one stage (known: synthesize, enumerate, train)");
   return out;
 }
 
 struct Cli {
   std::string config, run_dir, stages = "synthesize", deploy = GTOS_DEPLOY_DIR, executor = "local", run_id;
   int workers = 2;
+  int train_threads = 2;
   bool quiet = false;
   gtos::coord::DdsExecutorOptions dds;
 };
@@ -99,6 +101,18 @@ int Run(const Cli& cli) {
                    "P_no %d, DPP [%s]; outputs in %s\n",
                    s.generations_done, s.generations_run, wall, workers, s.p_all, s.p_pf, s.p_no, dpp.c_str(),
                    run_dir.c_str());
+    } else if (stage == "train") {
+      gtos::coord::TrainStageOptions o;
+      o.run_dir = run_dir;
+      o.jobs = dds.get();
+      o.run_id = run_id;
+      o.threads = cli.train_threads;
+      o.progress = !quiet;
+      const auto t0 = std::chrono::steady_clock::now();
+      const nlohmann::json m = gtos::coord::RunTrainStage(config, o);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::fprintf(stderr, "train: model in %s/model (%.1f s); metrics in model/regret_mlp.json\n", run_dir.c_str(), wall);
+      (void)m;
     } else if (stage == "enumerate") {
       gtos::coord::EnumerationOptions o;
       o.run_dir = run_dir;
@@ -155,7 +169,7 @@ int main(int argc, char** argv) {
   Cli c;
   run->add_option("--config", c.config, "Run configuration (strict YAML; see deploy/presets/)")->required();
   run->add_option("--run-dir", c.run_dir, "Run directory (created; config.yaml and outputs go here)")->required();
-  run->add_option("--stages", c.stages, "Comma-separated stages to run, in order (known: synthesize, enumerate)")
+  run->add_option("--stages", c.stages, "Comma-separated stages to run, in order (known: synthesize, enumerate, train)")
       ->capture_default_str();
   run->add_option("--executor", c.executor,
                   "local: threads in this process; dds: gtos-worker processes over Cyclone DDS (results are "
@@ -165,6 +179,9 @@ int main(int argc, char** argv) {
   run->add_option("--workers", c.workers, "Evaluation threads of the local executor (results do not depend on it)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
+  run->add_option("--train-threads", c.train_threads, "Threads of the train stage (the model does not depend on them)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   run->add_option("--run-id", c.run_id, "The run's id on the bus (default: from the config hash and run directory)");
   run->add_option("--lease-s", c.dds.lease_s, "dds: lease a task again when it is not back after this long")
       ->capture_default_str()

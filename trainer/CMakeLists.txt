@@ -16,5 +16,6 @@ target_link_libraries(gtos_trainer_lib
   PRIVATE gtos_viz yaml-cpp gtos_options)
 target_compile_options(gtos_trainer_lib PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 
-add_executable(gtos-trainer main.cc)
-target_link_libraries(gtos-trainer PRIVATE gtos_trainer_lib CLI11::CLI11 gtos_options)
+# --watch (the DDS role) runs the worker loop: worker/ defines gtos_worker_lib.
+add_executable(gtos-trainer main.cc watch.cc)
+target_link_libraries(gtos-trainer PRIVATE gtos_trainer_lib gtos_worker_lib CLI11::CLI11 gtos_options)

@@ -11,19 +11,29 @@
 
 #include "common/core/error.h"
 #include "trainer/run.h"
+#include "trainer/watch.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"gtos-trainer: trains the regret MLP (40 -> 2048 -> 1 by default) on RUN_DIR/dataset and writes\n"
                "OUT/model/regret_mlp.gtosnn (+ .json sidecar, train_config.yaml, history.csv) and\n"
-               "OUT/figures/training_curve.png."};
+               "OUT/figures/training_curve.png.\n"
+               "With --watch it serves the DDS bus instead: it takes the train jobs of coordinators (the dataset\n"
+               "arrives over the bus), returns the model to the coordinator and publishes it on gtos_model for\n"
+               "race clients (gtos pull-model); it keeps serving until SIGINT/SIGTERM."};
   gtos::trainer::RunOptions o;
   std::string dataset, out, config;
   std::optional<int> epochs;
   std::optional<std::uint64_t> seed;
-  bool json = false, quiet = false;
-  app.add_option("--dataset", dataset, "Run directory whose dataset/ holds regret_dataset.json (or that folder)")
-      ->required();
-  app.add_option("--out", out, "Output run directory (model/ and figures/ are written there)")->required();
+  bool json = false, quiet = false, watch = false;
+  gtos::trainer::WatchOptions w;
+  auto* o_dataset =
+      app.add_option("--dataset", dataset, "Run directory whose dataset/ holds regret_dataset.json (or that folder)");
+  auto* o_out = app.add_option("--out", out, "Output run directory (model/ and figures/ are written there)");
+  auto* o_watch = app.add_flag("--watch", watch, "Serve train jobs from the DDS bus and publish the models");
+  o_watch->excludes(o_dataset)->excludes(o_out);
+  app.add_option("--id", w.id, "--watch: id on the bus (default <host>-<pid>)");
+  app.add_option("--cache", w.cache_dir, "--watch: asset cache folder (default $GTOS_CACHE_DIR/worker)");
+  app.add_option("--model-name", w.model_name, "--watch: name the models are published under")->capture_default_str();
   app.add_option("--config", config, "YAML file with a train: section (strict keys; see trainer/presets/)");
   app.add_option("--epochs", epochs, "Override train.epochs")->check(CLI::Range(1, 1000000));
   app.add_option("--seed", seed, "Override train.seed (init, shuffling, tree split)");
@@ -37,6 +47,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (!watch && (dataset.empty() || out.empty())) {
+    std::fprintf(stderr, "gtos-trainer: error: --dataset and --out are required (or --watch); see --help\n");
+    return 2;
+  }
   o.dataset = dataset;
   o.out = out;
   o.config = config;
@@ -44,6 +58,10 @@ int main(int argc, char** argv) {
   o.seed = seed;
   o.progress = !quiet;
   try {
+    if (watch) {
+      w.log = !quiet;
+      return gtos::trainer::RunWatch(w);
+    }
     const nlohmann::json m = gtos::trainer::RunTrainer(o);
     const nlohmann::json& v = m["validation"];
     const nlohmann::json& c = m["baselines"]["constant_per_action"];

@@ -20,6 +20,8 @@ std::function<int()> RegisterRaceline(CLI::App* app);
 std::function<int()> RegisterRace(CLI::App* app);
 // Registers `gtos pull-model` (fetch and verify the newest model of a name from the bus).
 std::function<int()> RegisterPullModel(CLI::App* app);
+// Registers `gtos run` (the whole offline pipeline as local processes on loopback DDS).
+std::function<int()> RegisterRun(CLI::App* app);
 // Registers `gtos monitor` (live progress of running jobs and the worker list).
 std::function<int()> RegisterMonitor(CLI::App* app);
 

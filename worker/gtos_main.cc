@@ -25,6 +25,11 @@ int main(int argc, char** argv) {
     commands.emplace_back(race, gtos::cli::RegisterRace(race));
   }
   {
+    CLI::App* run = app.add_subcommand("run", "The whole offline pipeline on this machine: coordinator, workers and trainer "
+                                              "as processes on loopback DDS");
+    commands.emplace_back(run, gtos::cli::RegisterRun(run));
+  }
+  {
     CLI::App* pull = app.add_subcommand("pull-model", "Fetch the newest model of a name from the DDS bus, verifying its SHA-256");
     commands.emplace_back(pull, gtos::cli::RegisterPullModel(pull));
   }

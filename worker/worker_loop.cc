@@ -64,7 +64,7 @@ struct Work {
 };
 
 struct Outgoing {
-  std::string run_id;
+  std::shared_ptr<const Job> job;
   dds::TaskResult result;
 };
 
@@ -269,9 +269,10 @@ class Worker {
     }
     std::vector<Outgoing> keep;
     for (auto& r : out) {
-      auto it = result_w_.find(r.run_id);
+      const std::string& run_id = r.job->ann.run_id;
+      auto it = result_w_.find(run_id);
       if (it == result_w_.end()) {
-        it = result_w_.emplace(r.run_id, std::make_unique<dds::Writer<dds::TaskResult>>(p_, dds::RunPartition(r.run_id))).first;
+        it = result_w_.emplace(run_id, std::make_unique<dds::Writer<dds::TaskResult>>(p_, dds::RunPartition(run_id))).first;
       }
       if (it->second->MatchedReaders() == 0) {  // no coordinator yet (restarting): hold it
         keep.push_back(std::move(r));
@@ -279,6 +280,13 @@ class Worker {
       }
       it->second->Write(r.result);
       ++sent_;
+      if (o_.on_result && r.result.ok) {
+        try {
+          o_.on_result(p_, r.job->ann, r.result.payload);
+        } catch (const std::exception& e) {
+          Log("after " + r.result.job_id + ": " + e.what());
+        }
+      }
     }
     if (!keep.empty()) {
       std::lock_guard<std::mutex> lock(mu_);
@@ -323,7 +331,7 @@ class Worker {
         std::shared_ptr<ContextSlot> slot = Slot(w.job->key);
         std::call_once(slot->once, [&] {
           try {
-            coord::JobEnvironment env{o_.lut_path};
+            coord::JobEnvironment env{o_.lut_path, o_.log};
             slot->ctx = coord::MakeJobContext(w.job->ann.kind, w.job->ann.spec,
                                               coord::AssetLocator(cache_ / "jobs" / w.job->key.substr(0, 16)), env);
           } catch (const std::exception& e) {
@@ -359,7 +367,7 @@ class Worker {
           std::fprintf(stderr, "gtos-%s: injecting fault '%s' into the result of %s task %u\n", o_.role.c_str(),
                        fault_.kind.c_str(), r.job_id.c_str(), r.task_id);
         }
-        outbox_.push_back(Outgoing{w.job->ann.run_id, std::move(r)});
+        outbox_.push_back(Outgoing{w.job, std::move(r)});
         --running_;
       }
       ws_.Wake();

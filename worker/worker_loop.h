@@ -12,7 +12,10 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <string>
+
+#include "common/dds/dds.h"
 
 namespace gtos::worker {
 
@@ -28,6 +31,9 @@ struct WorkerOptions {
   std::string fault;
   long max_tasks = -1;               // exit after this many results (tests); -1: never
   bool log = true;
+  // Called on the worker's main thread after a successful result was sent (the trainer
+  // publishes the model here), with the job and the result payload.
+  std::function<void(dds::Participant&, const dds::JobAnnouncement&, const std::string& payload)> on_result;
 };
 
 // Runs until *stop becomes true (signal) or max_tasks results were sent. Returns the exit code.

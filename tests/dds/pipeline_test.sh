@@ -2,7 +2,10 @@
 # Integration tests of the distributed pipeline with real processes on loopback DDS
 # (issue 8). Every scenario compares its outputs bitwise with an in-process reference run of
 # the same config:
+# (population, dataset and model; the model comes from a gtos-trainer --watch process):
 #   identical            2 workers, then 1 worker, vs the local executor
+#   model                a race client started after the run pulls the model from the bus: it
+#                        verifies and equals the run's model file
 #   kill-worker          kill -9 one of two workers in the middle of enumeration
 #   restart-coordinator  kill -9 the coordinator in the middle of enumeration, start it again:
 #                        it resumes from its job store (no finished task recomputed, none stored twice)
@@ -40,16 +43,17 @@ cat > "$work/config.yaml" <<'YAML'
 run: {seed: 5, track: Spielberg}
 synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}
 enumerate: {segments: 3, horizon_s: 4.5, lidar_hz: 10.0}
+train: {epochs: 20, hidden: [64]}
 YAML
 lut=$work/cache/spiral_lut.bin
 coord() {  # coord RUN_DIR LOG [extra args]
   local dir=$1 log=$2; shift 2
-  timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$dir" --stages synthesize,enumerate \
+  timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$dir" --stages synthesize,enumerate,train \
     --deploy-dir "$deploy" "$@" >>"$log" 2>&1
 }
 coord_bg() {  # coord_bg RUN_DIR LOG [extra args]: in the background; sets $cpid (timeout's pid)
   local dir=$1 log=$2; shift 2
-  timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$dir" --stages synthesize,enumerate \
+  timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$dir" --stages synthesize,enumerate,train \
     --deploy-dir "$deploy" "$@" >>"$log" 2>&1 &
   cpid=$!; pids+=($cpid)
 }
@@ -58,12 +62,16 @@ worker() {  # worker ID [extra args]: in the background; sets $wpid (timeout's p
   timeout 300 "$bin/gtos-worker" --threads 1 --id "$id" --cache "$work/cache/$id" "$@" >"$work/$id.log" 2>&1 &
   wpid=$!; pids+=($wpid)
 }
+trainer() {  # trainer [ENV=VALUE...]: gtos-trainer --watch in the background
+  env "$@" timeout 300 "$bin/gtos-trainer" --watch --id trainer --cache "$work/cache/trainer" >"$work/trainer.log" 2>&1 &
+  pids+=($!)
+}
 kill9() {  # kill -9 the program that `timeout` (pid $1) runs, and timeout
   pkill -9 -P "$1"; kill -9 "$1" 2>/dev/null; wait "$1" 2>/dev/null
 }
 same() {  # same DIR_A DIR_B: population and dataset bitwise equal
   for f in population.csv synthesize/state.json dataset/regret_features.npy dataset/regret_targets.npy \
-           dataset/regret_aux.npy dataset/regret_meta.npy dataset/regret_dataset.json; do
+           dataset/regret_aux.npy dataset/regret_meta.npy dataset/regret_dataset.json model/regret_mlp.gtosnn; do
     cmp -s "$1/$f" "$2/$f" || fail "$f differs between $1 and $2"
   done
 }
@@ -87,11 +95,11 @@ coord "$work/ref" "$work/ref.log" --executor local --workers 2 --quiet || fail "
 
 case $scenario in
   identical)
-    worker w1; worker w2
+    trainer; worker w1; worker w2
     coord "$work/two" "$work/two.log" --executor dds || fail "2-worker run failed"
     same "$work/ref" "$work/two"
     for p in "${pids[@]}"; do pkill -TERM -P "$p"; done; wait 2>/dev/null; pids=()
-    worker solo
+    trainer; worker solo
     coord "$work/one" "$work/one.log" --executor dds || fail "1-worker run failed"
     same "$work/ref" "$work/one"
     [[ $(report "$work/two" results_rejected) == 0 ]] || fail "unexpected rejected results"
@@ -99,7 +107,7 @@ case $scenario in
          "coordinator CPU ms/task: $(report "$work/two" coordinator_cpu_ms_per_task), $(report "$work/one" coordinator_cpu_ms_per_task)"
     ;;
   kill-worker)
-    worker w1; victim=$wpid; worker w2
+    trainer; worker w1; victim=$wpid; worker w2
     coord_bg "$work/run" "$work/run.log" --executor dds --worker-timeout-s 3
     wait_enum "$work/run" 8
     kill9 "$victim"
@@ -109,7 +117,7 @@ case $scenario in
     [[ $(report "$work/run" tasks_reassigned) -ge 1 ]] || fail "no task was leased again"
     ;;
   restart-coordinator)
-    worker w1; worker w2
+    trainer; worker w1; worker w2
     coord_bg "$work/run" "$work/run.log" --executor dds
     wait_enum "$work/run" 12
     kill9 "$cpid"
@@ -119,36 +127,55 @@ case $scenario in
     resumed=$(report "$work/run" results_resumed_from_store)
     [[ $resumed -ge $before ]] || fail "resumed $resumed results, $before were stored before the kill"
     rows=$(sqlite3 "$work/run/jobs.sqlite" "select count(*), count(distinct task_id) from results where job_id like '%/enumerate/0'")
+    rerun=$(sqlite3 "$work/run/jobs.sqlite" "select count(*) from tasks where job_id like '%/synthesize/%' and attempts > 1")
+    [[ $rerun == 0 ]] || fail "$rerun synthesize tasks finished before the kill were run again"
     [[ $rows == "64|64" ]] || fail "enumerate results rows|distinct = $rows, expected 64|64"
     echo "resumed $resumed of 64 enumerate results after the restart ($before stored at the kill)"
     ;;
   late-worker)
+    trainer
     coord_bg "$work/run" "$work/run.log" --executor dds
     sleep 4
-    grep -q "joined" "$work/run.log" && fail "a worker joined before one was started"
+    grep -q "(worker, .*joined" "$work/run.log" && fail "a worker joined before one was started"
     worker late
     wait "$cpid" || fail "coordinator failed with a late worker"
     same "$work/ref" "$work/run"
     ls "$work/cache/late/assets" | grep -q . || fail "the late worker has no assets"
     ;;
   bad-results)
-    worker w1 --fault corrupt:2; worker w2 --fault version:3
+    trainer; worker w1 --fault corrupt:2; worker w2 --fault version:3
     coord "$work/run" "$work/run.log" --executor dds || fail "coordinator failed with bad results"
     same "$work/ref" "$work/run"
     [[ $(report "$work/run" results_rejected) == 2 ]] || fail "rejected $(report "$work/run" results_rejected) results, expected 2"
     grep -q "does not match its SHA-256" "$work/run.log" || fail "the corrupt result was not named"
     grep -q "protocol version" "$work/run.log" || fail "the wrong-version result was not named"
     ;;
+  model)
+    trainer; worker w1
+    coord "$work/run" "$work/run.log" --executor dds || fail "run failed"
+    same "$work/ref" "$work/run"
+    grep -q "published model 'regret_mlp'" "$work/trainer.log" || fail "the trainer did not publish the model"
+    "$bin/gtos" pull-model --name regret_mlp --out "$work/pulled.gtosnn" --timeout 20 >"$work/pull.log" 2>&1 ||
+      fail "pull-model failed"
+    cmp -s "$work/pulled.gtosnn" "$work/run/model/regret_mlp.gtosnn" || fail "the pulled model differs from the run's"
+    grep -q '"argmax_agreement"' "$work/pulled.gtosnn.json" || fail "the pulled sidecar has no metrics"
+    "$bin/gtos" pull-model --name no_such_model --out "$work/none.gtosnn" --timeout 2 >"$work/none.log" 2>&1 &&
+      fail "pulling a model nobody published succeeded"
+    grep -q "no model named 'no_such_model'" "$work/none.log" || fail "no clear error for a missing model"
+    [[ -e $work/none.gtosnn ]] && fail "a file was written for a missing model"
+    ;;
   multihost)
     ns="$deploy/netns/netns.sh"
     bash "$ns" up || fail "netns.sh up"
     unset CYCLONEDDS_URI  # netns.sh exec points each "host" at deploy/netns/netns.xml
+    bash "$ns" exec h1 timeout 300 "$bin/gtos-trainer" --watch --id trainer --cache "$work/cache/trainer" >"$work/trainer.log" 2>&1 &
+    pids+=($!)
     bash "$ns" exec h1 timeout 300 "$bin/gtos-worker" --threads 1 --id near --cache "$work/cache/near" >"$work/near.log" 2>&1 &
     pids+=($!)
     bash "$ns" exec h2 timeout 300 "$bin/gtos-worker" --threads 1 --id far --cache "$work/cache/far" >"$work/far.log" 2>&1 &
     pids+=($!)
     bash "$ns" exec h1 timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" \
-      --stages synthesize,enumerate --deploy-dir "$deploy" --executor dds --worker-timeout-s 3 >"$work/run.log" 2>&1 &
+      --stages synthesize,enumerate,train --deploy-dir "$deploy" --executor dds --worker-timeout-s 3 >"$work/run.log" 2>&1 &
     cpid=$!; pids+=($cpid)
     far_done() { sqlite3 "$work/run/jobs.sqlite" "select count(*) from results where worker = 'far' and job_id like '%/enumerate/0'" 2>/dev/null || echo 0; }
     for _ in $(seq 1 1200); do [[ $(far_done) -ge 2 ]] && break; sleep 0.1; done
@@ -174,6 +201,8 @@ case $scenario in
     }
     as "$sec" worker timeout 300 "$bin/gtos-worker" --threads 1 --id good --cache "$work/cache/good" >"$work/good.log" 2>&1 &
     pids+=($!)
+    as "$sec" trainer timeout 300 "$bin/gtos-trainer" --watch --id trainer --cache "$work/cache/trainer" >"$work/trainer.log" 2>&1 &
+    pids+=($!)
     timeout 300 "$bin/gtos-worker" --threads 1 --id plain --cache "$work/cache/plain" >"$work/plain.log" 2>&1 &
     pids+=($!)
     as "$sec/intruder" intruder timeout 300 "$bin/gtos-worker" --threads 1 --id intruder --cache "$work/cache/intruder" \
@@ -186,14 +215,23 @@ case $scenario in
     as "$sec/intruder" intruder timeout 120 "$bin/gtos_forge_results" "$job" 60 >"$work/forge-intruder.log" 2>&1 &
     pids+=($!)
     as "$sec" coordinator timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" \
-      --stages synthesize,enumerate --deploy-dir "$deploy" --executor dds --run-id $run_id --max-failures 0 \
+      --stages synthesize,enumerate,train --deploy-dir "$deploy" --executor dds --run-id $run_id --max-failures 0 \
       >"$work/run.log" 2>&1 || fail "secured run failed (forged results got in?)"
     same "$work/ref" "$work/run"
     grep -q "forger" "$work/run.log" && fail "a forged result reached the coordinator"
     grep -q "worker plain\|worker intruder" "$work/run.log" && fail "an uncredentialed worker was seen by the coordinator"
     grep -q "job $run_id" "$work/plain.log" "$work/intruder.log" && fail "an uncredentialed worker read a job"
-    [[ $(sqlite3 "$work/run/jobs.sqlite" "select count(*) from results where worker != 'good'") == 0 ]] ||
-      fail "results stored from another worker than the credentialed one"
+    [[ $(sqlite3 "$work/run/jobs.sqlite" "select count(*) from results where worker not in ('good', 'trainer')") == 0 ]] ||
+      fail "results stored from another worker than the credentialed ones"
+    # The model: a credentialed client pulls it; one without security, or with a foreign identity, cannot.
+    as "$sec" client "$bin/gtos" pull-model --out "$work/pulled.gtosnn" --timeout 20 >"$work/pull.log" 2>&1 ||
+      fail "the credentialed client could not pull the model"
+    cmp -s "$work/pulled.gtosnn" "$work/run/model/regret_mlp.gtosnn" || fail "pulled model differs"
+    "$bin/gtos" pull-model --out "$work/plain.gtosnn" --timeout 5 >"$work/pull-plain.log" 2>&1 &&
+      fail "a client without security read the model"
+    as "$sec/intruder" intruder "$bin/gtos" pull-model --out "$work/intruder.gtosnn" --timeout 5 >"$work/pull-intruder.log" 2>&1 &&
+      fail "the intruder read the model"
+    [[ -e $work/plain.gtosnn || -e $work/intruder.gtosnn ]] && fail "a model file was written for an uncredentialed client"
     # Control: with valid credentials the same forger gets through (the assertions above can fail).
     as "$sec" worker timeout 60 "$bin/gtos_forge_results" "$job" 30 >"$work/forge-good.log" 2>&1 &
     pids+=($!)
