@@ -79,6 +79,7 @@ int RunRaceline(const RacelineArgs& a) {
     j["curvature_error"] = last.curvature_error;
     j["solve_time_s"] = r.solve_time_s;
     j["clearance_imposed_m"] = r.clearance;
+    j["length_weight"] = r.length_weight;
     j["reference_points"] = r.reference_points;
     j["qp_primal_residual"] = last.primal_residual;
     j["qp_dual_residual"] = last.dual_residual;
@@ -137,8 +138,9 @@ std::function<int()> RegisterRaceline(CLI::App* app) {
                   "Gauss-Newton steps on the summed squared curvature)")
       ->check(CLI::Range(3, 200))->capture_default_str();
   app->add_option("--length-weight", a->opt.length_weight, "Weight (1/m^2) of the line's length "
-                  "next to its summed squared curvature (0: minimum curvature)")
-      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+                  "next to its summed squared curvature (0: pure minimum curvature; < 0: automatic, "
+                  "2 (a/v_cap^2)^2 from the velocity profile's friction limit a)")
+      ->check(CLI::Range(-1.0, 10.0))->capture_default_str();
   app->add_flag("--tum-phase", a->opt.tum_phase, "Start with TUM's IQP (frozen tangents, knot-sum "
                 "objective) before the exact IQP");
   app->add_option("--output-step", a->opt.output_step, "Spacing of the written line (m)")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -18,9 +19,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Extra clearance demanded at the knots, so that the spline between knots (0.4 m apart, bending
 // at most ~1/m) keeps the margin: the chord sag is h²κ/8 ≈ 0.02 m at worst, mostly much less.
 constexpr double kKnotSlack = 0.015;
+// The same at the segments' midpoints, which are constrained too (QP rows linear in α and D̂):
+// the spline between a knot and a midpoint (0.2 m) sags by at most ~0.005 m.
+constexpr double kMidSlack = 0.005;
 // An iterate counts as keeping the clearance when no point between its knots is closer to a wall
 // than the clearance by more than this (the map's pixels make the wall distance itself jump).
 constexpr double kClearTol = 0.003;
+// Sampling step (m) of the summed squared curvature, the same as EvaluateLine's default.
+constexpr double kMetricStep = 0.1;
 
 void LeftNormals(const ClosedCubicSpline& sp, std::vector<double>* nx, std::vector<double>* ny) {
   const int n = sp.size();
@@ -43,12 +49,13 @@ void MinCurvatureOptions::Validate() const {
   if (!(step >= 0.05 && step <= 5.0)) bad("step", "must be in [0.05, 5] m");
   if (!(safety_margin >= 0.0 && safety_margin <= 2.0)) bad("safety_margin", "must be in [0, 2] m");
   if (!(curvature_limit > 0.0)) bad("curvature_limit", "must be > 0 rad/m");
-  if (patience < 1) bad("patience", "must be >= 1");
   if (iters_exact < 1) bad("iters_exact", "must be >= 1");
   if (iters_min < 1 || iters_max < iters_min) bad("iters_min/iters_max", "need 1 <= iters_min <= iters_max");
   if (!(curvature_error_allowed > 0.0)) bad("curvature_error_allowed", "must be > 0 rad/m");
   if (!(corridor_search > 0.0)) bad("corridor_search", "must be > 0 m");
   if (!(trust_region > 0.0)) bad("trust_region", "must be > 0 m");
+  if (!(length_weight <= 10.0)) bad("length_weight", "must be <= 10 1/m^2 (< 0: automatic)");
+  if (!(trust_region_max >= trust_region)) bad("trust_region_max", "must be >= trust_region");
   if (!(output_step >= 0.01 && output_step <= 2.0)) bad("output_step", "must be in [0.01, 2] m");
 }
 
@@ -56,8 +63,10 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
                                          const SparseQpSettings& settings) {
   const int n = static_cast<int>(in.x.size());
   if (n < 4 || in.y.size() != in.x.size() || in.lo.size() != in.x.size() ||
-      in.hi.size() != in.x.size()) {
-    throw Error("min-curvature QP: needs >= 4 reference points with x, y, lo, hi of equal size");
+      in.hi.size() != in.x.size() || in.mid_lo.size() != in.mid_hi.size() ||
+      (!in.mid_lo.empty() && in.mid_lo.size() != in.x.size())) {
+    throw Error("min-curvature QP: needs >= 4 reference points with x, y, lo, hi (and mid_lo, "
+                "mid_hi when given) of equal size");
   }
   const ClosedCubicSpline ref(in.x, in.y);
   MinCurvatureQpOutput out;
@@ -81,6 +90,25 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
   // α bounds as one-sided rows (a contradiction lo > hi is then certified by the solver).
   for (int i = 0; i < n; ++i) t.emplace_back(add_row(in.lo[i], kInf), kA + i, 1.0);
   for (int i = 0; i < n; ++i) t.emplace_back(add_row(-kInf, in.hi[i]), kA + i, 1.0);
+  // Segment midpoints: P(½) = (p_i + p_{i+1})/2 + h (D̂_i − D̂_{i+1})/8; its shift along the
+  // reference's normal at the midpoint (linear in α and D̂) within [mid_lo, mid_hi].
+  if (!in.mid_lo.empty()) {
+    for (int i = 0; i < n; ++i) {
+      const int j = (i + 1) % n;
+      double d1x, d1y;
+      ref.Eval(i, 0.5, nullptr, nullptr, &d1x, &d1y, nullptr, nullptr);
+      const double dl = std::hypot(d1x, d1y);
+      const double mx = -d1y / dl, my = d1x / dl;
+      const double off = 0.125 * (mx * (ref.dx()[i] - ref.dx()[j]) + my * (ref.dy()[i] - ref.dy()[j]));
+      const int q = add_row(in.mid_lo[i] + off, in.mid_hi[i] + off);
+      t.emplace_back(q, kA + i, 0.5 * (mx * out.nx[i] + my * out.ny[i]));
+      t.emplace_back(q, kA + j, 0.5 * (mx * out.nx[j] + my * out.ny[j]));
+      t.emplace_back(q, kDx + i, 0.125 * h * mx);
+      t.emplace_back(q, kDy + i, 0.125 * h * my);
+      t.emplace_back(q, kDx + j, -0.125 * h * mx);
+      t.emplace_back(q, kDy + j, -0.125 * h * my);
+    }
+  }
   // Spline equations per coordinate: D̂ rows scaled by 1/(3h)·h, M̂ rows by h/6.
   for (int c = 0; c < 2; ++c) {
     const std::vector<double>& r = c == 0 ? in.x : in.y;
@@ -108,7 +136,14 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
       t.emplace_back(q, kA + a, -nn[a] / h);
     }
   }
-  // Linearised curvature: κ_i − ∇κ·(D̂, M̂)_i = κ0_i − ∇κ·(D̂0, M̂0)_i, then |κ_i| <= limit.
+  // Linearised curvature at the reference, κ ≈ κ0 + ∇κ·((D̂, M̂)_i − (D̂0, M̂0)_i).
+  // Unweighted: the objective variable is κ_i itself, Σ κ_i² (TUM's objective, the curvature at
+  // equally spaced knots), and |κ_i| <= limit bounds it. Arc-length weighted: the objective
+  // variable is r_i = κ_i |D̂_i|^{1/2} = num_i / s_i^{5/4} (linearised the same way), so that
+  // Σ r_i² ≈ (1/h) ∫ κ² ds also after the step has stretched or shortened the segments; the
+  // curvature limit is then a row of its own on the linearised κ.
+  std::vector<double> k0v(n), k_off(n), g_a(n), g_b(n), g_c(n), g_d(n);
+  const bool limit_rows = in.arc_length_weighted && in.curvature_limit < 1e6;
   for (int i = 0; i < n; ++i) {
     const double a = ref.dx()[i] / h, b = ref.dy()[i] / h;
     const double c = ref.ddx()[i] / (h * h), d = ref.ddy()[i] / (h * h);
@@ -117,15 +152,42 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
     const double ga = in.frozen_tangent ? 0.0 : d / den - 3.0 * a * num / (den * s);
     const double gb = in.frozen_tangent ? 0.0 : -c / den - 3.0 * b * num / (den * s);
     const double gc = -b / den, gd = a / den;
-    const double rhs = k0 - (ga * a + gb * b + gc * c + gd * d);
+    k0v[i] = k0;
+    k_off[i] = ga * a + gb * b + gc * c + gd * d;
+    g_a[i] = ga;
+    g_b[i] = gb;
+    g_c[i] = gc;
+    g_d[i] = gd;
+    double r0 = k0, ra = ga, rb = gb, rc = gc, rd = gd;
+    if (in.arc_length_weighted) {
+      const double s54 = std::pow(s, 1.25), s94 = s54 * s;
+      r0 = num / s54;
+      ra = d / s54 - 2.5 * a * num / s94;
+      rb = -c / s54 - 2.5 * b * num / s94;
+      rc = -b / s54;
+      rd = a / s54;
+    }
+    out.model_objective_at_zero += r0 * r0;
+    const double rhs = r0 - (ra * a + rb * b + rc * c + rd * d);
     const int q = add_row(rhs, rhs);
     t.emplace_back(q, kK + i, 1.0);
-    t.emplace_back(q, kDx + i, -ga);
-    t.emplace_back(q, kDy + i, -gb);
-    t.emplace_back(q, kMx + i, -gc);
-    t.emplace_back(q, kMy + i, -gd);
+    t.emplace_back(q, kDx + i, -ra);
+    t.emplace_back(q, kDy + i, -rb);
+    t.emplace_back(q, kMx + i, -rc);
+    t.emplace_back(q, kMy + i, -rd);
   }
-  for (int i = 0; i < n; ++i) t.emplace_back(add_row(-in.curvature_limit, in.curvature_limit), kK + i, 1.0);
+  for (int i = 0; i < n; ++i) {
+    if (!in.arc_length_weighted) {
+      t.emplace_back(add_row(-in.curvature_limit, in.curvature_limit), kK + i, 1.0);
+    } else if (limit_rows) {
+      const double off = k_off[i] - k0v[i];
+      const int q = add_row(-in.curvature_limit + off, in.curvature_limit + off);
+      t.emplace_back(q, kDx + i, g_a[i]);
+      t.emplace_back(q, kDy + i, g_b[i]);
+      t.emplace_back(q, kMx + i, g_c[i]);
+      t.emplace_back(q, kMy + i, g_d[i]);
+    }
+  }
 
   SparseQp& qp = out.problem;
   qp.A.resize(row, nv);
@@ -135,6 +197,21 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
   qp.q = Eigen::VectorXd::Zero(nv);
   std::vector<Eigen::Triplet<double>> pt;
   for (int i = 0; i < n; ++i) pt.emplace_back(kK + i, kK + i, 2.0);  // ½ xᵀPx = Σ κ²
+  // Length term w Σ_i |D̂_i| (= w L / h), to second order about the reference: gradient w u,
+  // Hessian w (I − u uᵀ) / |D̂0| (u = D̂0 / |D̂0|; PSD).
+  if (in.length_weight > 0.0) {
+    for (int i = 0; i < n; ++i) {
+      const double a = ref.dx()[i] / h, b = ref.dy()[i] / h, dl = std::hypot(a, b);
+      const double ux = a / dl, uy = b / dl, w = in.length_weight;
+      qp.q[kDx + i] += w * ux;
+      qp.q[kDy + i] += w * uy;
+      pt.emplace_back(kDx + i, kDx + i, w * (1.0 - ux * ux) / dl);
+      pt.emplace_back(kDy + i, kDy + i, w * (1.0 - uy * uy) / dl);
+      pt.emplace_back(kDx + i, kDy + i, -w * ux * uy / dl);
+      pt.emplace_back(kDy + i, kDx + i, -w * ux * uy / dl);
+      out.model_objective_at_zero += w * dl;
+    }
+  }
   qp.P.resize(nv, nv);
   qp.P.setFromTriplets(pt.begin(), pt.end());
   out.qp = SolveSparseQp(qp, settings);
@@ -146,7 +223,11 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
   std::vector<double> px(n), py(n);
   for (int i = 0; i < n; ++i) {
     out.alpha[i] = out.qp.x[kA + i];
-    out.kappa_lin[i] = out.qp.x[kK + i];
+    const Eigen::VectorXd& x = out.qp.x;
+    out.kappa_lin[i] = in.arc_length_weighted
+                           ? k0v[i] - k_off[i] + g_a[i] * x[kDx + i] + g_b[i] * x[kDy + i] +
+                                 g_c[i] * x[kMx + i] + g_d[i] * x[kMy + i]
+                           : x[kK + i];
     px[i] = in.x[i] + out.alpha[i] * out.nx[i];
     py[i] = in.y[i] + out.alpha[i] * out.ny[i];
   }
@@ -294,8 +375,16 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
                                 : track.files().centerline_csv.string();
   ValidateCenterlineForOptimization(track.centerline(), where);
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   MinCurvatureResult res;
   res.clearance = 0.5 * params.width + o.safety_margin;
+  if (o.length_weight >= 0.0) {
+    res.length_weight = o.length_weight;
+  } else {
+    if (!(profile.v_cap > 0.0)) throw Error("velocity profile: 'v_cap' must be > 0");
+    const double kappa_cap = profile.friction_scale * params.mu * params.g / (profile.v_cap * profile.v_cap);
+    res.length_weight = 2.0 * kappa_cap * kappa_cap;
+  }
   ClosedCubicSpline::Samples ref =
       ClosedCubicSpline(track.centerline().line.x(), track.centerline().line.y()).SampleEqualArc(o.step);
   std::vector<double> px, py;
@@ -304,19 +393,7 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
   // Extra clearance per knot: kKnotSlack, raised where the spline between two knots came closer
   // to a wall than the clearance (the QP constrains the knots only).
   std::vector<double> slack_l(ref.x.size(), kKnotSlack), slack_r(ref.x.size(), kKnotSlack), slack_tmp;
-  std::vector<double> best_x, best_y;
-  double best_objective = kInf;
-  int since_best = 0;
-  double last_error = kInf;
-  for (int phase = o.tum_phase ? 1 : 2; phase <= 2; ++phase) {
-  in.frozen_tangent = phase == 1;
-  if (phase == 2) {  // phase 1's slack belongs to its lines, not to the exact IQP's
-    slack_l.assign(ref.x.size(), kKnotSlack);
-    slack_r.assign(ref.x.size(), kKnotSlack);
-  }
-  const int iters_this_phase = phase == 1 ? o.iters_max : o.iters_exact;
-  for (int k = 1; k <= iters_this_phase; ++k) {
-    const int n = static_cast<int>(ref.x.size());
+  auto remap_slack = [&](int n) {
     for (std::vector<double>* sl : {&slack_l, &slack_r}) {
       if (static_cast<int>(sl->size()) == n) continue;  // re-sampling changed the count: map by index
       slack_tmp.resize(n);
@@ -326,44 +403,68 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
       }
       sl->swap(slack_tmp);
     }
+  };
+  // Corridor bounds of the reference (with the knots' slack), then the trust region |α| <= delta
+  // (delta <= 0: none). Returns whether α = 0 lies within the corridor bounds.
+  auto set_bounds = [&](double delta) {
+    const int n = static_cast<int>(ref.x.size());
     in.x = ref.x;
     in.y = ref.y;
     in.lo.resize(n);
     in.hi.resize(n);
-    {
-      const ClosedCubicSpline sp(ref.x, ref.y);
-      std::vector<double> nx, ny;
-      LeftNormals(sp, &nx, &ny);
-      for (int i = 0; i < n; ++i) {
-        const double common = std::min(slack_l[i], slack_r[i]);
-        CorridorBounds(track, ref.x[i], ref.y[i], nx[i], ny[i], res.clearance + common,
-                       o.corridor_search, &in.lo[i], &in.hi[i]);
-        if (in.lo[i] <= in.hi[i]) {  // side-specific extra slack (the wall distance changes ~1:1)
-          in.hi[i] -= slack_l[i] - common;
-          in.lo[i] += slack_r[i] - common;
-          if (in.lo[i] > in.hi[i]) in.lo[i] = in.hi[i] = 0.5 * (in.lo[i] + in.hi[i]);
-        }
+    const ClosedCubicSpline sp(ref.x, ref.y);
+    std::vector<double> nx, ny;
+    LeftNormals(sp, &nx, &ny);
+    bool zero_ok = true;
+    in.mid_lo.resize(n);
+    in.mid_hi.resize(n);
+    for (int i = 0; i < n; ++i) {
+      // The segment's midpoint on the reference, with the slack of its two knots.
+      const int j = (i + 1) % n;
+      double mx, my, d1x, d1y;
+      sp.Eval(i, 0.5, &mx, &my, &d1x, &d1y, nullptr, nullptr);
+      const double l = std::hypot(d1x, d1y);
+      const double sl = std::max(slack_l[i], slack_l[j]) - kKnotSlack + kMidSlack;
+      const double sr = std::max(slack_r[i], slack_r[j]) - kKnotSlack + kMidSlack;
+      const double common = std::min(sl, sr);
+      CorridorBounds(track, mx, my, -d1y / l, d1x / l, res.clearance + common, o.corridor_search,
+                     &in.mid_lo[i], &in.mid_hi[i]);
+      if (in.mid_lo[i] <= in.mid_hi[i]) {
+        in.mid_hi[i] -= sl - common;
+        in.mid_lo[i] += sr - common;
+        if (in.mid_lo[i] > in.mid_hi[i]) in.mid_lo[i] = in.mid_hi[i] = 0.5 * (in.mid_lo[i] + in.mid_hi[i]);
       }
-      // Trust region, kept inside the corridor interval (and an empty interval stays empty).
-      for (int i = 0; i < n && phase == 2; ++i) {
-        if (in.lo[i] > in.hi[i]) continue;
-        const double lo = std::min(std::max(in.lo[i], -o.trust_region), in.hi[i]);
-        const double hi = std::max(std::min(in.hi[i], o.trust_region), lo);
-        in.lo[i] = lo;
-        in.hi[i] = hi;
+      if (in.mid_lo[i] > in.mid_hi[i]) {  // no room here: the knots' rows report it
+        in.mid_lo[i] = -kInf;
+        in.mid_hi[i] = kInf;
+      } else if (delta > 0.0) {  // reachable within the knots' trust region
+        in.mid_lo[i] = std::min(in.mid_lo[i], 0.8 * delta);
+        in.mid_hi[i] = std::max(in.mid_hi[i], -0.8 * delta);
       }
     }
-    // While the linearisation is poor (the last step's curvature error far above the
-    // tolerance) a rough QP solution will do: no polishing, few ADMM iterations.
-    SparseQpSettings qs = o.qp;
-    if (last_error > 10.0 * o.curvature_error_allowed) {
-      qs.polish = false;
-      qs.max_iter = std::min(qs.max_iter, 400);
-      qs.eps_abs = std::max(qs.eps_abs, 1e-4);
-      qs.eps_rel = std::max(qs.eps_rel, 1e-4);
+    for (int i = 0; i < n; ++i) {
+      const double common = std::min(slack_l[i], slack_r[i]);
+      CorridorBounds(track, ref.x[i], ref.y[i], nx[i], ny[i], res.clearance + common,
+                     o.corridor_search, &in.lo[i], &in.hi[i]);
+      if (in.lo[i] <= in.hi[i]) {  // side-specific extra slack (the wall distance changes ~1:1)
+        in.hi[i] -= slack_l[i] - common;
+        in.lo[i] += slack_r[i] - common;
+        if (in.lo[i] > in.hi[i]) in.lo[i] = in.hi[i] = 0.5 * (in.lo[i] + in.hi[i]);
+      }
+      zero_ok = zero_ok && in.lo[i] <= 0.0 && in.hi[i] >= 0.0;
     }
-    const MinCurvatureQpOutput q = SolveMinCurvatureQp(in, qs);
-    last_error = q.curvature_error;
+    for (int i = 0; i < n && delta > 0.0; ++i) {
+      if (in.lo[i] > in.hi[i]) continue;  // an empty interval stays empty (reported below)
+      const double lo = std::min(std::max(in.lo[i], -delta), in.hi[i]);
+      const double hi = std::max(std::min(in.hi[i], delta), lo);
+      in.lo[i] = lo;
+      in.hi[i] = hi;
+    }
+    return zero_ok;
+  };
+  auto solve = [&](const SparseQpSettings& qs, int k) {
+    const int n = static_cast<int>(ref.x.size());
+    MinCurvatureQpOutput q = SolveMinCurvatureQp(in, qs);
     res.reference_points = n;
     if (q.qp.status == QpStatus::kPrimalInfeasible) {
       int worst = -1;
@@ -390,35 +491,25 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
       }
       throw Error(where + buf);
     }
-    if (q.qp.status != QpStatus::kSolved && q.qp.status != QpStatus::kSolvedInaccurate && qs.polish) {
+    if (q.qp.status != QpStatus::kSolved && q.qp.status != QpStatus::kSolvedInaccurate) {
       throw Error(where + ": race line QP failed (" + QpStatusName(q.qp.status) + " " + q.qp.message +
                   ") at IQP iteration " + std::to_string(k));
     }
-    MinCurvatureIteration it;
-    it.phase = phase;
-    it.qp_iterations = q.qp.iterations;
-    it.primal_residual = q.qp.primal_residual;
-    it.dual_residual = q.qp.dual_residual;
-    it.polished = q.qp.polished;
-    it.curvature_error = q.curvature_error;
-    it.objective = q.qp.objective;
-    for (double a : q.alpha) it.max_abs_alpha = std::max(it.max_abs_alpha, std::fabs(a));
-    res.iterations.push_back(it);
-    const double damp = phase == 1 && k < o.iters_min ? static_cast<double>(k) / o.iters_min : 1.0;
+    return q;
+  };
+  // The new points r + damp·α n; their summed squared curvature ∫κ² ds, measured as the
+  // comparison measures it (MeasureClosedLine at kMetricStep); the clearance between the knots,
+  // raising the knots' slack where it is short.
+  auto evaluate = [&](const MinCurvatureQpOutput& q, double damp, MinCurvatureIteration* it) {
+    const int n = static_cast<int>(ref.x.size());
     px.resize(n);
     py.resize(n);
     for (int i = 0; i < n; ++i) {
       px[i] = ref.x[i] + damp * q.alpha[i] * q.nx[i];
       py[i] = ref.y[i] + damp * q.alpha[i] * q.ny[i];
     }
-    const bool limited = phase == 2 && it.max_abs_alpha > o.trust_region - 1e-6;
-    const int k_min = phase == 1 ? o.iters_min : 1;
-    // Clearance between the knots (the QP constrains the knots only) and the true objective
-    // ∫κ² ds of this iterate; the best clear, accurate iterate is the result.
     double max_deficit = 0.0;
     const ClosedCubicSpline sp(px, py);
-    const std::vector<double> seg = sp.SegmentLengths();
-    double objective = 0.0;
     for (int i = 0; i < n; ++i) {
       double deficit_l = 0.0, deficit_r = 0.0;
       for (double t : {0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}) {
@@ -438,32 +529,112 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
         slack_r[(i + 1) % n] += deficit_r + 0.002;
       }
       max_deficit = std::max({max_deficit, deficit_l, deficit_r});
-      const double kk = sp.KnotCurvature(i);
-      objective += kk * kk * 0.5 * (seg[i] + seg[(i + n - 1) % n]);
     }
-    res.iterations.back().true_objective = objective;
-    res.iterations.back().clearance_deficit = max_deficit;
-    const bool clear = max_deficit <= kClearTol;
-    const bool accurate = k >= k_min && q.curvature_error <= o.curvature_error_allowed;
-    if (accurate && clear && objective < best_objective) {
-      best_objective = objective;
+    const ClosedCubicSpline::Samples fine = sp.SampleEqualArc(kMetricStep);
+    double objective = 0.0;
+    for (double k : fine.kappa) objective += k * k * fine.step;
+    it->sum_curvature_sq = objective;
+    objective += res.length_weight * fine.length;
+    it->true_objective = objective;
+    it->clearance_deficit = max_deficit;
+  };
+  auto record = [&](MinCurvatureIteration* it, int phase, const MinCurvatureQpOutput& q) {
+    it->phase = phase;
+    it->qp_iterations = q.qp.iterations;
+    it->qp_method = q.qp.method;
+    it->primal_residual = q.qp.primal_residual;
+    it->dual_residual = q.qp.dual_residual;
+    it->polished = q.qp.polished;
+    it->curvature_error = q.curvature_error;
+    it->objective = q.qp.objective;
+    for (double a : q.alpha) it->max_abs_alpha = std::max(it->max_abs_alpha, std::fabs(a));
+  };
+  std::vector<double> best_x, best_y;
+  double best_objective = kInf;
+  auto consider_best = [&](const MinCurvatureIteration& it) {
+    if (it.clearance_deficit <= kClearTol && it.curvature_error <= o.curvature_error_allowed &&
+        it.true_objective < best_objective) {
+      best_objective = it.true_objective;
       best_x = px;
       best_y = py;
-      since_best = 0;
-    } else if (phase == 2 && accurate && clear) {
-      ++since_best;  // a valid line, but no better: count towards patience
     }
-    const bool done = accurate && !limited && clear;
-    ref = ClosedCubicSpline(px, py).SampleEqualArc(o.step);  // the next reference
-    if (done) {
-      res.converged = phase == 2;
-      break;
-    }
-    if (phase == 2 && since_best >= o.patience && !best_x.empty()) {
-      res.converged = true;  // the exact IQP moves on but no longer improves the best line
+  };
+
+  // Phase 1 (optional): TUM's IQP (frozen tangents, Σ κ² over the knots, the first iters_min
+  // steps damped by k / iters_min) until its curvature error is below the tolerance.
+  for (int k = 1; o.tum_phase && k <= o.iters_max; ++k) {
+    remap_slack(static_cast<int>(ref.x.size()));
+    set_bounds(0.0);
+    in.frozen_tangent = true;
+    in.arc_length_weighted = false;
+    const MinCurvatureQpOutput q = solve(o.qp, k);
+    MinCurvatureIteration it;
+    record(&it, 1, q);
+    const double damp = k < o.iters_min ? static_cast<double>(k) / o.iters_min : 1.0;
+    evaluate(q, damp, &it);
+    it.accepted = true;
+    res.iterations.push_back(it);
+    ref = ClosedCubicSpline(px, py).SampleEqualArc(o.step);
+    if (k >= o.iters_min && it.curvature_error <= o.curvature_error_allowed &&
+        it.clearance_deficit <= kClearTol) {
       break;
     }
   }
+  if (o.tum_phase) {  // phase 1's slack belongs to its lines, not to phase 2's
+    slack_l.assign(ref.x.size(), kKnotSlack);
+    slack_r.assign(ref.x.size(), kKnotSlack);
+  }
+
+  // Phase 2: Gauss-Newton on ∫κ² ds with the exact first-order linearisation of the curvature,
+  // globalised by a trust region |α| <= delta: a step is taken only when it lowers the measured
+  // ∫κ² ds (or when the reference itself is outside the corridor or too close to a wall
+  // between its knots, which the step repairs); delta grows after good long steps and shrinks
+  // after rejected ones. Converged when a step within the trust region is accurate (curvature
+  // error below the tolerance), keeps the clearance and no longer improves the line by more
+  // than a relative 1e-4, or when the trust region has shrunk below 5 mm.
+  double delta = o.trust_region;
+  double ref_objective = kInf;
+  bool ref_clear = false;
+  in.frozen_tangent = false;
+  in.arc_length_weighted = true;
+  in.length_weight = res.length_weight;  // the QP's objective is (∫κ² ds + w L) / h
+  for (int k = 1; k <= o.iters_exact; ++k) {
+    const int n = static_cast<int>(ref.x.size());
+    remap_slack(n);
+    const bool zero_ok = set_bounds(delta);
+    const MinCurvatureQpOutput q = solve(o.qp, k);
+    MinCurvatureIteration it;
+    record(&it, 2, q);
+    evaluate(q, 1.0, &it);
+    const bool clear = it.clearance_deficit <= kClearTol;
+    const bool accurate = q.curvature_error <= o.curvature_error_allowed;
+    const double actual = ref_objective - it.true_objective;
+    const double predicted = ref.step * (q.model_objective_at_zero - q.qp.objective);
+    const bool must_move = !zero_ok || !ref_clear || !std::isfinite(ref_objective);
+    it.accepted = must_move || actual > 0.0;
+    it.trust_region = delta;
+    res.iterations.push_back(it);
+    consider_best(it);
+    const bool limited = it.max_abs_alpha > delta - 1e-6;
+    if (!it.accepted) {
+      delta *= 0.25;
+      if (delta < 0.005) {
+        res.converged = !best_x.empty();
+        break;
+      }
+      continue;
+    }
+    const double ratio = predicted > 0.0 ? actual / predicted : 0.0;
+    if (!must_move && ratio < 0.25) delta *= 0.5;
+    else if (limited && (must_move || ratio > 0.75)) delta = std::min(2.0 * delta, o.trust_region_max);
+    const bool small = std::isfinite(actual) && actual < 1e-4 * it.true_objective;
+    ref_objective = it.true_objective;
+    ref_clear = clear;
+    ref = ClosedCubicSpline(px, py).SampleEqualArc(o.step);  // the next reference
+    if (accurate && clear && !limited && (small || it.max_abs_alpha < 0.005)) {
+      res.converged = true;
+      break;
+    }
   }
   if (!best_x.empty()) {
     px = best_x;
@@ -487,6 +658,7 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
   }
   res.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.solve_cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   return res;
 }
 

@@ -173,16 +173,22 @@ TEST(MinCurvatureQpTest, SmallCaseMatchesADenseSolveOfTheSameProblem) {
   for (int i = 0; i < n; ++i) EXPECT_NEAR(out.alpha[i], best[i], 1e-6) << i;
 }
 
-TEST(MinCurvatureTrackTest, AnnulusLineRunsAlongTheOuterWallAtTheMargin) {
-  const auto dir = testing::MakeTempDir("annulus");
+// A circular annulus: centreline radius 10 m, walls 1.1 m either side.
+testing::SyntheticTrackSpec AnnulusSpec(const char* name) {
   testing::SyntheticTrackSpec spec;
-  spec.name = "Annulus";
+  spec.name = name;
   spec.radius = 10.0;
   spec.wobble = 0.0;
   spec.aspect = 1.0;
   spec.with_raceline = false;
-  const TrackModel track = TrackModel::Load(testing::WriteSyntheticTrack(dir, spec));
-  const MinCurvatureOptions o;
+  return spec;
+}
+
+TEST(MinCurvatureTrackTest, AnnulusLineRunsAlongTheOuterWallAtTheMargin) {
+  const testing::SyntheticTrackSpec spec = AnnulusSpec("Annulus");
+  const TrackModel track = TrackModel::Load(testing::WriteSyntheticTrack(testing::MakeTempDir("annulus"), spec));
+  MinCurvatureOptions o;
+  o.length_weight = 0.0;  // the pure minimum-curvature line (a length term pulls a circle inwards)
   const VehicleParams p;
   const MinCurvatureResult r = OptimizeMinCurvature(track, p, o, VelocityProfileOptions{8.0, 1.0});
   EXPECT_TRUE(r.converged);
@@ -212,6 +218,30 @@ TEST(MinCurvatureTrackTest, AnnulusLineRunsAlongTheOuterWallAtTheMargin) {
   EXPECT_GT(rmin, spec.radius + 1.1 - 3.0 * spec.resolution - c - 0.02);
   EXPECT_LT(rmax, spec.radius + 1.1 - c);
   EXPECT_LT(rmax - rmin, 0.03);
+}
+
+TEST(MinCurvatureTrackTest, LengthTermSettlesTheAnnulusLineOnItsKnownRadius) {
+  // With the length term, a circle of radius R costs 2π (1/R + w R): least at R = 1/√w. Inside
+  // the annulus the line is that circle.
+  const testing::SyntheticTrackSpec spec = AnnulusSpec("AnnulusW");
+  const TrackModel track = TrackModel::Load(testing::WriteSyntheticTrack(testing::MakeTempDir("annulus_w"), spec));
+  for (double target : {9.6, 10.4}) {
+    MinCurvatureOptions o;
+    o.length_weight = 1.0 / (target * target);
+    const MinCurvatureResult r = OptimizeMinCurvature(track, VehicleParams{}, o, {8.0, 1.0});
+    EXPECT_TRUE(r.converged);
+    EXPECT_DOUBLE_EQ(r.length_weight, o.length_weight);
+    double rmin = 1e9, rmax = -1e9;
+    for (int i = 0; i < r.line.line.size(); ++i) {
+      const double rad = std::hypot(r.line.line.x()[i] + spec.radius, r.line.line.y()[i]);
+      rmin = std::min(rmin, rad);
+      rmax = std::max(rmax, rad);
+    }
+    // The spline's own radius error on 0.4 m knots and the objective's flatness near its minimum
+    // (a 1 % change of R changes the cost by 1e-4 relative) leave a few centimetres.
+    EXPECT_NEAR(rmin, target, 0.05) << target;
+    EXPECT_NEAR(rmax, target, 0.05) << target;
+  }
 }
 
 TEST(MinCurvatureTrackTest, TranslatingTheTrackTranslatesTheLine) {
