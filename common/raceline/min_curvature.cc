@@ -25,6 +25,9 @@ constexpr double kMidSlack = 0.005;
 // An iterate counts as keeping the clearance when no point between its knots is closer to a wall
 // than the clearance by more than this (the map's pixels make the wall distance itself jump).
 constexpr double kClearTol = 0.003;
+// Cost per rad/m by which a knot's linearised curvature exceeds the limit (QP units: the
+// objective's residuals are O(κ), their gradients O(1); 100 keeps the penalty exact).
+constexpr double kElasticPenalty = 100.0;
 // Sampling step (m) of the summed squared curvature, the same as EvaluateLine's default.
 constexpr double kMetricStep = 0.1;
 
@@ -75,7 +78,14 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
   for (int i = 0; i < n; ++i) len += std::hypot(in.x[(i + 1) % n] - in.x[i], in.y[(i + 1) % n] - in.y[i]);
   const double h = len / n;  // variable scaling only: D̂ = D / h, M̂ = M / h²
   // Unknown blocks.
-  const int kA = 0, kDx = n, kDy = 2 * n, kMx = 3 * n, kMy = 4 * n, kK = 5 * n, nv = 6 * n;
+  // With the weighted objective the curvature limit is elastic: |κ_i| <= limit + e_i, e_i >= 0,
+  // at the cost kElasticPenalty · Σ e_i (an exact L1 penalty: e = 0 whenever some line in the
+  // corridor and trust region keeps the limit). A hard limit would make a trust-region step from
+  // a sharper reference infeasible although later steps could reach it; the caller checks the
+  // final line against the limit.
+  const bool limit_rows = in.arc_length_weighted && in.curvature_limit < 1e6;
+  const int kA = 0, kDx = n, kDy = 2 * n, kMx = 3 * n, kMy = 4 * n, kK = 5 * n, kE = 6 * n;
+  const int nv = limit_rows ? 7 * n : 6 * n;
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(static_cast<std::size_t>(n) * 30);
   std::vector<double> l, u;
@@ -143,7 +153,6 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
   // Σ r_i² ≈ (1/h) ∫ κ² ds also after the step has stretched or shortened the segments; the
   // curvature limit is then a row of its own on the linearised κ.
   std::vector<double> k0v(n), k_off(n), g_a(n), g_b(n), g_c(n), g_d(n);
-  const bool limit_rows = in.arc_length_weighted && in.curvature_limit < 1e6;
   for (int i = 0; i < n; ++i) {
     const double a = ref.dx()[i] / h, b = ref.dy()[i] / h;
     const double c = ref.ddx()[i] / (h * h), d = ref.ddy()[i] / (h * h);
@@ -181,11 +190,16 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
       t.emplace_back(add_row(-in.curvature_limit, in.curvature_limit), kK + i, 1.0);
     } else if (limit_rows) {
       const double off = k_off[i] - k0v[i];
-      const int q = add_row(-in.curvature_limit + off, in.curvature_limit + off);
-      t.emplace_back(q, kDx + i, g_a[i]);
-      t.emplace_back(q, kDy + i, g_b[i]);
-      t.emplace_back(q, kMx + i, g_c[i]);
-      t.emplace_back(q, kMy + i, g_d[i]);
+      for (int side = -1; side <= 1; side += 2) {  // κ_i - e_i <= limit, κ_i + e_i >= -limit
+        const int q = side > 0 ? add_row(-kInf, in.curvature_limit + off)
+                               : add_row(-in.curvature_limit + off, kInf);
+        t.emplace_back(q, kDx + i, g_a[i]);
+        t.emplace_back(q, kDy + i, g_b[i]);
+        t.emplace_back(q, kMx + i, g_c[i]);
+        t.emplace_back(q, kMy + i, g_d[i]);
+        t.emplace_back(q, kE + i, -static_cast<double>(side));
+      }
+      t.emplace_back(add_row(0.0, kInf), kE + i, 1.0);
     }
   }
 
@@ -195,6 +209,7 @@ MinCurvatureQpOutput SolveMinCurvatureQp(const MinCurvatureQpInput& in,
   qp.l = Eigen::Map<const Eigen::VectorXd>(l.data(), row);
   qp.u = Eigen::Map<const Eigen::VectorXd>(u.data(), row);
   qp.q = Eigen::VectorXd::Zero(nv);
+  for (int i = 0; i < n && limit_rows; ++i) qp.q[kE + i] = kElasticPenalty;
   std::vector<Eigen::Triplet<double>> pt;
   for (int i = 0; i < n; ++i) pt.emplace_back(kK + i, kK + i, 2.0);  // ½ xᵀPx = Σ κ²
   // Length term w Σ_i |D̂_i| (= w L / h), to second order about the reference: gradient w u,
@@ -492,8 +507,17 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
       throw Error(where + buf);
     }
     if (q.qp.status != QpStatus::kSolved && q.qp.status != QpStatus::kSolvedInaccurate) {
-      throw Error(where + ": race line QP failed (" + QpStatusName(q.qp.status) + " " + q.qp.message +
-                  ") at IQP iteration " + std::to_string(k));
+      // Neither method converged nor certified: with every α interval non-empty that is, in
+      // practice, a curvature limit no line near this reference can keep.
+      std::string hint;
+      if (o.curvature_limit < 1e6) {
+        char buf[200];
+        std::snprintf(buf, sizeof(buf), "; probably no line within the corridor near the current "
+                      "one keeps |kappa| <= %.3f rad/m (raise --curvature-limit)", o.curvature_limit);
+        hint = buf;
+      }
+      throw Error(where + ": race line QP failed (" + QpStatusName(q.qp.status) + ": " + q.qp.message +
+                  ") at IQP iteration " + std::to_string(k) + hint);
     }
     return q;
   };
@@ -532,7 +556,10 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
     }
     const ClosedCubicSpline::Samples fine = sp.SampleEqualArc(kMetricStep);
     double objective = 0.0;
-    for (double k : fine.kappa) objective += k * k * fine.step;
+    for (double k : fine.kappa) {
+      objective += k * k * fine.step;
+      it->max_abs_curvature = std::max(it->max_abs_curvature, std::fabs(k));
+    }
     it->sum_curvature_sq = objective;
     objective += res.length_weight * fine.length;
     it->true_objective = objective;
@@ -553,6 +580,7 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
   double best_objective = kInf;
   auto consider_best = [&](const MinCurvatureIteration& it) {
     if (it.clearance_deficit <= kClearTol && it.curvature_error <= o.curvature_error_allowed &&
+        it.max_abs_curvature <= o.curvature_limit + o.curvature_error_allowed &&
         it.true_objective < best_objective) {
       best_objective = it.true_objective;
       best_x = px;
@@ -639,6 +667,15 @@ MinCurvatureResult OptimizeMinCurvature(const TrackModel& track, const VehiclePa
   if (!best_x.empty()) {
     px = best_x;
     py = best_y;
+  } else if (!res.iterations.empty() &&
+             res.iterations.back().max_abs_curvature > o.curvature_limit + o.curvature_error_allowed) {
+    double least = kInf;
+    for (const MinCurvatureIteration& it : res.iterations) least = std::min(least, it.max_abs_curvature);
+    char buf[240];
+    std::snprintf(buf, sizeof(buf), ": race line infeasible: no line within the corridor found keeps "
+                  "|kappa| <= %.3f rad/m (the least max |kappa| of a step was %.3f; raise "
+                  "--curvature-limit)", o.curvature_limit, least);
+    throw Error(where + buf);
   }
   // Output: the final path's spline sampled at output_step, speeds from the profile.
   const ClosedCubicSpline::Samples fin = ClosedCubicSpline(px, py).SampleEqualArc(o.output_step);

@@ -137,6 +137,7 @@ struct MinCurvatureIteration {
   double objective = 0.0;         // the QP's objective (Σ κ_lin², or Σ r_lin² when weighted)
   double true_objective = 0.0;    // ∫ κ² ds + length_weight · L of the spline through the new points
   double sum_curvature_sq = 0.0;  // its ∫ κ² ds (1/m), 0.1 m samples
+  double max_abs_curvature = 0.0; // rad/m, on the same samples
   double clearance_deficit = 0.0; // m, worst approach below the clearance between the knots
 };
 

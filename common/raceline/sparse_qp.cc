@@ -473,6 +473,17 @@ bool InteriorPoint(const SparseQp& qp, const SparseQpSettings& s, Vec* x_out, Ve
     }
     return a;
   };
+  double best_merit = kInf;
+  Vec best_x, best_ye, best_yi;
+  // The best point seen, when it is within 1000x the tolerances.
+  auto finish = [&] {
+    if (!(best_merit <= 1e3)) return false;
+    *x_out = best_x;
+    y_out->setZero(m);
+    for (int e = 0; e < me; ++e) (*y_out)[eq_rows[e]] = best_ye[e];
+    for (int i = 0; i < m; ++i) if (hl[i] || hu[i]) (*y_out)[i] = best_yi[i];
+    return true;
+  };
   for (int k = 0; k < s.ipm_max_iter; ++k) {
     *iterations = k;
     const Vec ax = qp.A * x;
@@ -488,20 +499,27 @@ bool InteriorPoint(const SparseQp& qp, const SparseQpSettings& s, Vec* x_out, Ve
     }
     const double mu = nc > 0 ? gap / nc : 0.0;
     const double x_norm = InfNorm(x);
-    if (!std::isfinite(mu) || !std::isfinite(x_norm) || x_norm > 1e12) return false;
-    if (rp <= s.ipm_eps * (1.0 + std::max(b_norm, InfNorm(ax))) &&
-        InfNorm(rd) <= s.ipm_eps * (1.0 + q_norm) && mu <= s.ipm_eps) {
-      *x_out = x;
-      y_out->setZero(m);
-      for (int e = 0; e < me; ++e) (*y_out)[eq_rows[e]] = ye[e];
-      for (int i = 0; i < m; ++i) if (hl[i] || hu[i]) (*y_out)[i] = yi[i];
-      return true;
+    if (!std::isfinite(mu) || !std::isfinite(x_norm) || x_norm > 1e12) return finish();
+    const double tol_p = s.ipm_eps * (1.0 + std::max(b_norm, InfNorm(ax)));
+    const double tol_d = s.ipm_eps * (1.0 + q_norm);
+    // How far from converged (<= 1: converged). Near the end the KKT matrix is as
+    // ill-conditioned as double precision allows and the dual residual can stall or grow while
+    // the gap still falls: the best point seen within 1000x the tolerances is then the answer.
+    const double merit = std::max({rp / tol_p, InfNorm(rd) / tol_d, mu / s.ipm_eps});
+    if (merit < best_merit) {
+      best_merit = merit;
+      best_x = x;
+      best_ye = ye;
+      best_yi = yi;
+    }
+    if (merit <= 1.0 || (best_merit <= 1e3 && merit > 10.0 * best_merit && mu <= s.ipm_eps)) {
+      return finish();
     }
     for (int i = 0; i < m; ++i) d[i] = (hl[i] ? zl[i] / sl[i] : 0.0) + (hu[i] ? zu[i] / su[i] : 0.0);
     std::copy(base.begin(), base.end(), values.begin());
     for (int j = 0; j < n; ++j) values[diag[j]] += reg;
     for (const Contribution& c : contrib) values[c.index] += d[c.row] * c.coef;
-    if (!f.Factor(&values)) return false;
+    if (!f.Factor(&values)) return finish();
     // Predictor (affine scaling).
     for (int i = 0; i < m; ++i) {
       rcl[i] = hl[i] ? sl[i] * zl[i] : 0.0;
@@ -532,7 +550,7 @@ bool InteriorPoint(const SparseQp& qp, const SparseQpSettings& s, Vec* x_out, Ve
       if (hu[i]) { su[i] += a * dsu[i]; zu[i] += a * dzu[i]; }
     }
   }
-  return false;
+  return finish();
 }
 
 }  // namespace

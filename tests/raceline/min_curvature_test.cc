@@ -267,6 +267,37 @@ TEST(MinCurvatureTrackTest, TranslatingTheTrackTranslatesTheLine) {
   }
 }
 
+TEST(MinCurvatureTrackTest, CurvatureLimitIsKeptOrReportedUnreachable) {
+  // A limit below the unconstrained line's largest curvature but reachable in the corridor is
+  // kept (the elastic limit lets the trust-region steps from the sharper centreline stay
+  // feasible); one no line can keep is a one-line error.
+  const auto dir = testing::MakeTempDir("kappa_limit");
+  testing::SyntheticTrackSpec spec;
+  spec.name = "Lobes";
+  spec.with_raceline = false;
+  const TrackModel track = TrackModel::Load(testing::WriteSyntheticTrack(dir, spec));
+  const VehicleParams p;
+  MinCurvatureOptions o;
+  o.length_weight = 0.0;  // objective = Σκ², so that the limit can only raise it
+  const MinCurvatureResult free_line = OptimizeMinCurvature(track, p, o, {8.0, 1.0});
+  const LineMetrics free_m = EvaluateLine(free_line.line.line, track, p, {8.0, 1.0});
+  o.curvature_limit = 0.9 * free_m.max_abs_curvature;
+  const MinCurvatureResult r = OptimizeMinCurvature(track, p, o, {8.0, 1.0});
+  EXPECT_TRUE(r.converged);
+  const LineMetrics m = EvaluateLine(r.line.line, track, p, {8.0, 1.0});
+  EXPECT_LE(m.max_abs_curvature, o.curvature_limit + o.curvature_error_allowed);
+  EXPECT_GE(m.sum_curvature_sq, free_m.sum_curvature_sq - 1e-3);  // a constraint costs
+  o.curvature_limit = 0.02;  // a 50 m radius on a loop of radius ~14 m
+  try {
+    OptimizeMinCurvature(track, p, o, {8.0, 1.0});
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("curvature-limit"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
+}
+
 TEST(MinCurvatureTrackTest, CorridorNarrowerThanTheCarIsReportedInfeasible) {
   const auto dir = testing::MakeTempDir("narrow");
   testing::SyntheticTrackSpec spec;

@@ -115,7 +115,9 @@ TEST(SparseQpTest, MatchesDenseBruteForceWithKktResidualsBelow1e6) {
     const SparseQpResult r = SolveSparseQp(qp, s);
     ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
     EXPECT_EQ(r.method, method);
-    if (method == QpMethod::kAdmm) EXPECT_TRUE(r.polished);
+    if (method == QpMethod::kAdmm) {
+      EXPECT_TRUE(r.polished);
+    }
     EXPECT_LT((r.x - x_dense).lpNorm<Eigen::Infinity>(), 1e-6);
     EXPECT_LT(r.primal_residual, 1e-6);
     EXPECT_LT(r.dual_residual, 1e-6);
