@@ -15,7 +15,7 @@
 //    at least the half width: Spielberg 0.256, MoscowRaceway 0.229, Oschersleben and Monza 0.155
 //    m, narrower than the shipped line's 0.137 m there) both hold on every track: Σκ² lower by
 //    0.9-3.9 % and the lap 0.07-0.47 % faster.
-//  * The pure minimum-curvature line (length weight 0) in that corridor has 2.3-8.2 % less Σκ²
+//  * The pure minimum-curvature line (length weight 0) in that corridor has 2.3-8.3 % less Σκ²
 //    than the shipped line: the optimizer itself finds lower curvature than TUM's line; it is
 //    slower on Oschersleben (+3.1 %) because it takes the hairpins along the outer wall.
 // The assertions below are exactly those lines.
@@ -97,6 +97,21 @@ TEST(ShippedTracksTest, InTheShippedLinesOwnCorridorOursHasLessCurvatureAndNoSlo
     const Compared pure = Compare(track, o, "pure min-curv, its corridor");
     EXPECT_LE(pure.ours.sum_curvature_sq, c.ours.sum_curvature_sq + 1e-9) << tc.name;
     EXPECT_LE(pure.ours.sum_curvature_sq, c.ref.sum_curvature_sq) << tc.name;
+  }
+}
+
+TEST(ShippedTracksTest, SummedSquaredCurvatureIsTheSameMeasureForBothLines) {
+  // Both lines go through EvaluateLine: a spline through the line's own points (0.2 m apart in
+  // both files), re-sampled at one step. The figure does not depend on that step.
+  const VehicleParams p;
+  for (const Case& tc : kCases) {
+    const TrackModel track = TrackModel::Load(testing::TrackDir(tc.name));
+    const MinCurvatureResult r = OptimizeMinCurvature(track, p, MinCurvatureOptions{}, kProfile);
+    for (const ClosedPolyline* line : {&track.raceline().line, &r.line.line}) {
+      const double a = EvaluateLine(*line, track, p, kProfile, 0.1).sum_curvature_sq;
+      const double b = EvaluateLine(*line, track, p, kProfile, 0.05).sum_curvature_sq;
+      EXPECT_NEAR(a, b, 0.005 * a) << tc.name;
+    }
   }
 }
 
