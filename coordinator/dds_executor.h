@@ -47,8 +47,7 @@ class DdsJobExecutor : public JobExecutor {
   std::vector<std::string> Run(const JobSpec& job, const std::vector<std::string>& payloads,
                                const ProgressFn& progress) override;
   const DdsExecutorStats& stats() const { return stats_; }
-  // Per-stage figures attached to the progress messages of the next jobs (JSON object text).
-  void SetMetrics(const std::string& metrics_json) { metrics_ = metrics_json; }
+  void SetStageMetrics(const std::string& metrics_json) override { metrics_ = metrics_json; }
 
  private:
   struct Impl;

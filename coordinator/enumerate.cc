@@ -200,6 +200,11 @@ EnumerationSummary RunEnumeration(const CoordinatorConfig& config, const Enumera
   for (int t = 0; t < n_tasks; ++t) payloads.push_back(EncodeTaskIndex(static_cast<std::uint32_t>(t)));
   LocalJobExecutor local(std::max(1, options.workers), JobEnvironment{options.lut_path});
   JobExecutor* executor = options.jobs != nullptr ? options.jobs : &local;
+  executor->SetStageMetrics(nlohmann::json{{"trees", pairs.size()},
+                                           {"games", static_cast<std::int64_t>(pairs.size()) * g.num_games()},
+                                           {"segments_per_tree", g.num_segment_nodes()},
+                                           {"subtree_tasks_per_tree", J}}
+                                .dump());
   std::vector<std::string> raw;
   try {
     raw = executor->Run(job, payloads, [&](int d, int total) {

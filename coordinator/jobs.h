@@ -100,6 +100,9 @@ class JobExecutor {
   // results[i] = the result of payloads[i]. Throws gtos::Error naming the task if one failed.
   virtual std::vector<std::string> Run(const JobSpec& job, const std::vector<std::string>& payloads,
                                        const ProgressFn& progress) = 0;
+  // Per-stage figures (a JSON object's text) that the executor reports with the progress of the
+  // next jobs (the DDS executor publishes them on gtos_progress; the local one ignores them).
+  virtual void SetStageMetrics(const std::string& /*metrics_json*/) {}
 };
 
 // Threads in this process, the assets read where they are.

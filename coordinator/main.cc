@@ -48,7 +48,7 @@ std::vector<std::string> SplitStages(const std::string& list) {
 }
 
 struct Cli {
-  std::string config, run_dir, stages = "synthesize", deploy = GTOS_DEPLOY_DIR, executor = "local", run_id;
+  std::string config, run_dir, stages = "synthesize,enumerate,train", deploy = GTOS_DEPLOY_DIR, executor = "local", run_id;
   int workers = 2;
   int train_threads = 2;
   bool quiet = false;

@@ -452,6 +452,16 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
       }
       t.scenarios = all_scenarios;
     }
+    if (options.jobs != nullptr) {
+      json m = {{"generation", g}, {"generations", sc.generations}, {"archive", archive.size()}};
+      if (g > 0) {
+        const std::vector<GenerationStats> h = History(archive, optimizer);
+        m["front_hypervolume"] = h.back().archive_hypervolume;
+        m["crash_rate"] = h.back().crash_rate;
+        m["overtake_rate"] = h.back().overtake_rate;
+      }
+      options.jobs->SetStageMetrics(m.dump());
+    }
     ProgressBar bar(options.progress, g, sc.generations);
     const std::vector<EvalResult> results =
         executor->Run(tasks, [&](int done, int total) { bar.Update(done, total); });

@@ -191,7 +191,7 @@ spec:
           image: gtos:latest
           imagePullPolicy: IfNotPresent
           command: [gtos-coordinator, run, --config, /opt/gtos/deploy/presets/quick.yaml,
-                    --run-dir, /runs/main, --executor, dds]
+                    --run-dir, /runs/main, --deploy-dir, /opt/gtos/deploy, --executor, dds]
           env:
             - {name: CYCLONEDDS_URI, value: "file:///etc/gtos/dds/cluster.xml"}
             - {name: GTOS_DDS_INTERFACE, value: eth0}

@@ -32,3 +32,6 @@ enumerate:
   max_iterations: 10000
   target_nash_conv: 0.001
   max_pairs: 0          # all 5 x 5 pairs
+train:                  # the paper's network and optimizer (defaults), a smaller budget: on ~3,300
+  epochs: 300           # rows the validation loss bottoms out within ~50 epochs (trainer/presets/quick.yaml)
+  early_stop_patience: 50

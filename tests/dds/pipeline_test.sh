@@ -4,7 +4,8 @@
 # the same config:
 # (population, dataset and model; the model comes from a gtos-trainer --watch process):
 #   identical            2 workers, then 1 worker, vs the local executor
-#   model                a race client started after the run pulls the model from the bus: it
+#   model                gtos monitor shows the running job (with stage metrics) and the workers; a
+#                        race client started after the run pulls the model from the bus: it
 #                        verifies and equals the run's model file
 #   kill-worker          kill -9 one of two workers in the middle of enumeration
 #   restart-coordinator  kill -9 the coordinator in the middle of enumeration, start it again:
@@ -152,7 +153,14 @@ case $scenario in
     ;;
   model)
     trainer; worker w1
-    coord "$work/run" "$work/run.log" --executor dds || fail "run failed"
+    coord_bg "$work/run" "$work/run.log" --executor dds
+    wait_enum "$work/run" 2
+    "$bin/gtos" monitor --once --json --wait 2 >"$work/monitor.json" 2>"$work/monitor.log" || fail "gtos monitor failed"
+    grep -q '"job_id":"[0-9a-f]*/enumerate/0"' "$work/monitor.json" || fail "monitor does not show the enumerate job"
+    grep -q '"subtree_tasks_per_tree"' "$work/monitor.json" || fail "monitor shows no stage metrics"
+    grep -q '"worker_id":"w1"' "$work/monitor.json" || fail "monitor does not list worker w1"
+    grep -q '"worker_id":"trainer","role":"trainer"\|"role":"trainer"' "$work/monitor.json" || fail "monitor does not list the trainer"
+    wait "$cpid" || fail "run failed"
     same "$work/ref" "$work/run"
     grep -q "published model 'regret_mlp'" "$work/trainer.log" || fail "the trainer did not publish the model"
     "$bin/gtos" pull-model --name regret_mlp --out "$work/pulled.gtosnn" --timeout 20 >"$work/pull.log" 2>&1 ||
