@@ -218,9 +218,9 @@ case $scenario in
     pids+=($!)
     run_id=securetest
     job="$run_id/enumerate/0"
-    timeout 120 "$bin/gtos_forge_results" "$job" 60 >"$work/forge-plain.log" 2>&1 &
+    timeout 280 "$bin/gtos_forge_results" "$job" 250 >"$work/forge-plain.log" 2>&1 &
     pids+=($!)
-    as "$sec/intruder" intruder timeout 120 "$bin/gtos_forge_results" "$job" 60 >"$work/forge-intruder.log" 2>&1 &
+    as "$sec/intruder" intruder timeout 280 "$bin/gtos_forge_results" "$job" 250 >"$work/forge-intruder.log" 2>&1 &
     pids+=($!)
     as "$sec" coordinator timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" \
       --stages synthesize,enumerate,train --deploy-dir "$deploy" --executor dds --run-id $run_id --max-failures 0 \
@@ -241,7 +241,7 @@ case $scenario in
       fail "the intruder read the model"
     [[ -e $work/plain.gtosnn || -e $work/intruder.gtosnn ]] && fail "a model file was written for an uncredentialed client"
     # Control: with valid credentials the same forger gets through (the assertions above can fail).
-    as "$sec" worker timeout 60 "$bin/gtos_forge_results" "$job" 30 >"$work/forge-good.log" 2>&1 &
+    as "$sec" worker timeout 200 "$bin/gtos_forge_results" "$job" 180 >"$work/forge-good.log" 2>&1 &
     pids+=($!)
     rm -rf "$work/run2"
     as "$sec" coordinator timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run2" \
