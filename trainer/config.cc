@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <variant>
 
@@ -60,6 +61,11 @@ std::vector<Field> Fields(TrainConfig& c) {
       {"val_fraction", DoubleRange{&c.val_fraction, 0.01, 0.9}},
       {"standardize", &c.standardize},
       {"slices", IntRange{&c.slices, 1, 64}},
+      {"weight_decay", DoubleRange{&c.weight_decay, 0.0, 10.0}},
+      {"target_center", &c.target_center},
+      {"target_baseline", &c.target_baseline},
+      {"select_fraction", DoubleRange{&c.select_fraction, 0.0, 0.9}},
+      {"select_by", &c.select_by},
   };
 }
 
@@ -161,7 +167,7 @@ nn::TrainOptions TrainConfig::Options(int threads) const {
   o.lr = lr;
   o.batch_size = batch_size;
   o.epochs = epochs;
-  o.adam = {adam_beta1, adam_beta2, adam_eps};
+  o.adam = {adam_beta1, adam_beta2, adam_eps, weight_decay};
   o.plateau.factor = plateau_factor;
   o.plateau.patience = plateau_patience;
   o.plateau.threshold = plateau_threshold;
@@ -213,6 +219,21 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& wh
   // Names are checked here so that a bad one names the file and key.
   nn::ParseActivation(c.activation, where + ": train.activation");
   nn::ParseLoss(c.loss, where + ": train.loss");
+  auto one_of = [&](const std::string& key, const std::string& v, std::initializer_list<const char*> known) {
+    std::string list;
+    for (const char* k : known) {
+      if (v == k) return;
+      list += (list.empty() ? "" : ", ") + std::string(k);
+    }
+    throw Error(where + ": train." + key + ": unknown value '" + v + "' (known: " + list + ")");
+  };
+  one_of("target_center", c.target_center, {"none", "infoset"});
+  one_of("target_baseline", c.target_baseline, {"none", "action_mean"});
+  one_of("select_by", c.select_by, {"loss", "agreement", "regret_given_up"});
+  if (c.select_by != "loss" && c.select_fraction == 0.0) {
+    throw Error(where + ": train.select_by: '" + c.select_by +
+                "' needs select_fraction > 0 (selecting on the held-out trees would report a chosen score)");
+  }
   return c;
 }
 

@@ -37,6 +37,14 @@ struct TrainConfig {
   double val_fraction = 0.2;        // of the trees (not rows) held out for validation
   bool standardize = true;          // features → (x − mean) / std of the training split
   int slices = 2;                   // parts of each batch (results depend on it, not on --threads)
+  // Additions beyond the paper (its behaviour is the default of each):
+  double weight_decay = 0.0;        // Adam's L2 term λ·p added to the gradient (torch weight_decay)
+  std::string target_center = "none";    // none | infoset: subtract each infoset's mean target
+  std::string target_baseline = "none";  // none | action_mean: learn the residual over the
+                                         // training mean per action (stored in the model)
+  double select_fraction = 0.0;     // of the training trees held out for the plateau, early
+                                    // stopping and the best epoch; 0: the held-out trees do that
+  std::string select_by = "loss";   // loss | agreement | regret_given_up (needs select_fraction > 0)
 
   bool operator==(const TrainConfig&) const = default;
   // The network for a dataset with `inputs` features.

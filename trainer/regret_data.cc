@@ -132,15 +132,22 @@ RegretData LoadRegretData(const fs::path& dir_in) {
 }
 
 TreeSplit SplitByTree(const RegretData& data, double val_fraction, std::uint64_t seed) {
+  std::vector<int> all(static_cast<std::size_t>(data.rows));
+  for (int r = 0; r < data.rows; ++r) all[static_cast<std::size_t>(r)] = r;
+  return SplitRowsByTree(data, all, val_fraction, DeriveSeed(seed, kSplitStream));
+}
+
+TreeSplit SplitRowsByTree(const RegretData& data, std::span<const int> rows, double val_fraction,
+                          std::uint64_t rng_seed) {
   std::set<int> ids;
-  for (int r = 0; r < data.rows; ++r) ids.insert(data.tree(r));
+  for (int r : rows) ids.insert(data.tree(r));
   std::vector<int> trees(ids.begin(), ids.end());
   const int n = static_cast<int>(trees.size());
   if (n < 2) {
     throw Error((data.dir / "regret_meta.npy").string() + ": " + std::to_string(n) +
                 " tree; a split by tree needs at least 2 (enumerate more pairs)");
   }
-  Rng rng(DeriveSeed(seed, kSplitStream));
+  Rng rng(rng_seed);
   for (std::size_t i = trees.size() - 1; i > 0; --i) {
     std::swap(trees[i], trees[static_cast<std::size_t>(rng.UniformInt(i + 1))]);
   }
@@ -151,7 +158,7 @@ TreeSplit SplitByTree(const RegretData& data, double val_fraction, std::uint64_t
   std::sort(s.val_trees.begin(), s.val_trees.end());
   std::sort(s.train_trees.begin(), s.train_trees.end());
   const std::set<int> val(s.val_trees.begin(), s.val_trees.end());
-  for (int r = 0; r < data.rows; ++r) (val.count(data.tree(r)) ? s.val_rows : s.train_rows).push_back(r);
+  for (int r : rows) (val.count(data.tree(r)) ? s.val_rows : s.train_rows).push_back(r);
   return s;
 }
 

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -41,5 +42,9 @@ struct TreeSplit {
 // round(val_fraction · trees) trees (at least 1, at most trees − 1), drawn by a Fisher–Yates
 // shuffle of the sorted tree ids with Rng(DeriveSeed(seed, 3)). Needs at least 2 trees.
 TreeSplit SplitByTree(const RegretData& data, double val_fraction, std::uint64_t seed);
+// The same split of the trees of `rows` only (ascending row indices), shuffled with Rng(rng_seed):
+// the trainer's inner split of the training trees (select_fraction) uses DeriveSeed(seed, 4).
+TreeSplit SplitRowsByTree(const RegretData& data, std::span<const int> rows, double val_fraction,
+                          std::uint64_t rng_seed);
 
 }  // namespace gtos::trainer

@@ -8,8 +8,9 @@ namespace gtos::nn {
 
 Adam::Adam(Eigen::Index num_params, AdamOptions options)
     : options_(options), m_(Eigen::VectorXf::Zero(num_params)), v_(Eigen::VectorXf::Zero(num_params)) {
-  GTOS_CHECK(options.beta1 >= 0 && options.beta1 < 1 && options.beta2 >= 0 && options.beta2 < 1 && options.eps >= 0,
-             "Adam: betas must be in [0, 1) and eps >= 0");
+  GTOS_CHECK(options.beta1 >= 0 && options.beta1 < 1 && options.beta2 >= 0 && options.beta2 < 1 && options.eps >= 0 &&
+                 options.weight_decay >= 0,
+             "Adam: betas must be in [0, 1), eps and weight_decay >= 0");
 }
 
 void Adam::Step(std::span<float> params, std::span<const float> grads, double lr) {
@@ -30,8 +31,15 @@ void Adam::Step(std::span<float> params, std::span<const float> grads, double lr
   const Eigen::Map<const Eigen::ArrayXf> g(grads.data(), n);
   auto m = m_.array();
   auto v = v_.array();
-  m = m + w1 * (g - m);
-  v = v * b2 + (c2 * g) * g;
+  if (options_.weight_decay != 0.0) {
+    // torch: grad = grad.add(param, alpha=weight_decay), before the moments; p is the old value.
+    const float wd = static_cast<float>(options_.weight_decay);
+    m = m + w1 * ((g + wd * p) - m);
+    v = v * b2 + (c2 * (g + wd * p)) * (g + wd * p);
+  } else {
+    m = m + w1 * (g - m);
+    v = v * b2 + (c2 * g) * g;
+  }
   p = p + (-step_size) * (m / (v.sqrt() / bc2_sqrt + eps));
 }
 

@@ -1,5 +1,6 @@
-// Adam (Kingma & Ba 2015) with torch.optim.Adam's semantics (amsgrad off, no weight decay,
-// maximize off): per step t = 1, 2, ...
+// Adam (Kingma & Ba 2015) with torch.optim.Adam's semantics (amsgrad off, maximize off,
+// weight_decay as torch's L2 form, not AdamW's decoupled one): per step t = 1, 2, ...
+//   g ← g + λ·p                                  (only if λ = weight_decay ≠ 0; grad.add(param, alpha=λ))
 //   m ← m + (1 − β1)(g − m)                      (torch: exp_avg.lerp_(grad, 1 − β1))
 //   v ← β2·v + (1 − β2)·g·g                      (exp_avg_sq.mul_(β2).addcmul_(g, g, 1 − β2))
 //   step_size = lr / (1 − β1^t)                  (scalars in double, as Python floats)
@@ -19,6 +20,7 @@ struct AdamOptions {
   double beta1 = 0.9;
   double beta2 = 0.999;
   double eps = 1e-8;
+  double weight_decay = 0.0;  // λ >= 0; 0 is the paper's (and torch's default)
   bool operator==(const AdamOptions&) const = default;
 };
 

@@ -72,6 +72,7 @@ std::string Payload(const MlpModel& m) {
   std::string p;
   PutFloats(&p, m.standardizer.mean.data(), m.standardizer.mean.size());
   PutFloats(&p, m.standardizer.scale.data(), m.standardizer.scale.size());
+  PutFloats(&p, m.output_offset.data(), m.output_offset.size());
   for (int l = 0; l < m.spec.num_layers(); ++l) {
     const Eigen::Index in = m.spec.sizes[static_cast<std::size_t>(l)], out = m.spec.sizes[static_cast<std::size_t>(l) + 1];
     PutFloats(&p, m.params.data() + layout.weights(l), out * in);
@@ -80,9 +81,11 @@ std::string Payload(const MlpModel& m) {
   return p;
 }
 
-std::uint64_t PayloadBytes(const MlpSpec& spec) {
+constexpr std::uint32_t kFlagOffset = 1;
+
+std::uint64_t PayloadBytes(const MlpSpec& spec, bool offset) {
   const ParamLayout layout(spec);
-  return (2 * static_cast<std::uint64_t>(spec.inputs()) + static_cast<std::uint64_t>(layout.num_values())) *
+  return ((offset ? 3 : 2) * static_cast<std::uint64_t>(spec.inputs()) + static_cast<std::uint64_t>(layout.num_values())) *
          sizeof(float);
 }
 
@@ -98,13 +101,16 @@ std::string EncodeModel(const MlpModel& m) {
   m.spec.Validate();
   GTOS_CHECK(m.standardizer.features() == m.spec.inputs(), "standardizer size differs from the inputs");
   GTOS_CHECK(m.params.size() == ParamLayout(m.spec).size(), "parameter vector size differs from the layout");
+  GTOS_CHECK(m.output_offset.size() == 0 || (m.output_offset.size() == m.spec.inputs() && m.spec.outputs() == 1),
+             "output offset: empty, or one weight per input of a single-output network");
   GTOS_CHECK(IsHex64(m.feature_layout_hash) && IsHex64(m.train_config_hash), "hashes must be 64 lower-case hex");
   const std::string payload = Payload(m);
   std::string h(kModelMagic, sizeof(kModelMagic));
   PutU32(&h, kModelFormatVersion);
-  const std::size_t header_bytes = 8 + 4 * 4 + 4 * m.spec.sizes.size() + 3 * kHashHex + 8 + kHashHex;
+  const std::size_t header_bytes = 8 + 5 * 4 + 4 * m.spec.sizes.size() + 3 * kHashHex + 8 + kHashHex;
   PutU32(&h, static_cast<std::uint32_t>(header_bytes));
   PutU32(&h, static_cast<std::uint32_t>(m.spec.activation));
+  PutU32(&h, m.output_offset.size() > 0 ? kFlagOffset : 0u);
   PutU32(&h, static_cast<std::uint32_t>(m.spec.sizes.size()));
   for (int s : m.spec.sizes) PutU32(&h, static_cast<std::uint32_t>(s));
   h += m.feature_layout_hash;
@@ -122,8 +128,8 @@ MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std
     throw Error(where + ": not a GTOS model file (wrong magic; expected a .gtosnn written by gtos-trainer)");
   }
   const std::uint32_t version = c.U32("format version");
-  if (version != kModelFormatVersion) {
-    throw Error(where + ": model format version " + std::to_string(version) + ", this build reads version " +
+  if (version != 1 && version != kModelFormatVersion) {
+    throw Error(where + ": model format version " + std::to_string(version) + ", this build reads versions 1 to " +
                 std::to_string(kModelFormatVersion) + " (retrain with this gtos-trainer)");
   }
   const std::uint32_t header_bytes = c.U32("header size");
@@ -144,6 +150,9 @@ MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std
     throw Error(where + ": corrupt model file (activation code " + std::to_string(act) + ")");
   }
   m.spec.activation = static_cast<Activation>(act);
+  const std::uint32_t flags = version >= 2 ? c.U32("flags") : 0u;
+  if ((flags & ~kFlagOffset) != 0) throw Error(where + ": corrupt model file (flags " + std::to_string(flags) + ")");
+  const bool has_offset = (flags & kFlagOffset) != 0;
   const std::uint32_t n_sizes = c.U32("layer count");
   if (n_sizes < 2 || n_sizes > 64) throw Error(where + ": corrupt model file (" + std::to_string(n_sizes) + " layer sizes)");
   m.spec.sizes.clear();
@@ -158,7 +167,8 @@ MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std
   const std::uint64_t payload_bytes = c.U64("payload size");
   const std::string payload_sha(c.Take(kHashHex, "payload SHA-256"));
   c.Take(kHashHex, "header SHA-256");
-  if (c.pos() != header_bytes || payload_bytes != PayloadBytes(m.spec)) {
+  if (c.pos() != header_bytes || payload_bytes != PayloadBytes(m.spec, has_offset) ||
+      (has_offset && m.spec.outputs() != 1)) {
     throw Error(where + ": corrupt model file (header fields do not add up to its sizes)");
   }
   if (bytes.size() != header_bytes + payload_bytes) {
@@ -173,6 +183,10 @@ MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std
   m.standardizer = Standardizer::Identity(in);
   c.Floats(m.standardizer.mean.data(), in, "standardization");
   c.Floats(m.standardizer.scale.data(), in, "standardization");
+  if (has_offset) {
+    m.output_offset.resize(in);
+    c.Floats(m.output_offset.data(), in, "output offset");
+  }
   const ParamLayout layout(m.spec);
   m.params = Eigen::VectorXf::Zero(layout.size());
   for (int l = 0; l < m.spec.num_layers(); ++l) {
@@ -180,7 +194,7 @@ MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std
     c.Floats(m.params.data() + layout.weights(l), lo * li, "weights");
     c.Floats(m.params.data() + layout.bias(l), lo, "weights");
   }
-  if (!m.params.allFinite() || !m.standardizer.mean.allFinite() || !m.standardizer.scale.allFinite() ||
+  if (!m.params.allFinite() || !m.output_offset.allFinite() || !m.standardizer.mean.allFinite() || !m.standardizer.scale.allFinite() ||
       (m.standardizer.scale.array() <= 0.0f).any()) {
     throw Error(where + ": corrupt model file (non-finite weights or non-positive scales)");
   }
@@ -217,6 +231,12 @@ void Predictor::Predict(const float* features, int rows, float* out) {
   ForwardChunk<float>(model_.spec, layout_, model_.params.data(), x_, 0, rows, &ws_);
   // act.back() is (outputs x rows) column-major = rows x outputs row-major.
   std::memcpy(out, ws_.act.back().data(), static_cast<std::size_t>(rows) * outs * sizeof(float));
+  if (model_.output_offset.size() > 0) {  // outs == 1
+    for (int r = 0; r < rows; ++r) {
+      const Eigen::Map<const Eigen::VectorXf> x(features + static_cast<std::ptrdiff_t>(r) * in, in);
+      out[r] += model_.output_offset.dot(x);
+    }
+  }
 }
 
 }  // namespace gtos::nn

@@ -126,7 +126,8 @@ void Trainer::Predict(const Matrix<float>& x, Matrix<float>* out) {
   workers_->Run(parts, body);
 }
 
-TrainResult Train(const Samples& train, const Samples& val, Trainer* trainer, const EpochCallback& on_epoch) {
+TrainResult Train(const Samples& train, const Samples& val, Trainer* trainer, const EpochCallback& on_epoch,
+                  const SelectScore& select) {
   const TrainOptions& o = trainer->options();
   GTOS_CHECK(train.size() >= 1 && val.size() >= 1, "training and validation sets must not be empty");
   const auto t0 = std::chrono::steady_clock::now();
@@ -139,6 +140,7 @@ TrainResult Train(const Samples& train, const Samples& val, Trainer* trainer, co
   TrainResult r;
   r.history.reserve(static_cast<std::size_t>(o.epochs));
   r.best_val_loss = std::numeric_limits<double>::infinity();
+  r.best_select = std::numeric_limits<double>::infinity();
   double lr = o.lr;
   for (int epoch = 1; epoch <= o.epochs; ++epoch) {
     // Fisher–Yates on the previous order.
@@ -157,8 +159,10 @@ TrainResult Train(const Samples& train, const Samples& val, Trainer* trainer, co
     rec.train_loss = train_sum / (static_cast<double>(train.size()) * outs);
     rec.val_loss = trainer->SumLoss(val) / (static_cast<double>(val.size()) * outs);
     rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (rec.val_loss < r.best_val_loss) {
+    rec.select = select ? select(*trainer) : rec.val_loss;
+    if (rec.select < r.best_select) {
       rec.best = true;
+      r.best_select = rec.select;
       r.best_val_loss = rec.val_loss;
       r.best_epoch = epoch;
       if (o.restore_best) best_params = trainer->params();

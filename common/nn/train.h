@@ -102,22 +102,30 @@ struct EpochRecord {
   double val_loss = 0;    // after the epoch
   double lr = 0;          // used during the epoch
   double seconds = 0;     // since training started
-  bool best = false;      // a new lowest validation loss
+  double select = 0;      // the selection score (= val_loss without a selector)
+  bool best = false;      // a new lowest selection score
 };
 
 struct TrainResult {
   std::vector<EpochRecord> history;
   int best_epoch = 0;
-  double best_val_loss = 0;
+  double best_val_loss = 0;  // the validation loss of the best epoch
+  double best_select = 0;    // its selection score (= best_val_loss without a selector)
   bool early_stopped = false;
   std::int64_t steps = 0;
   double seconds = 0;
 };
 
 using EpochCallback = std::function<void(const EpochRecord&)>;
+// Called after every epoch with the current parameters; lower is better. It should allocate
+// nothing per call (it runs once per epoch, not per batch).
+using SelectScore = std::function<double(Trainer&)>;
 
 // Trains trainer's parameters (initialize them first) for options.epochs epochs over train
 // (shuffled each epoch, last batch partial), validating on val (non-empty) after every epoch.
-TrainResult Train(const Samples& train, const Samples& val, Trainer* trainer, const EpochCallback& on_epoch = {});
+// ReduceLROnPlateau always follows the validation loss. The best epoch (restore_best, early
+// stopping, TrainResult::best_*) follows `select` if given, else the validation loss.
+TrainResult Train(const Samples& train, const Samples& val, Trainer* trainer, const EpochCallback& on_epoch = {},
+                  const SelectScore& select = {});
 
 }  // namespace gtos::nn

@@ -62,11 +62,18 @@ TEST(AllocationTest, TrainingStepsValidationAndPredictionAllocateNothing) {
   Rng rng(1);
   for (int& i : idx) i = static_cast<int>(rng.UniformInt(3000));
   Matrix<float> pred(1, 3000);
-  MlpModel model{spec, Standardizer::Identity(40), t.params(), std::string(64, 'a'), std::string(64, 'b')};
+  // The trainer's additions: Adam with weight decay, and a model with an output offset.
+  TrainOptions owd = o;
+  owd.adam.weight_decay = 0.01;
+  Trainer twd(spec, owd);
+  twd.InitParams();
+  MlpModel model{spec, Standardizer::Identity(40), t.params(), Eigen::VectorXf::Ones(40), std::string(64, 'a'),
+                 std::string(64, 'b')};
   Predictor predictor(model, 4);
   float out[4];
   // Warm-up: first use of the worker threads and of Eigen's kernels.
   t.Step(data, idx, 0.005);
+  twd.Step(data, idx, 0.005);
   t.SumLoss(data);
   t.Predict(data.x, &pred);
   predictor.Predict(data.x.data(), 4, out);
@@ -75,6 +82,7 @@ TEST(AllocationTest, TrainingStepsValidationAndPredictionAllocateNothing) {
   g_counting = true;
   for (int k = 0; k < 5; ++k) t.Step(data, idx, 0.005);
   t.Step(data, std::span<const int>(idx).subspan(0, 333), 0.005);  // a partial last batch
+  for (int k = 0; k < 2; ++k) twd.Step(data, idx, 0.005);
   const double loss = t.SumLoss(data);
   t.Predict(data.x, &pred);
   for (int k = 0; k < 100; ++k) predictor.Predict(data.x.data(), 4, out);

@@ -103,6 +103,44 @@ TEST(ModelFileTest, EveryTruncationAndTrailingBytesAreRefused) {
   EXPECT_NE(DecodeError(good + "x", "").find("corrupt"), std::string::npos);
 }
 
+TEST(ModelFileTest, OutputOffsetRoundTripsAndIsAddedToTheNetworksOutput) {
+  // A network whose weights are all zero outputs 0, so the prediction is offset·x exactly: with
+  // the one-hot action columns carrying per-action means, this is the constant-per-action predictor.
+  MlpModel m = SmallModel(MlpSpec{{3, 5, 1}, Activation::kLeakyRelu}, 7);
+  m.params.setZero();
+  m.output_offset.resize(3);
+  m.output_offset << 0.25f, -1.5f, 0.0f;
+  const std::string bytes = EncodeModel(m);
+  EXPECT_EQ(bytes.size(), EncodeModel(SmallModel(MlpSpec{{3, 5, 1}, Activation::kLeakyRelu}, 7)).size() + 3 * 4);
+  const MlpModel back = DecodeModel(bytes, "m", m.feature_layout_hash);
+  EXPECT_EQ(back, m);
+  Predictor p(back, 3);
+  const float rows[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // one-hot "actions" 0, 1, 2
+  float out[3];
+  p.Predict(rows, 3, out);
+  EXPECT_EQ(out[0], 0.25f);
+  EXPECT_EQ(out[1], -1.5f);
+  EXPECT_EQ(out[2], 0.0f);
+  // A model without an offset has no flag and decodes with an empty one.
+  EXPECT_EQ(DecodeModel(EncodeModel(SmallModel(MlpSpec{{3, 5, 1}, Activation::kLeakyRelu}, 7)), "m", "").output_offset.size(), 0);
+}
+
+TEST(ModelFileTest, VersionOneFilesAreStillRead) {
+  // Version 1: no flags field, no offset. Built from a version 2 encoding of an offset-free model
+  // by dropping the flags word and redoing the header hash.
+  const MlpModel m = SmallModel(MlpSpec{{3, 5, 1}, Activation::kTanh}, 8);
+  const std::string v2 = EncodeModel(m);
+  std::uint32_t header = 0;
+  std::memcpy(&header, v2.data() + 12, 4);
+  std::string h = v2.substr(0, 20) + v2.substr(24, header - 24 - 64);
+  h[8] = 1;
+  const std::uint32_t h1 = header - 4;
+  std::memcpy(h.data() + 12, &h1, 4);
+  h += io::Sha256Hex(h);
+  const std::string v1 = h + v2.substr(header);
+  EXPECT_EQ(DecodeModel(v1, "v1", m.feature_layout_hash), m);
+}
+
 TEST(ModelFileTest, WrongMagicVersionAndLayoutNameTheProblem) {
   const MlpModel m = SmallModel(MlpSpec{{3, 5, 1}, Activation::kLeakyRelu}, 6);
   const std::string good = EncodeModel(m);
@@ -110,8 +148,8 @@ TEST(ModelFileTest, WrongMagicVersionAndLayoutNameTheProblem) {
   magic[0] = 'X';
   EXPECT_NE(DecodeError(magic, "").find("not a GTOS model file"), std::string::npos);
   std::string version = good;
-  version[8] = 2;
-  EXPECT_NE(DecodeError(version, "").find("format version 2, this build reads version 1"), std::string::npos);
+  version[8] = 3;
+  EXPECT_NE(DecodeError(version, "").find("format version 3, this build reads versions 1 to 2"), std::string::npos);
   const std::string other = FeatureLayoutHash({"a", "b", "d"});
   EXPECT_NE(DecodeError(good, other).find("feature layout mismatch"), std::string::npos);
   EXPECT_NE(FeatureLayoutHash({"ab", "c"}), FeatureLayoutHash({"a", "bc"}));

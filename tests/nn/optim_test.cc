@@ -30,6 +30,33 @@ TEST(AdamTest, ThreeStepsOnAScalarByHand) {
   }
 }
 
+TEST(AdamTest, WeightDecayAddsLambdaTimesParamToTheGradientByHand) {
+  // torch.optim.Adam(weight_decay=0.1): g ← g + 0.1·p before the moments. lr 0.1, p0 = 1,
+  // gradients 0.5, −0.25. By hand (double):
+  //   t=1: g' = 0.6,   m = 0.06,  v = 3.6e-4,        p = 1 − 0.06/(0.6 + 1e-8) = 0.9000000016666666
+  //   t=2: g' = −0.16, m = 0.038, v = 3.8524e-4,     p = 0.8544413674617625
+  Adam adam(1, AdamOptions{0.9, 0.999, 1e-8, 0.1});
+  std::vector<float> p{1.0f};
+  const float grads[2] = {0.5f, -0.25f};
+  const double want_m[2] = {0.06, 0.038};
+  const double want_v[2] = {3.6e-4, 3.8524e-4};
+  const double want_p[2] = {0.9000000016666666, 0.8544413674617625};
+  for (int t = 0; t < 2; ++t) {
+    adam.Step(p, std::span<const float>(&grads[t], 1), 0.1);
+    EXPECT_NEAR(adam.exp_avg()(0), want_m[t], 1e-8) << "step " << t + 1;
+    EXPECT_NEAR(adam.exp_avg_sq()(0), want_v[t], 1e-10) << "step " << t + 1;
+    EXPECT_NEAR(p[0], want_p[t], 2e-7) << "step " << t + 1;
+  }
+  // λ = 0 is bitwise the plain step.
+  Adam plain(1, AdamOptions{}), zero(1, AdamOptions{0.9, 0.999, 1e-8, 0.0});
+  std::vector<float> a{0.3f}, b{0.3f};
+  for (int t = 0; t < 2; ++t) {
+    plain.Step(a, std::span<const float>(&grads[t], 1), 0.1);
+    zero.Step(b, std::span<const float>(&grads[t], 1), 0.1);
+  }
+  EXPECT_EQ(a[0], b[0]);
+}
+
 TEST(AdamTest, FirstStepMovesEveryParameterByLrTimesSign) {
   // Bias correction makes m̂/√v̂ = g/|g| at t = 1, whatever the gradient's scale.
   Adam adam(4, AdamOptions{});

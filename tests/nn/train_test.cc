@@ -43,6 +43,35 @@ TrainOptions FitOptions() {
   return o;
 }
 
+TEST(TrainTest, ASelectorChoosesTheBestEpochAndEarlyStopping) {
+  // A selector that prefers epoch 2 (scores 5, 1, 3, 4, 6, ...): the best epoch is 2, its
+  // parameters are restored, and early stopping (patience 3) ends at epoch 5, although the
+  // validation loss still falls.
+  const Samples train = KnownFunction(512, 3), val = KnownFunction(256, 4);
+  TrainOptions o = FitOptions();
+  o.epochs = 20;
+  o.early_stop_patience = 3;
+  Trainer t(MlpSpec{{40, 16, 1}, Activation::kTanh}, o);
+  t.InitParams();
+  const double scores[] = {5, 1, 3, 4, 6, 7, 8, 9};
+  int calls = 0;
+  Eigen::VectorXf at_two;
+  const TrainResult r = Train(train, val, &t, {}, [&](Trainer& tr) {
+    if (++calls == 2) at_two = tr.params();
+    return scores[calls - 1];
+  });
+  EXPECT_EQ(calls, 5);
+  EXPECT_EQ(r.best_epoch, 2);
+  EXPECT_EQ(r.best_select, 1.0);
+  EXPECT_EQ(r.best_val_loss, r.history[1].val_loss);
+  EXPECT_TRUE(r.early_stopped);
+  ASSERT_EQ(r.history.size(), 5u);
+  EXPECT_EQ(r.history[4].select, 6.0);
+  EXPECT_TRUE(r.history[1].best && !r.history[2].best);
+  EXPECT_LT(r.history[4].val_loss, r.history[1].val_loss);
+  EXPECT_EQ(t.params(), at_two);
+}
+
 TEST(TrainTest, FitsAKnownNonlinearFunctionOfFortyInputs) {
   const Samples train = KnownFunction(20000, 1), val = KnownFunction(1000, 2);
   Trainer t(MlpSpec{{40, 256, 1}, Activation::kLeakyRelu}, FitOptions());

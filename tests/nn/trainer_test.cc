@@ -88,6 +88,40 @@ TEST(TrainConfigTest, StrictKeysTypesAndRanges) {
   EXPECT_NE(ConfigError("train: {epochs: [").find("malformed YAML"), std::string::npos);
 }
 
+TEST(TrainConfigTest, AdditionsDefaultToThePapersBehaviourAndAreChecked) {
+  const TrainConfig c;
+  EXPECT_EQ(c.weight_decay, 0.0);
+  EXPECT_EQ(c.target_center, "none");
+  EXPECT_EQ(c.target_baseline, "none");
+  EXPECT_EQ(c.select_fraction, 0.0);
+  EXPECT_EQ(c.select_by, "loss");
+  EXPECT_EQ(c.Options(1).adam.weight_decay, 0.0);
+  const TrainConfig d = ParseTrainConfig(
+      "train: {weight_decay: 0.01, target_center: infoset, target_baseline: action_mean, select_fraction: 0.25, "
+      "select_by: regret_given_up}",
+      "d");
+  EXPECT_EQ(d.Options(1).adam.weight_decay, 0.01);
+  EXPECT_EQ(ParseTrainConfig(ToYaml(d), "canonical"), d);
+  for (const TrainConfig& e : {ParseTrainConfig("train: {weight_decay: 0.01}", "e"),
+                               ParseTrainConfig("train: {target_center: infoset}", "e"),
+                               ParseTrainConfig("train: {target_baseline: action_mean}", "e"),
+                               ParseTrainConfig("train: {select_fraction: 0.2}", "e")}) {
+    EXPECT_NE(ConfigHash(e), ConfigHash(c));  // each is part of the model's train config hash
+  }
+  EXPECT_NE(ConfigError("train: {weight_decay: -1}").find("cfg.yaml: train.weight_decay = -1 is outside"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("train: {target_center: tree}").find("cfg.yaml: train.target_center: unknown value 'tree' (known: none, infoset)"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("train: {target_baseline: median}").find("train.target_baseline: unknown value 'median'"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("train: {select_fraction: 0.95}").find("train.select_fraction = 0.94999999999999996 is outside [0, 0.9"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("train: {select_by: l1}").find("train.select_by: unknown value 'l1'"), std::string::npos);
+  // Choosing the epoch by argmax on the trees it is reported on would report a chosen score.
+  EXPECT_NE(ConfigError("train: {select_by: agreement}").find("train.select_by: 'agreement' needs select_fraction > 0"),
+            std::string::npos);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Metrics by hand
 
@@ -299,6 +333,54 @@ TEST(TrainerCliTest, TrainsWritesModelCurveConfigAndMetrics) {
   ASSERT_EQ(c2.status, 0) << c2.err;
   EXPECT_EQ(c2.err.find("train: epoch"), std::string::npos);  // --quiet
   EXPECT_EQ(io::Sha256File(run2 / "model" / "regret_mlp.gtosnn"), io::Sha256File(model / "regret_mlp.gtosnn"));
+}
+
+TEST(TrainerCliTest, ResidualOverTheActionMeanWithAnInnerSelectionSplit) {
+  const fs::path run = WriteSyntheticRun("trainer_res", 8);
+  const fs::path scratch = testing::MakeTempDir("trainer_res_io");
+  const fs::path cfg = scratch / "train.yaml";
+  std::ofstream(cfg) << "train:\n  hidden: [16]\n  batch_size: 32\n  lr: 0.003\n  weight_decay: 0.01\n"
+                        "  target_baseline: action_mean\n  select_fraction: 0.25\n  select_by: regret_given_up\n";
+  const Cli c = RunTrainerCli("--dataset " + run.string() + " --out " + run.string() + " --config " + cfg.string() +
+                                  " --epochs 6 --seed 2 --threads 2 --json --quiet",
+                              scratch);
+  ASSERT_EQ(c.status, 0) << c.err;
+  const json m = json::parse(c.out);
+  // The offsets are the constant predictor's per-action means (same rows, same order: bitwise).
+  const std::vector<double> offset = m["training"]["action_offset_m"];
+  const std::vector<double> constant = m["baselines"]["constant_per_action"]["per_action_mean_m"];
+  EXPECT_EQ(offset, constant);
+  ASSERT_FALSE(offset.empty());
+  // The inner trees are training trees (round(0.25 · 6) = 2 of them), never held-out ones.
+  const std::vector<int> sel = m["training"]["select_trees"], val = m["split"]["val_trees"],
+                         train = m["split"]["train_trees"];
+  EXPECT_EQ(sel.size(), 2u);
+  for (int t : sel) {
+    EXPECT_NE(std::find(train.begin(), train.end(), t), train.end()) << t;
+    EXPECT_EQ(std::find(val.begin(), val.end(), t), val.end()) << t;
+  }
+  // The model file carries the offsets on the one-hot action columns: self-contained inference.
+  const RegretData d = LoadRegretData(run);
+  const nn::MlpModel mm = nn::LoadModel(run / "model" / "regret_mlp.gtosnn", nn::FeatureLayoutHash(d.feature_names));
+  ASSERT_EQ(mm.output_offset.size(), d.features);
+  for (std::size_t a = 0; a < offset.size(); ++a) {
+    const auto it = std::find(d.feature_names.begin(), d.feature_names.end(), "action[" + std::to_string(a) + "]");
+    ASSERT_NE(it, d.feature_names.end());
+    EXPECT_EQ(mm.output_offset[it - d.feature_names.begin()], static_cast<float>(offset[a]));
+  }
+  for (int j = 0; j < d.features; ++j) {  // and nothing elsewhere
+    if (d.feature_names[static_cast<std::size_t>(j)].rfind("action[", 0) != 0) {
+      EXPECT_EQ(mm.output_offset[j], 0.0f) << j;
+    }
+  }
+  // Bitwise the same model with one thread.
+  const fs::path run2 = scratch / "again";
+  ASSERT_EQ(RunTrainerCli("--dataset " + run.string() + " --out " + run2.string() + " --config " + cfg.string() +
+                              " --epochs 6 --seed 2 --threads 1 --quiet",
+                          scratch)
+                .status,
+            0);
+  EXPECT_EQ(io::Sha256File(run2 / "model" / "regret_mlp.gtosnn"), io::Sha256File(run / "model" / "regret_mlp.gtosnn"));
 }
 
 TEST(TrainerCliTest, BadInputIsOneLineNonZeroAndWritesNothing) {
