@@ -79,8 +79,8 @@ int Run(const Cli& cli) {
     gtos::coord::DdsExecutorOptions o = cli.dds;
     o.log = !quiet;
     dds = std::make_unique<gtos::coord::DdsJobExecutor>(participant.get(), store.get(), run_id, o);
-    std::fprintf(stderr, "gtos-coordinator: run %s on DDS domain %d (partition %s), job store %s\n", run_id.c_str(),
-                 participant->domain(), gtos::dds::RunPartition(run_id).c_str(), store->path().c_str());
+    std::fprintf(stderr, "gtos-coordinator: run %s on DDS domain %s (partition %s), job store %s\n", run_id.c_str(),
+                 participant->domain_label().c_str(), gtos::dds::RunPartition(run_id).c_str(), store->path().c_str());
   }
   for (const std::string& stage : list) {
     if (stage == "synthesize") {

@@ -110,7 +110,7 @@ class Worker {
 
   int Run() {
     Log("worker " + id_ + " up: role " + o_.role + ", " + std::to_string(o_.threads) + " threads, build " +
-        dds::SoftwareVersion() + ", domain " + std::to_string(p_.domain()) + ", cache " + cache_.string());
+        dds::SoftwareVersion() + ", domain " + p_.domain_label() + ", cache " + cache_.string());
     std::vector<std::thread> threads;
     for (int i = 0; i < o_.threads; ++i) threads.emplace_back([this] { TaskThread(); });
     auto last_status = Clock::now() - std::chrono::seconds(10);

@@ -57,6 +57,8 @@ class Participant {
   Participant();  // domain from $GTOS_DDS_DOMAIN or the default; throws with a hint on failure
   dds_entity_t get() const { return participant_.get(); }
   dds_domainid_t domain() const { return domain_; }
+  // "default" (the config's domain, 0 unless set) or the number from $GTOS_DDS_DOMAIN.
+  std::string domain_label() const { return domain_ == DDS_DOMAIN_DEFAULT ? "default" : std::to_string(domain_); }
   // Topics, publishers and subscribers are created once and shared by the readers/writers.
   dds_entity_t TopicFor(const char* name, const dds_topic_descriptor_t* desc, TopicKind kind);
   dds_entity_t Publisher(const std::string& partition);
