@@ -154,8 +154,8 @@ BENCHMARK(BM_TrainStep)
 void BM_Infer4(benchmark::State& state) {
   const MlpSpec spec{{kIn, kHidden, 1}, Activation::kLeakyRelu};
   const ParamLayout layout(spec);
-  MlpModel m{spec, Standardizer::Identity(kIn), Eigen::VectorXf::Zero(layout.size()), std::string(64, 'a'),
-             std::string(64, 'b')};
+  MlpModel m{spec, Standardizer::Identity(kIn), Eigen::VectorXf::Zero(layout.size()), Eigen::VectorXf(),
+             std::string(64, 'a'), std::string(64, 'b')};
   Rng rng(2);
   InitPytorchDefault<float>(spec, layout, &rng, std::span<float>(m.params.data(), m.params.size()));
   Predictor p(m, 4);
