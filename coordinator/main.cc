@@ -82,15 +82,22 @@ int Run(const Cli& cli) {
     std::fprintf(stderr, "gtos-coordinator: run %s on DDS domain %s (partition %s), job store %s\n", run_id.c_str(),
                  participant->domain_label().c_str(), gtos::dds::RunPartition(run_id).c_str(), store->path().c_str());
   }
+  // What every stage's options share; the stages that build a track model also take these two.
+  auto common = [&](auto& o) {
+    o.run_dir = run_dir;
+    o.progress = !quiet;
+    o.jobs = dds.get();
+    o.run_id = run_id;
+  };
+  auto with_track = [&](auto& o) {
+    common(o);
+    o.deploy_dir = deploy_dir;
+    o.workers = workers;
+  };
   for (const std::string& stage : list) {
     if (stage == "synthesize") {
       gtos::coord::SynthesisOptions o;
-      o.run_dir = run_dir;
-      o.deploy_dir = deploy_dir;
-      o.workers = workers;
-      o.progress = !quiet;
-      o.jobs = dds.get();
-      o.run_id = run_id;
+      with_track(o);
       const auto t0 = std::chrono::steady_clock::now();
       const gtos::coord::SynthesisSummary s = gtos::coord::RunSynthesis(config, o);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -103,24 +110,23 @@ int Run(const Cli& cli) {
                    run_dir.c_str());
     } else if (stage == "train") {
       gtos::coord::TrainStageOptions o;
-      o.run_dir = run_dir;
-      o.jobs = dds.get();
-      o.run_id = run_id;
+      common(o);
       o.threads = cli.train_threads;
-      o.progress = !quiet;
       const auto t0 = std::chrono::steady_clock::now();
       const nlohmann::json m = gtos::coord::RunTrainStage(config, o);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::fprintf(stderr, "train: model in %s/model (%.1f s); metrics in model/regret_mlp.json\n", run_dir.c_str(), wall);
-      (void)m;
+      const nlohmann::json v = m.value("validation", nlohmann::json::object());
+      const nlohmann::json b = m.value("baselines", nlohmann::json::object());
+      auto agreement = [](const nlohmann::json& j) { return j.value("argmax_agreement", -1.0); };
+      std::fprintf(stderr,
+                   "train: %.1f s; held-out argmax agreement %.3f (constant per action %.3f, random %.3f), L1 %.4f "
+                   "m; model in %s/model\n",
+                   wall, agreement(v), agreement(b.value("constant_per_action", nlohmann::json::object())),
+                   agreement(b.value("uniform_random", nlohmann::json::object())), v.value("l1_m", -1.0),
+                   run_dir.c_str());
     } else if (stage == "enumerate") {
       gtos::coord::EnumerationOptions o;
-      o.run_dir = run_dir;
-      o.deploy_dir = deploy_dir;
-      o.workers = workers;
-      o.progress = !quiet;
-      o.jobs = dds.get();
-      o.run_id = run_id;
+      with_track(o);
       const gtos::coord::EnumerationSummary s = gtos::coord::RunEnumeration(config, o);
       std::fprintf(stderr,
                    "enumerate: %d trees, %lld games, %lld segments simulated (full replay: %lld), NashConv mean "
