@@ -10,8 +10,8 @@
 // The unit of work is an EvalTask (one genome × a list of scenarios) → EvalResult. It is a pure
 // function of the task and the EvalContext (track, line, scenario set, rollout settings): every
 // random draw comes from (run seed, stage, scenario index) through DeriveSeed, so the result
-// does not depend on the thread, process or host that computes it. This is the interface the
-// DDS executor (distributed issue) plugs into: it ships tasks and receives results.
+// does not depend on the thread, process or host that computes it. The DDS executor ships
+// EvalTasks to workers encoded as jobs.h's synthesize.eval payloads and decodes the results.
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // Executors run a batch of EvalTasks (one optimizer generation) and return the results in task
-// order. The in-process thread pool is the default; the DDS executor of the distributed issue
-// implements the same interface (leases tasks to workers, collects results by task index).
+// order. The in-process thread pool is the default; JobBackedExecutor (jobs.h) runs them as a
+// job on any JobExecutor — the DDS executor leases them to workers and collects results by index.
 // Since a result is a pure function of its task, any executor gives bitwise-identical results.
 #pragma once
 

@@ -1,5 +1,6 @@
-// gtos-coordinator: owns a run directory and drives the offline stages (DESIGN §3). Today:
-// `run --stages synthesize` (population synthesis, issue 5) on an in-process thread pool.
+// gtos-coordinator: owns a run directory and drives the offline stages (DESIGN §3):
+// `run --stages synthesize,enumerate,train` on an in-process thread pool (--executor local) or on
+// gtos-worker / gtos-trainer --watch processes over Cyclone DDS (--executor dds). See README.md.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
