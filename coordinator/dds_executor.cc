@@ -113,7 +113,15 @@ std::vector<std::string> DdsJobExecutor::Run(const JobSpec& job, const std::vect
   const double cpu0 = ProcessCpuSeconds();
   const auto n = static_cast<std::uint32_t>(payloads.size());
   m.store->OpenJob(job.job_id, job.kind, job.spec, payloads);
-  std::map<std::uint32_t, std::string> done = m.store->Results(job.job_id);
+  std::map<std::uint32_t, std::string> done = m.store->Results(job.job_id, n);
+  for (const auto& [t, r] : done) {  // a stored result is checked like a fresh one
+    try {
+      ValidateResult(job.kind, r);
+    } catch (const std::exception& e) {
+      throw Error(m.store->path().string() + ": stored result of " + job.job_id + " task " + std::to_string(t) +
+                  " is not a valid " + job.kind + " result (" + e.what() + "; use a new --run-dir)");
+    }
+  }
   stats_.resumed += static_cast<std::int64_t>(done.size());
   if (!done.empty()) m.Log(job.job_id + ": " + std::to_string(done.size()) + " of " + std::to_string(n) + " tasks already stored; resuming");
 

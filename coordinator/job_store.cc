@@ -132,11 +132,16 @@ void JobStore::OpenJob(const std::string& job_id, const std::string& kind, const
   }
 }
 
-std::map<std::uint32_t, std::string> JobStore::Results(const std::string& job_id) const {
+std::map<std::uint32_t, std::string> JobStore::Results(const std::string& job_id, std::uint32_t num_tasks) const {
   std::map<std::uint32_t, std::string> out;
   Stmt q(db_, "SELECT task_id, result, sha256 FROM results WHERE job_id = ?", path_.string());
   q.Text(1, job_id);
   while (q.Step()) {
+    const std::int64_t t = q.ColInt(0);
+    if (t < 0 || t >= static_cast<std::int64_t>(num_tasks)) {
+      throw Error(path_.string() + ": stored result of " + job_id + " has task id " + std::to_string(t) +
+                  ", outside the job's " + std::to_string(num_tasks) + " tasks (the store is damaged; use a new --run-dir)");
+    }
     std::string r = q.ColBlob(1);
     if (io::Sha256Hex(r) != q.ColText(2)) {
       throw Error(path_.string() + ": stored result of " + job_id + " task " + std::to_string(q.ColInt(0)) +

@@ -30,7 +30,7 @@ class JobStore {
   void OpenJob(const std::string& job_id, const std::string& kind, const std::string& spec,
                const std::vector<std::string>& payloads);
   // Stored results of a job by task id.
-  std::map<std::uint32_t, std::string> Results(const std::string& job_id) const;
+  std::map<std::uint32_t, std::string> Results(const std::string& job_id, std::uint32_t num_tasks) const;
   // Stores the result unless one is stored; true if it was stored now.
   bool StoreResult(const std::string& job_id, std::uint32_t task_id, const std::string& result,
                    const std::string& sha256, const std::string& worker, std::uint32_t attempt);

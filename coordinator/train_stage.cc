@@ -11,6 +11,7 @@
 #include "common/core/error.h"
 #include "common/io/atomic_file.h"
 #include "common/io/bytes.h"
+#include "common/io/safe_path.h"
 #include "trainer/run.h"
 
 namespace gtos::coord {
@@ -106,9 +107,8 @@ FileBundle DecodeBundle(std::string_view bytes) {
   FileBundle files;
   for (std::uint64_t i = 0; i < n; ++i) {
     std::string name = r.GetString();
-    if (name.empty() || name.front() == '/' || name.find("..") != std::string::npos) {
-      throw Error("model bundle: bad file name '" + name + "'");
-    }
+    const std::string why = io::WhyNotConfined(name);
+    if (!why.empty()) throw Error("model bundle: file name '" + io::PrintableName(name) + "' " + why);
     files.emplace_back(std::move(name), r.GetString());
   }
   r.ExpectEnd();
@@ -150,7 +150,7 @@ nlohmann::json RunTrainStage(const CoordinatorConfig& config, const TrainStageOp
   const FileBundle files = DecodeBundle(out.at(0));
   nlohmann::json metrics;
   for (const auto& [name, bytes] : files) {
-    const fs::path target = options.run_dir / name;
+    const fs::path target = io::ConfinedPath(options.run_dir, name, "model bundle");
     fs::create_directories(target.parent_path());
     io::WriteFileAtomic(target, bytes);
     if (name == "model/regret_mlp.json") metrics = nlohmann::json::parse(bytes, nullptr, false);

@@ -20,6 +20,7 @@
 #include "common/core/error.h"
 #include "common/dds/dds.h"
 #include "common/io/atomic_file.h"
+#include "common/io/safe_path.h"
 #include "common/io/sha256.h"
 #include "coordinator/jobs.h"
 
@@ -28,6 +29,12 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+constexpr std::size_t kMaxJobAssets = 4096;
+// Tasks whose job has not been announced are held this long, then dropped (a peer that assigns
+// tasks of jobs it never announces cannot fill this worker's memory).
+constexpr double kOrphanTaskS = 120.0;
+constexpr std::size_t kMaxWaitingTasks = 100000;
 
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
@@ -49,7 +56,23 @@ struct Job {
   dds::JobAnnouncement ann;
   std::string key;       // SHA-256 of kind, spec and assets: jobs with one key share a context
   bool materialized = false;
+  std::string refused;   // why this worker will not run the job ("" = it will)
 };
+
+// Why a job announcement from the bus is not safe to materialize, or "". Every asset name
+// becomes a path under the job's folder and every id a file name in the asset cache, so both
+// are checked here, before anything touches the disk.
+std::string WhyRefuseJob(const dds::JobAnnouncement& a) {
+  if (a.assets.size() > kMaxJobAssets) return "more than " + std::to_string(kMaxJobAssets) + " assets";
+  std::set<std::string> names;
+  for (const auto& r : a.assets) {
+    const std::string why = io::WhyNotConfined(r.name);
+    if (!why.empty()) return "asset name '" + io::PrintableName(r.name) + "' " + why;
+    if (!io::IsSha256Hex(r.sha256)) return "asset '" + r.name + "' has an id that is not a SHA-256 hex digest";
+    if (!names.insert(r.name).second) return "asset name '" + r.name + "' appears twice";
+  }
+  return "";
+}
 
 // A job's constant model, built once by the first thread that needs it.
 struct ContextSlot {
@@ -173,6 +196,14 @@ class Worker {
       }
       auto j = std::make_shared<Job>();
       j->ann = a;
+      j->refused = WhyRefuseJob(a);
+      if (!j->refused.empty()) {
+        if (warned_.insert("refused " + a.job_id).second) {
+          Log("refusing job " + io::PrintableName(a.job_id) + ": " + j->refused);
+        }
+      } else {
+        for (const auto& r : a.assets) wanted_.insert(r.sha256);
+      }
       std::string k = a.kind + "\n" + a.spec;
       for (const auto& r : a.assets) k += "\n" + r.name + "=" + r.sha256;
       j->key = io::Sha256Hex(k);
@@ -189,21 +220,61 @@ class Worker {
     }
   }
 
+  // Assets are content-addressed: one whose bytes do not hash to its id is dropped, and so is
+  // one above the size limit. Only assets that a job this worker accepted refers to are written
+  // to the cache; others wait in memory (up to the same limit in all) for their job.
   void ReadAssets() {
     for (auto& s : asset_r_.Take()) {
       if (!s.valid || s.data.protocol_version != dds::kProtocolVersion) continue;
-      if (io::Sha256Hex(s.data.data) != s.data.asset_id) {
-        Log("ignoring asset " + s.data.asset_id + ": content does not match its id");
+      const std::string& id = s.data.asset_id;
+      if (s.data.data.size() > o_.max_asset_bytes) {
+        if (warned_.insert("big " + id).second) {
+          Log("ignoring asset " + io::PrintableName(id) + ": " + std::to_string(s.data.data.size()) +
+              " bytes, more than --max-asset-mib allows");
+        }
         continue;
       }
-      const fs::path f = cache_ / "assets" / s.data.asset_id;
-      if (!fs::exists(f)) io::WriteFileAtomic(f, s.data.data);
-      have_assets_.insert(s.data.asset_id);
+      if (!io::IsSha256Hex(id) || io::Sha256Hex(s.data.data) != id) {
+        Log("ignoring asset " + io::PrintableName(id) + ": content does not match its id");
+        continue;
+      }
+      if (wanted_.count(id)) {
+        StoreAsset(id, s.data.data);
+      } else if (!have_assets_.count(id)) {
+        pending_bytes_ += s.data.data.size();
+        pending_[id] = std::move(s.data.data);
+        pending_order_.push_back(id);
+        while (pending_bytes_ > o_.max_asset_bytes && !pending_order_.empty()) {
+          const auto it = pending_.find(pending_order_.front());
+          if (it != pending_.end()) {
+            pending_bytes_ -= it->second.size();
+            pending_.erase(it);
+          }
+          pending_order_.pop_front();
+        }
+      }
     }
+    // Assets that arrived before their job.
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      if (wanted_.count(it->first)) {
+        StoreAsset(it->first, it->second);
+        pending_bytes_ -= it->second.size();
+        it = pending_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+
+  void StoreAsset(const std::string& id, const std::string& data) {
+    const fs::path f = cache_ / "assets" / id;  // id: 64 hex digits (checked)
+    if (!fs::exists(f)) io::WriteFileAtomic(f, data);
+    have_assets_.insert(id);
   }
 
   bool HasAsset(const std::string& sha) {
     if (have_assets_.count(sha)) return true;
+    if (!io::IsSha256Hex(sha)) return false;
     const fs::path f = cache_ / "assets" / sha;
     std::error_code ec;
     if (fs::is_regular_file(f, ec) && io::Sha256File(f) == sha) {
@@ -220,31 +291,51 @@ class Worker {
         Log("ignoring a task of protocol " + std::to_string(s.data.protocol_version));
         continue;
       }
-      waiting_.push_back(std::move(s.data));
+      if (waiting_.size() >= kMaxWaitingTasks) {
+        if (warned_.insert("waiting-full").second) Log("dropping tasks: " + std::to_string(kMaxWaitingTasks) + " wait for their job");
+        continue;
+      }
+      waiting_.push_back(Waiting{std::move(s.data), Clock::now()});
     }
   }
 
   // Moves waiting tasks whose job and assets are here onto the threads' queue.
   void Dispatch() {
-    std::vector<dds::TaskAssignment> keep;
-    for (auto& t : waiting_) {
+    std::vector<Waiting> keep;
+    const auto now = Clock::now();
+    for (auto& wt : waiting_) {
+      dds::TaskAssignment& t = wt.task;
       const auto it = jobs_.find(t.job_id);
       if (it == jobs_.end()) {
-        keep.push_back(std::move(t));  // the announcement is on its way
+        // The announcement is on its way (or never comes: then drop the task after a while).
+        if (std::chrono::duration<double>(now - wt.since).count() < kOrphanTaskS) keep.push_back(std::move(wt));
         continue;
       }
       const std::shared_ptr<Job>& job = it->second;
       if (!job->ann.active) continue;  // the job is over: drop
+      if (!job->refused.empty()) {  // tell the coordinator why, once per task
+        dds::TaskResult r;
+        r.job_id = t.job_id;
+        r.task_id = t.task_id;
+        r.attempt = t.attempt;
+        r.worker_id = id_;
+        r.ok = false;
+        r.error = "worker " + id_ + " refuses job " + io::PrintableName(t.job_id) + ": " + job->refused;
+        r.sha256 = io::Sha256Hex(r.payload);
+        std::lock_guard<std::mutex> lock(mu_);
+        outbox_.push_back(Outgoing{job, std::move(r)});
+        continue;
+      }
       if (!job->materialized) {
         bool all = true;
         for (const auto& a : job->ann.assets) all = all && HasAsset(a.sha256);
         if (!all) {
-          keep.push_back(std::move(t));
+          keep.push_back(std::move(wt));
           continue;
         }
         const fs::path dir = cache_ / "jobs" / job->key.substr(0, 16);
         for (const auto& a : job->ann.assets) {
-          const fs::path f = dir / a.name;
+          const fs::path f = io::ConfinedPath(dir, a.name, "job " + job->ann.job_id);  // checked in ReadJobs
           std::error_code ec;
           if (fs::is_regular_file(f, ec) && io::Sha256File(f) == a.sha256) continue;
           fs::create_directories(f.parent_path());
@@ -390,7 +481,15 @@ class Worker {
   std::map<std::string, std::shared_ptr<Job>> jobs_;
   std::set<std::string> have_assets_;
   std::set<std::string> warned_;
-  std::vector<dds::TaskAssignment> waiting_;
+  struct Waiting {
+    dds::TaskAssignment task;
+    Clock::time_point since;
+  };
+  std::vector<Waiting> waiting_;
+  std::set<std::string> wanted_;  // asset ids named by accepted jobs
+  std::map<std::string, std::string> pending_;  // assets no accepted job names (yet)
+  std::deque<std::string> pending_order_;
+  std::size_t pending_bytes_ = 0;
   long sent_ = 0;
 
   std::mutex mu_;

@@ -30,6 +30,7 @@ struct WorkerOptions {
   // version, fail: reported as TASK_FAILED.
   std::string fault;
   long max_tasks = -1;               // exit after this many results (tests); -1: never
+  std::size_t max_asset_bytes = std::size_t{1} << 30;  // larger assets are ignored (and so is their job)
   bool log = true;
   // Called on the worker's main thread after a successful result was sent (the trainer
   // publishes the model here), with the job and the result payload.

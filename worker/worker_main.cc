@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("--lut", lut, "Spiral table file (default: the shared cache)");
   app.add_option("--max-tasks", o.max_tasks, "Exit after sending this many results (-1: never)")->capture_default_str();
   app.add_option("--fault", o.fault, "TEST ONLY: corrupt:N | version:N | fail:N spoils this process's N-th result");
+  int max_asset_mib = 1024;
+  app.add_option("--max-asset-mib", max_asset_mib, "Ignore assets larger than this (MiB)")->capture_default_str()->check(CLI::Range(1, 65536));
   app.add_flag("--quiet", quiet, "No log lines on stderr");
   try {
     app.parse(argc, argv);
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
   o.cache_dir = cache;
   o.lut_path = lut;
   o.log = !quiet;
+  o.max_asset_bytes = static_cast<std::size_t>(max_asset_mib) << 20;
   try {
     return gtos::worker::RunWorker(o, gtos::worker::InstallStopSignals());
   } catch (const gtos::Error& e) {

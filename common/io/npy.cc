@@ -124,8 +124,14 @@ NpyArray ReadNpy(const std::filesystem::path& path) {
   if (std::sscanf(header.c_str() + s, "'shape': (%llu, %llu)", &r, &c) != 2) throw bad("shape is not 2-D");
   a.rows = r;
   a.cols = c;
-  const std::size_t n = a.rows * a.cols * NpyItemSize(a.dtype);
-  if (bytes.size() != 10 + header_len + n) throw bad("data size does not match the shape");
+  // The shape is checked against the bytes that are there without multiplying first (a shape
+  // whose product overflows would otherwise wrap to a size that matches).
+  const std::size_t data_bytes = bytes.size() - 10 - header_len;
+  const std::size_t item = NpyItemSize(a.dtype);
+  const bool fits = data_bytes % item == 0 && (a.cols == 0 ? data_bytes == 0
+                                                           : a.rows <= data_bytes / item / a.cols &&
+                                                                 a.rows * a.cols == data_bytes / item);
+  if (!fits) throw bad("data size does not match the shape");
   a.data = bytes.substr(10 + header_len);
   return a;
 }

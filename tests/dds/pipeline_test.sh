@@ -17,6 +17,14 @@
 #                        work; the link is cut while it holds a task → its task is leased again
 #                        and the job completes with identical outputs (skips where namespaces
 #                        cannot be made)
+#   hostile              an uncredentialed peer announces jobs whose asset names leave the job
+#                        folder (../, absolute, backslash, control bytes, duplicates, a non-hex id),
+#                        an asset above the worker's size limit, a garbage spec and tasks of a job
+#                        never announced: the worker refuses each (a TASK_FAILED that says why),
+#                        writes nothing outside its cache and stays up; then a real run on that
+#                        worker, while the peer sends results with out-of-range task ids, rejects
+#                        them and gives identical outputs; a job store with an out-of-range stored
+#                        task id is refused on resume with one line
 #   secure               DDS Security on (deploy/security/make-security.sh, secure-loopback.xml):
 #                        the pipeline runs between credentialed processes with identical outputs,
 #                        while a worker without security and one with a foreign identity get no
@@ -257,6 +265,32 @@ case $scenario in
       --stages synthesize,enumerate --deploy-dir "$deploy" --executor dds --run-id $run_id --max-failures 0 \
       >"$work/run2.log" 2>&1 && fail "control: a credentialed forger did not get through"
     grep -q "failed on forger" "$work/run2.log" || fail "control: the coordinator did not see the credentialed forger"
+    ;;
+  hostile)
+    worker w1 --max-asset-mib 1
+    timeout 120 "$bin/gtos_hostile_peer" worker w1 "$work" 60 >"$work/peer.log" 2>&1 ||
+      fail "the worker did not refuse every hostile job: $(grep -c MISSING "$work/peer.log") missing"
+    pgrep -P "$wpid" >/dev/null || fail "the worker died under hostile input"
+    escaped=$(find "$work" -name 'escape-*' 2>/dev/null)
+    [[ -z $escaped ]] || fail "files written outside the job folder: $escaped"
+    [[ -z $(find "$work/cache/w1" -type f -size +1024k 2>/dev/null) ]] || fail "the worker stored an asset above its limit"
+    grep -q "refusing job hostile/rel/0: asset name '../../../../escape-rel' has a '..' component" "$work/w1.log" ||
+      fail "the worker's log does not say why it refused the traversal job"
+    trainer
+    run_id=hostiletest
+    timeout 280 "$bin/gtos_hostile_peer" results $run_id "$run_id/enumerate/0" 250 >"$work/peer-results.log" 2>&1 &
+    pids+=($!)
+    coord "$work/run" "$work/run.log" --executor dds --run-id $run_id || fail "the run failed beside a hostile peer"
+    same "$work/ref" "$work/run" race
+    grep -q "rejected the result of task 4000000000 from hostile: task id out of range" "$work/run.log" ||
+      fail "out-of-range results were not rejected by name"
+    # A damaged job store: a stored enumerate result under a task id the job does not have.
+    sqlite3 "$work/run/jobs.sqlite" "insert into results select job_id, 99999, result, sha256, worker, attempt, 0
+      from results where job_id like '%/enumerate/0' limit 1" || fail "could not damage the store"
+    rm -rf "$work/run/dataset"
+    coord "$work/run" "$work/resume.log" --executor dds --run-id $run_id && fail "a run resumed from a damaged store"
+    grep -q "has task id 99999, outside the job's 64 tasks (the store is damaged; use a new --run-dir)" "$work/resume.log" ||
+      fail "the damaged store was not named: $(tail -n 2 "$work/resume.log")"
     ;;
   *) echo "unknown scenario $scenario"; exit 2 ;;
 esac

@@ -2,12 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstring>
 #include <filesystem>
 #include <vector>
 
 #include "common/core/csv.h"
 #include "common/core/error.h"
+#include "common/io/atomic_file.h"
 #include "common/io/sha256.h"
 
 namespace gtos::io {
@@ -74,6 +77,31 @@ TEST(NpyTest, ShapeMismatchIsAnError) {
   EXPECT_THROW(EncodeNpy(std::span<const float>(d), 2, 3), Error);
   const std::vector<float> none;
   EXPECT_EQ(EncodeNpy(std::span<const float>(none), 0, 40).size(), 128u);
+}
+
+// A shape whose byte count overflows 64 bits must not wrap to the size of the data that is
+// there: rows = 2^62 + 32, cols = 1, float32 -> (2^62 + 32) * 4 = 128 (mod 2^64), exactly the
+// 32 floats present.
+TEST(NpyTest, OverflowingShapeIsRefused) {
+  const std::vector<float> d(32, 1.0f);
+  std::string b = EncodeNpy(std::span<const float>(d), 32, 1);
+  const std::string from = "(32, 1)", to = "(4611686018427387936, 1)";
+  const std::size_t at = b.find(from);
+  ASSERT_NE(at, std::string::npos);
+  // Keep the header length: take the extra characters out of the padding.
+  const std::size_t grow = to.size() - from.size();
+  b.replace(at, from.size(), to);
+  const std::size_t nl = b.find('\n');
+  b.erase(nl - grow, grow);
+  const fs::path f = fs::temp_directory_path() / ("gtos_npy_overflow_" + std::to_string(::getpid()) + ".npy");
+  WriteFileAtomic(f, b);
+  try {
+    (void)ReadNpy(f);
+    ADD_FAILURE() << "an overflowing shape was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("data size does not match the shape"), std::string::npos) << e.what();
+  }
+  fs::remove(f);
 }
 
 }  // namespace
