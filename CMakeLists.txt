@@ -58,9 +58,10 @@ set(GTOS_DEPLOY_DIR ${CMAKE_SOURCE_DIR}/deploy)
 
 add_subdirectory(idl)
 add_subdirectory(common)
-add_subdirectory(trainer)      # before coordinator/: the train stage links the trainer's library
+# The role programs: each links common/ and idl/ only, never another role (tests/layering/).
 add_subdirectory(coordinator)
 add_subdirectory(worker)
+add_subdirectory(trainer)
 
 if(GTOS_BUILD_TESTS OR GTOS_BUILD_BENCHMARKS)
   enable_testing()

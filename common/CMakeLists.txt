@@ -6,8 +6,10 @@ add_subdirectory(sim)
 add_subdirectory(raceline)
 add_subdirectory(control)
 add_subdirectory(viz)
-# Areas that build on the above; each folder has its own CMakeLists.txt.
-foreach(area io stats planner opt game nn dds)
+# Areas that build on the above; each folder has its own CMakeLists.txt. config (the run config),
+# jobs (the task runtime), objective (the Objective Space on the simulator), regret (the model's
+# fit) and tasks (the worker side of every task kind) are what the role programs share.
+foreach(area io stats planner opt game nn dds config jobs objective regret tasks)
   if(NOT area IN_LIST GTOS_SKIP_AREAS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -13,7 +13,6 @@
 
 #include "common/core/error.h"
 #include "common/io/sha256.h"
-#include "coordinator/train_stage.h"
 
 namespace gtos::coord {
 namespace {
@@ -51,18 +50,6 @@ struct Lease {
 };
 
 }  // namespace
-
-void ValidateResult(const std::string& kind, const std::string& payload) {
-  if (kind == kKindSynthesize) {
-    (void)DecodeEvalResult(payload);
-  } else if (kind == kKindEnumerate) {
-    (void)DecodeSubtreeResult(payload);
-  } else if (kind == kKindTrain) {
-    (void)DecodeBundle(payload);
-  } else if (payload.empty()) {
-    throw Error("empty result");
-  }
-}
 
 struct DdsJobExecutor::Impl {
   dds::Participant* p;
@@ -106,8 +93,8 @@ DdsJobExecutor::DdsJobExecutor(dds::Participant* participant, JobStore* store, s
 
 DdsJobExecutor::~DdsJobExecutor() = default;
 
-std::vector<std::string> DdsJobExecutor::Run(const JobSpec& job, const std::vector<std::string>& payloads,
-                                             const ProgressFn& progress) {
+std::vector<std::string> DdsJobExecutor::Run(const jobs::JobSpec& job, const std::vector<std::string>& payloads,
+                                             const jobs::ProgressFn& progress) {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
   const double cpu0 = ProcessCpuSeconds();
@@ -116,7 +103,7 @@ std::vector<std::string> DdsJobExecutor::Run(const JobSpec& job, const std::vect
   std::map<std::uint32_t, std::string> done = m.store->Results(job.job_id, n);
   for (const auto& [t, r] : done) {  // a stored result is checked like a fresh one
     try {
-      ValidateResult(job.kind, r);
+      jobs::CheckResult(job.kind, r);
     } catch (const std::exception& e) {
       throw Error(m.store->path().string() + ": stored result of " + job.job_id + " task " + std::to_string(t) +
                   " is not a valid " + job.kind + " result (" + e.what() + "; use a new --run-dir)");
@@ -133,7 +120,7 @@ std::vector<std::string> DdsJobExecutor::Run(const JobSpec& job, const std::vect
   ann.spec = job.spec;
   ann.num_tasks = n;
   ann.active = true;
-  for (const AssetFile& a : job.assets) {
+  for (const jobs::AssetFile& a : job.assets) {
     ann.assets.push_back({a.name, a.sha256});
     if (m.published_assets.insert(a.sha256).second) {
       dds::Asset asset;
@@ -179,7 +166,7 @@ std::vector<std::string> DdsJobExecutor::Run(const JobSpec& job, const std::vect
   auto no_worker_since = Clock::now();
   bool warned_no_worker = false;
   std::set<std::string> matched;  // participants whose task reader our task writer matches
-  const std::string role = job.role();
+  const std::string role = jobs::RoleOf(job.kind);
   const std::uint32_t resumed_here = static_cast<std::uint32_t>(done.size());
 
   auto publish_progress = [&](const std::string& state) {
@@ -284,7 +271,7 @@ std::vector<std::string> DdsJobExecutor::Run(const JobSpec& job, const std::vect
         continue;
       }
       try {
-        ValidateResult(job.kind, r.payload);
+        jobs::CheckResult(job.kind, r.payload);
       } catch (const std::exception& e) {
         reject(e.what());
         continue;

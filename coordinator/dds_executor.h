@@ -7,7 +7,7 @@
 // at a time each, and only once that worker's task reader is matched (no assignment is sent
 // into the void). A task is leased again when its worker loses liveliness or stops sending
 // heartbeats, or when the lease expires. Results are checked (protocol version, job, task
-// range, SHA-256 of the payload, the kind's decoder) and stored in the JobStore in their own
+// range, SHA-256 of the payload, the kind's result check in the task registry) and stored in the JobStore in their own
 // transaction; a rejected result is counted and its task rerun; a late duplicate is ignored;
 // a task that fails (TASK_FAILED, or rejected) more than max_failures times fails the job
 // with the reason. Progress (done/total, rate, ETA, per-stage metrics) is published on
@@ -20,8 +20,8 @@
 #include <string>
 
 #include "common/dds/dds.h"
+#include "common/jobs/runtime.h"
 #include "coordinator/job_store.h"
-#include "coordinator/jobs.h"
 
 namespace gtos::coord {
 
@@ -40,12 +40,12 @@ struct DdsExecutorStats {
   double worker_compute_s = 0.0;    // sum of the workers' compute_s of stored results
 };
 
-class DdsJobExecutor : public JobExecutor {
+class DdsJobExecutor : public jobs::JobExecutor {
  public:
   DdsJobExecutor(dds::Participant* participant, JobStore* store, std::string run_id, DdsExecutorOptions options);
   ~DdsJobExecutor() override;
-  std::vector<std::string> Run(const JobSpec& job, const std::vector<std::string>& payloads,
-                               const ProgressFn& progress) override;
+  std::vector<std::string> Run(const jobs::JobSpec& job, const std::vector<std::string>& payloads,
+                               const jobs::ProgressFn& progress) override;
   const DdsExecutorStats& stats() const { return stats_; }
   void SetStageMetrics(const std::string& metrics_json) override { metrics_ = metrics_json; }
 
@@ -55,8 +55,5 @@ class DdsJobExecutor : public JobExecutor {
   DdsExecutorStats stats_;
   std::string metrics_ = "{}";
 };
-
-// Checks that a result payload decodes as the kind's result (throws gtos::Error otherwise).
-void ValidateResult(const std::string& kind, const std::string& payload);
 
 }  // namespace gtos::coord

@@ -8,39 +8,26 @@
 // Outputs:
 //   dataset/regret_*.npy + regret_dataset.json   (common/game/dataset.h; atomic, sidecar last)
 //   enumerate/report.json   games, segments simulated vs full replay, NashConv per tree, games/s
-// Work is split into tasks of one subtree below a first joint action (J = 4k^2 per tree); a
-// task is a pure function of (config, pair, first joint action), run on a thread pool, merged by
-// index: the outputs are byte-identical for any number of threads.
+// Work is split into tasks of one subtree below a first joint action (J = 4k^2 per tree,
+// common/tasks/enumerate_task.h); a task is a pure function of (config, pair, first joint
+// action), merged by index: the outputs are byte-identical for any number of threads or workers.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
-#include <vector>
 
-#include "common/game/objective_game.h"
-#include "common/opt/archive.h"
-#include "coordinator/config.h"
-#include "coordinator/jobs.h"
+#include "common/config/run_config.h"
+#include "common/jobs/runtime.h"
 
 namespace gtos::coord {
-
-// population.csv of a run: every genome (theta, V, rates) as an archive, and the ids of P_DPP1
-// and P_DPP2. Throws gtos::Error naming the file when it is missing, malformed or has no DPP flags.
-struct Population {
-  opt::Archive archive;
-  std::vector<int> dpp1, dpp2;
-};
-Population ReadPopulation(const std::filesystem::path& csv);
-
-// The game of the enumerate section (k = 2 basis functions); validated.
-game::ObjectiveGameConfig GameConfigOf(const EnumerateSection& e);
 
 struct EnumerationOptions {
   std::filesystem::path run_dir;
   std::filesystem::path deploy_dir;
-  std::filesystem::path lut_path;  // empty: SpiralLut::DefaultPath()
-  int workers = 2;                 // threads of the in-process executor (when `jobs` is empty)
-  JobExecutor* jobs = nullptr;     // not owned: runs the tasks as job "<run_id>/enumerate/0"
+  std::filesystem::path lut_path;     // empty: SpiralLut::DefaultPath()
+  int workers = 2;                    // threads of the in-process executor (when `jobs` is null)
+  jobs::JobExecutor* jobs = nullptr;  // not owned: runs the tasks as job "<run_id>/enumerate/0"
   std::string run_id = "local";
   bool progress = true;
 };
@@ -55,6 +42,6 @@ struct EnumerationSummary {
   std::int64_t dataset_rows = 0;
 };
 
-EnumerationSummary RunEnumeration(const CoordinatorConfig& config, const EnumerationOptions& options);
+EnumerationSummary RunEnumeration(const config::RunConfig& config, const EnumerationOptions& options);
 
 }  // namespace gtos::coord

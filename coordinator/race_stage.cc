@@ -8,237 +8,18 @@
 #include <map>
 
 #include "common/core/error.h"
-#include "common/core/random.h"
-#include "common/game/features.h"
 #include "common/io/atomic_file.h"
-#include "common/io/bytes.h"
-#include "common/nn/model_file.h"
-#include "common/control/solo_laps.h"
-#include "common/planner/race_setup.h"
+#include "common/jobs/runtime.h"
 #include "common/stats/ttest.h"
+#include "common/tasks/race_task.h"
 #include "common/viz/plot.h"
-#include "coordinator/enumerate.h"
-#include "coordinator/online_race.h"
-#include "coordinator/race_segment.h"
 
 namespace gtos::coord {
 namespace fs = std::filesystem;
+using tasks::RaceModel;
+using tasks::RaceOutcome;
+using tasks::RaceStart;
 namespace {
-
-constexpr std::uint64_t kStageRace = 8;
-
-struct RaceTask {
-  int kind;  // index into the opponent kinds
-  int ego;   // index into P_DPP1
-  int opp;   // opponent variant index
-  int side;  // 0: ego behind, 1: ego ahead
-  int line;  // start line
-};
-
-std::string ModelLayoutHash(const game::ObjectiveGameConfig& g) {
-  return nn::FeatureLayoutHash(game::FeatureLayout(g).Names());
-}
-
-// The stage's constant model, built the same way by the coordinator and by every worker.
-struct RaceModel {
-  RaceModel(const CoordinatorConfig& config, const fs::path& population_csv, const fs::path& track_dir,
-            const fs::path& lut_path, const fs::path& model_path)
-      : g(GameConfigOf(config.enumerate)),
-        kinds(RaceOpponentKinds(config.race)),
-        pop(ReadPopulation(population_csv)),
-        track(TrackModel::Load(track_dir)),
-        line(PlannerLine(track, vehicle)),
-        unseen_line(DriveLine(track, vehicle, SoloLapsOptions{}.profile, SoloLapsOptions{}.min_clearance)),
-        lut(&SharedSpiralLut(lut_path)),
-        model(nn::LoadModel(model_path, ModelLayoutHash(g))),
-        seed(config.run.seed),
-        gap_m(config.enumerate.gap_m),
-        start_speed(config.enumerate.start_speed_mps) {
-    const RaceSection& r = config.race;
-    online.game = g;
-    online.population_segment_s = config.synthesize.segment_s;
-    online.rollout.lidar_hz = config.enumerate.lidar_hz;
-    online.rollout.tau_max = config.synthesize.tau_max_s;
-    const std::uint64_t stage = DeriveSeed(seed, kStageRace);
-    for (int l = 0; l < r.lines; ++l) {
-      Rng rng(DeriveSeed(stage, static_cast<std::uint64_t>(l)));
-      line_s.push_back(rng.Uniform(0.0, line.line.length()));
-    }
-    const int n_opp = static_cast<int>(pop.dpp2.size());
-    for (int j = 0; j < n_opp; ++j) {  // the random opponents: one θ of P_all per variant
-      Rng rng(DeriveSeed(stage, 0x4A4D0000ULL + static_cast<std::uint64_t>(j)));
-      random_opp.push_back(static_cast<int>(rng.Uniform(0.0, 1.0) * pop.archive.size()) % pop.archive.size());
-    }
-    // The unseen opponents: pure pursuit with the vehicle-model steering of the line the
-    // pure-pursuit demo drives (the race line moved 0.45 m from walls where the corridor allows;
-    // the planner line passes 0.16 m from wall cells in places), speed scales evenly over
-    // [0.8, 1.0] (one per opponent variant).
-    PurePursuitConfig pp;
-    pp.model = true;
-    pp.vehicle = vehicle;
-    pp.delay = vehicle.steer_delay_steps * WorldOptions{}.dt;
-    unseen.reserve(static_cast<std::size_t>(n_opp));
-    for (int j = 0; j < n_opp; ++j) {
-      pp.speed_scale = n_opp > 1 ? 0.8 + 0.2 * j / (n_opp - 1) : 0.9;
-      unseen.emplace_back(unseen_line, pp);
-    }
-    int pairings = 0;
-    for (int k = 0; k < static_cast<int>(kinds.size()); ++k) {
-      for (int i = 0; i < static_cast<int>(pop.dpp1.size()); ++i) {
-        for (int j = 0; j < n_opp; ++j) {
-          if (r.max_pairings > 0 && pairings >= r.max_pairings * static_cast<int>(kinds.size())) break;
-          ++pairings;
-          for (int side = 0; side < r.sides; ++side) {
-            for (int l = 0; l < r.lines; ++l) tasks.push_back({k, i, j, side, l});
-          }
-        }
-      }
-    }
-  }
-  RaceModel(const RaceModel&) = delete;
-  RaceModel& operator=(const RaceModel&) = delete;
-
-  game::ObjectivePoint V(int id) const { return {{pop.archive[id].v[0], pop.archive[id].v[1], 0, 0}}; }
-  const std::string& Kind(const RaceTask& t) const { return kinds[static_cast<std::size_t>(t.kind)]; }
-  // The opponent's population id; -1 for an unseen one (not in the population).
-  int OpponentId(const RaceTask& t) const {
-    if (Kind(t) == "unseen") return -1;
-    return Kind(t) == "non_gt" ? pop.dpp2[static_cast<std::size_t>(t.opp)] : random_opp[static_cast<std::size_t>(t.opp)];
-  }
-  const PurePursuit* OpponentPursuit(const RaceTask& t) const {
-    return Kind(t) == "unseen" ? &unseen[static_cast<std::size_t>(t.opp)] : nullptr;
-  }
-  AgentParams Theta(int id) const { return ThetaOf(pop.archive[id]); }
-
-  game::ObjectiveGameConfig g;
-  std::vector<std::string> kinds;
-  Population pop;
-  TrackModel track;
-  VehicleParams vehicle;
-  RaceLine line;
-  RaceLine unseen_line;  // what the unseen opponents follow
-  const SpiralLut* lut;
-  nn::MlpModel model;
-  std::uint64_t seed;
-  double gap_m, start_speed;
-  OnlineRaceConfig online;
-  std::vector<double> line_s;
-  std::vector<int> random_opp;
-  std::vector<PurePursuit> unseen;
-  std::vector<RaceTask> tasks;
-};
-
-void PutRace(io::ByteWriter& w, const OnlineRaceResult& r) {
-  w.Put<double>(r.gap_m);
-  w.Put<std::uint8_t>(r.collision ? 1 : 0);
-  w.Put<std::int32_t>(r.segments_played);
-  std::vector<std::int32_t> actions(r.actions.begin(), r.actions.end());
-  w.PutVector(actions);
-  std::vector<double> v;
-  for (const auto& p : r.ego_v) v.insert(v.end(), {p.v[0], p.v[1]});
-  w.PutVector(v);
-  v.clear();
-  for (const auto& p : r.opp_located) v.insert(v.end(), {p.v[0], p.v[1]});
-  w.PutVector(v);
-}
-
-OnlineRaceResult GetRace(io::ByteReader& rd) {
-  OnlineRaceResult r;
-  r.gap_m = rd.Get<double>();
-  const auto c = rd.Get<std::uint8_t>();
-  if (c > 1) throw Error("race result: collision flag " + std::to_string(c));
-  r.collision = c == 1;
-  r.segments_played = rd.Get<std::int32_t>();
-  for (int a : rd.GetVector<std::int32_t>()) r.actions.push_back(a);
-  auto points = [](const std::vector<double>& v) {
-    if (v.size() % 2 != 0) throw Error("race result: odd number of V coordinates");
-    std::vector<game::ObjectivePoint> out;
-    for (std::size_t i = 0; i < v.size(); i += 2) out.push_back({{v[i], v[i + 1], 0, 0}});
-    return out;
-  };
-  r.ego_v = points(rd.GetVector<double>());
-  r.opp_located = points(rd.GetVector<double>());
-  return r;
-}
-
-struct TaskOutcome {
-  OnlineRaceResult gt, non_gt;
-};
-
-std::string EncodeOutcome(const TaskOutcome& o) {
-  io::ByteWriter w;
-  PutRace(w, o.gt);
-  PutRace(w, o.non_gt);
-  return w.Take();
-}
-
-TaskOutcome DecodeOutcome(std::string_view bytes) {
-  io::ByteReader rd(bytes, "race.h2h result");
-  TaskOutcome o;
-  o.gt = GetRace(rd);
-  o.non_gt = GetRace(rd);
-  rd.ExpectEnd();
-  return o;
-}
-
-// Both races of start t: the GT ego's (with `observer`) and the non-GT ego's, from one snapshot.
-TaskOutcome PlayStart(const RaceModel& m, Race* race, OnlineRacer* gt, OnlineRacer* non_gt, std::uint32_t t,
-                      const StepObserver& observer = {}) {
-  if (t >= m.tasks.size()) {
-    throw Error("race start " + std::to_string(t) + " out of range (" + std::to_string(m.tasks.size()) + " starts)");
-  }
-  const RaceTask& task = m.tasks[t];
-  const double s = m.line_s[static_cast<std::size_t>(task.line)];
-  const double s_ego = task.side == 1 ? s + m.gap_m : s, s_opp = task.side == 1 ? s : s + m.gap_m;
-  const CarStart starts[2] = {Race::OnLine(m.line, s_ego, 0.0, std::min(m.start_speed, m.line.SpeedAt(s_ego))),
-                              Race::OnLine(m.line, s_opp, 0.0, std::min(m.start_speed, m.line.SpeedAt(s_opp)))};
-  const RaceSnapshot start = race->Start(starts, DeriveSeed(DeriveSeed(m.seed, kStageRace), 0x52430000ULL + t));
-  const game::ObjectivePoint v0 = m.V(m.pop.dpp1[static_cast<std::size_t>(task.ego)]);
-  const int opp_id = m.OpponentId(task);
-  const AgentParams opp = opp_id >= 0 ? m.Theta(opp_id) : AgentParams{};  // unseen: θ unused
-  const PurePursuit* pursuit = m.OpponentPursuit(task);
-  TaskOutcome o;
-  o.gt = gt->Run(start, v0, opp, observer, pursuit);
-  o.non_gt = non_gt->Run(start, v0, opp, {}, pursuit);
-  return o;
-}
-
-// One thread's share: its own Race (the mutable simulator) and predictor.
-class RaceRunner : public TaskRunner {
- public:
-  explicit RaceRunner(const RaceModel& m, const OnlineRaceConfig& online)
-      : m_(m),
-        race_(m.track, m.line, *m.lut, m.vehicle),
-        predictor_(m.model, m.g.num_actions()),
-        gt_(&race_, &m.pop.archive, online, &predictor_),
-        non_gt_(&race_, &m.pop.archive, online, nullptr) {}
-  explicit RaceRunner(const RaceModel& m) : RaceRunner(m, m.online) {}
-
-  std::string Run(std::string_view payload) override {
-    return EncodeOutcome(PlayStart(m_, &race_, &gt_, &non_gt_, DecodeTaskIndex(payload)));
-  }
-  TaskOutcome Play(std::uint32_t t, const StepObserver& observer) {
-    return PlayStart(m_, &race_, &gt_, &non_gt_, t, observer);
-  }
-  const Race& race() const { return race_; }
-
- private:
-  const RaceModel& m_;
-  Race race_;
-  nn::Predictor predictor_;
-  OnlineRacer gt_, non_gt_;
-};
-
-class RaceContext : public JobContext {
- public:
-  RaceContext(const CoordinatorConfig& config, const fs::path& population, const fs::path& track_dir,
-              const fs::path& lut, const fs::path& model)
-      : model_(config, population, track_dir, lut, model) {}
-  std::unique_ptr<TaskRunner> NewRunner() const override { return std::make_unique<RaceRunner>(model_); }
-
- private:
-  RaceModel model_;
-};
 
 nlohmann::json Finite(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
@@ -256,7 +37,7 @@ nlohmann::json TTestJson(const std::vector<double>& a, const std::vector<double>
 
 
 void WriteFigures(const fs::path& dir, const std::string& prefix, const RaceModel& m,
-                  const std::vector<TaskOutcome>& out, const nlohmann::json& per_kind) {
+                  const std::vector<RaceOutcome>& out, const nlohmann::json& per_kind) {
   fs::create_directories(dir);
   std::string x_label = "opponent kind (";
   for (std::size_t k = 0; k < m.kinds.size(); ++k) {
@@ -302,24 +83,10 @@ void WriteFigures(const fs::path& dir, const std::string& prefix, const RaceMode
 
 }  // namespace
 
-std::unique_ptr<JobContext> MakeRaceJobContext(const std::string& spec, const AssetLocator& assets,
-                                               const JobEnvironment& env) {
-  const nlohmann::json j = nlohmann::json::parse(spec, nullptr, false);
-  for (const char* k : {"config", "track_dir", "population", "model"}) {
-    if (j.is_discarded() || !j.is_object() || !j.contains(k) || !j[k].is_string()) {
-      throw Error("race job spec: expected {\"config\", \"track_dir\", \"population\", \"model\"} strings");
-    }
-  }
-  const CoordinatorConfig config = ParseConfig(j["config"].get<std::string>(), "race job spec");
-  return std::make_unique<RaceContext>(config, assets.File(j["population"].get<std::string>()),
-                                       assets.Dir(j["track_dir"].get<std::string>()), env.lut_path,
-                                       assets.File(j["model"].get<std::string>()));
-}
-
 namespace {
 
 // The races' track: the run's, or options.track (an unseen-map experiment).
-std::string RaceTrack(const CoordinatorConfig& config, const RaceStageOptions& options) {
+std::string RaceTrack(const config::RunConfig& config, const RaceStageOptions& options) {
   return options.track.empty() ? config.run.track : options.track;
 }
 
@@ -334,63 +101,29 @@ fs::path ModelPath(const RaceStageOptions& options) {
 
 }  // namespace
 
-std::string RaceStageFolder(const CoordinatorConfig& config, const RaceStageOptions& options) {
+std::string RaceStageFolder(const config::RunConfig& config, const RaceStageOptions& options) {
   const std::string track = RaceTrack(config, options);
   if (track == config.run.track) return "race";
   return "race_" + fs::path(track).filename().string();
 }
 
-RaceReplay ReplayRaceStart(const CoordinatorConfig& config, const RaceStageOptions& options, int start,
-                           int record_every, const StepObserver& gt_observer) {
-  const fs::path track_dir = ResolveTrack(RaceTrack(config, options), options.deploy_dir);
-  const RaceModel model(config, options.run_dir / "population.csv", track_dir, options.lut_path, ModelPath(options));
-  if (start < 0 || start >= static_cast<int>(model.tasks.size())) {
-    throw Error("--start " + std::to_string(start) + ": the race stage of this config has starts 0.." +
-                std::to_string(model.tasks.size() - 1) + " (the rows of race/games.csv)");
-  }
-  OnlineRaceConfig online = model.online;
-  online.rollout.record_every = record_every;
-  RaceRunner runner(model, online);
-  const RaceTask& t = model.tasks[static_cast<std::size_t>(start)];
-  RaceReplay r;
-  r.start = start;
-  r.opponent_kind = model.kinds[static_cast<std::size_t>(t.kind)];
-  r.ego_id = model.pop.dpp1[static_cast<std::size_t>(t.ego)];
-  r.opp_id = model.OpponentId(t);
-  r.side = t.side;
-  r.line = t.line;
-  r.start_s = model.line_s[static_cast<std::size_t>(t.line)];
-  r.track_dir = track_dir;
-  const TaskOutcome o = runner.Play(static_cast<std::uint32_t>(start), gt_observer);
-  r.gt = o.gt;
-  r.non_gt = o.non_gt;
-  return r;
-}
-
-nlohmann::json RunRaceStage(const CoordinatorConfig& config, const RaceStageOptions& options) {
+nlohmann::json RunRaceStage(const config::RunConfig& config, const RaceStageOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  const fs::path track_dir = ResolveTrack(RaceTrack(config, options), options.deploy_dir);
+  const fs::path track_dir = config::ResolveTrack(RaceTrack(config, options), options.deploy_dir);
   const fs::path population_csv = options.run_dir / "population.csv";
   const fs::path model_path = ModelPath(options);
   const RaceModel model(config, population_csv, track_dir, options.lut_path, model_path);
   const std::string stage = RaceStageFolder(config, options);
-  const int n = static_cast<int>(model.tasks.size());
+  const int n = static_cast<int>(model.starts.size());
 
-  std::string track_name;
-  JobSpec job = TrackPopulationJob(options.run_id, stage, kKindRace, track_dir, population_csv, &track_name);
-  job.assets.push_back(FileAsset("model/regret_mlp.gtosnn", model_path));
-  job.spec = nlohmann::json{{"config", ToYaml(config)},
-                            {"track_dir", track_name},
-                            {"population", "population.csv"},
-                            {"model", "model/regret_mlp.gtosnn"}}
-                 .dump();
-  const std::vector<std::string> raw = RunIndexedTasks(
+  const jobs::JobSpec job = tasks::RaceJob(config, options.run_id, stage, track_dir, population_csv, model_path);
+  const std::vector<std::string> raw = jobs::RunIndexedTasks(
       options.jobs, options.workers, options.lut_path, job, n,
       nlohmann::json{{"starts", n}, {"races", 2 * n}, {"opponent_kinds", model.kinds}}.dump(), stage, "starts",
       options.progress);
-  std::vector<TaskOutcome> out;
+  std::vector<RaceOutcome> out;
   out.reserve(raw.size());
-  for (const std::string& r : raw) out.push_back(DecodeOutcome(r));
+  for (const std::string& r : raw) out.push_back(tasks::DecodeRaceOutcome(r));
 
   // games.csv and the per-kind statistics.
   std::string csv =
@@ -404,8 +137,8 @@ nlohmann::json RunRaceStage(const CoordinatorConfig& config, const RaceStageOpti
   std::map<std::string, Acc> acc;
   char buf[512];
   for (int t = 0; t < n; ++t) {
-    const RaceTask& task = model.tasks[static_cast<std::size_t>(t)];
-    const TaskOutcome& o = out[static_cast<std::size_t>(t)];
+    const RaceStart& task = model.starts[static_cast<std::size_t>(t)];
+    const RaceOutcome& o = out[static_cast<std::size_t>(t)];
     const std::string& kind = model.kinds[static_cast<std::size_t>(task.kind)];
     Acc& a = acc[kind];
     a.gt_win.push_back(o.gt.win() ? 1.0 : 0.0);
@@ -447,7 +180,7 @@ nlohmann::json RunRaceStage(const CoordinatorConfig& config, const RaceStageOpti
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json report = {
-      {"track", model.track.name()},
+      {"track", model.world.track.name()},
       {"seen_track", RaceTrack(config, options) == config.run.track},
       {"starts", n},
       {"races", 2 * n},

@@ -20,13 +20,18 @@
 #include "common/opt/exact_json.h"
 #include "common/opt/mo_cmaes.h"
 #include "common/opt/pareto.h"
-#include "common/planner/race_setup.h"
+#include "common/config/seeds.h"
+#include "common/jobs/runtime.h"
+#include "common/objective/population_file.h"
+#include "common/tasks/synthesize_task.h"
 #include "common/viz/plot.h"
 
 namespace gtos::coord {
 namespace fs = std::filesystem;
 namespace ej = opt::exact_json;
 using nlohmann::json;
+using config::RunConfig;
+using config::SynthesizeSection;
 
 namespace {
 
@@ -40,7 +45,7 @@ std::string ReadText(const fs::path& p) {
   return ss.str();
 }
 
-opt::MoCmaesOptions OptimizerOptions(const CoordinatorConfig& c) {
+opt::MoCmaesOptions OptimizerOptions(const RunConfig& c) {
   const SynthesizeSection& s = c.synthesize;
   opt::MoCmaesOptions o;
   for (int i = 0; i < AgentParams::kDim; ++i) {
@@ -49,7 +54,7 @@ opt::MoCmaesOptions OptimizerOptions(const CoordinatorConfig& c) {
   }
   o.mu = s.population;
   o.sigma0 = s.sigma0;
-  o.seed = DeriveSeed(DeriveSeed(c.run.seed, kStageSynthesize), 0x0C3A5ULL);
+  o.seed = DeriveSeed(config::StageSeed(c.run.seed, config::StageStream::kSynthesize), 0x0C3A5ULL);
   o.reference_point = {-s.ref_agg_m, -s.ref_res_s};
   return o;
 }
@@ -196,34 +201,6 @@ std::vector<GenerationStats> History(const opt::Archive& archive, const opt::MoC
   return out;
 }
 
-std::string Num(double x) {
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", x);
-  return buf;
-}
-
-void WritePopulationCsv(const fs::path& path, const opt::Archive& archive, const opt::PopulationSets& sets) {
-  const int n = archive.size();
-  std::vector<char> pf(static_cast<std::size_t>(n)), no(pf), d1(pf), d2(pf);
-  for (int i : sets.pareto) pf[static_cast<std::size_t>(i)] = 1;
-  for (int i : sets.near_optimal) no[static_cast<std::size_t>(i)] = 1;
-  if (sets.dpp.size() > 0) for (int i : sets.dpp[0]) d1[static_cast<std::size_t>(i)] = 1;
-  if (sets.dpp.size() > 1) for (int i : sets.dpp[1]) d2[static_cast<std::size_t>(i)] = 1;
-  std::string out = "id,generation,index";
-  for (const char* name : AgentParams::kNames) out += std::string(",") + name;
-  out += ",f_agg_m,f_res_s,crash_rate,overtake_rate,p_pf,p_no,p_dpp1,p_dpp2\n";
-  for (int i = 0; i < n; ++i) {
-    const opt::GenomeRecord& r = archive[i];
-    out += std::to_string(i) + "," + std::to_string(r.generation) + "," + std::to_string(r.index);
-    for (double t : r.theta) out.append(",").append(Num(t));
-    for (double x : {r.v[0], r.v[1], r.crash_rate, r.overtake_rate}) out.append(",").append(Num(x));
-    const std::size_t k = static_cast<std::size_t>(i);
-    for (const std::vector<char>* f : {&pf, &no, &d1, &d2}) out += (*f)[k] ? ",1" : ",0";
-    out += "\n";
-  }
-  io::WriteFileAtomic(path, out);
-}
-
 void WriteFigures(const fs::path& dir, const opt::Archive& archive, const opt::PopulationSets& sets,
                   const std::vector<GenerationStats>& hist) {
   fs::create_directories(dir);
@@ -317,88 +294,7 @@ void WriteSummary(const fs::path& path, const std::vector<GenerationStats>& hist
 
 }  // namespace
 
-void PrepareRunDir(const CoordinatorConfig& config, const fs::path& run_dir) {
-  config.Validate();
-  std::error_code ec;
-  fs::create_directories(run_dir, ec);
-  if (ec || !fs::is_directory(run_dir)) {
-    throw Error(run_dir.string() + ": cannot create the run directory (" + ec.message() + ")");
-  }
-  const std::string yaml = ToYaml(config);
-  const std::string hash = ConfigHash(config);
-  const fs::path hash_file = run_dir / "config.sha256";
-  if (fs::exists(hash_file)) {
-    std::string old = ReadText(hash_file);
-    old = old.substr(0, old.find_first_of(" \n"));
-    if (old != hash) {
-      throw Error(run_dir.string() + ": the run directory holds another config (sha256 " + old.substr(0, 12) +
-                  "..., this one " + hash.substr(0, 12) + "...); use a new --run-dir or the same config");
-    }
-  }
-  io::WriteFileAtomic(run_dir / "config.yaml", yaml);
-  io::WriteFileAtomic(hash_file, hash + "  config.yaml\n");
-}
-
-SynthesisModel::SynthesisModel(const CoordinatorConfig& config, const fs::path& track_dir, const fs::path& lut_path)
-    : track(TrackModel::Load(track_dir)), line(PlannerLine(track, VehicleParams{})) {
-  const SynthesizeSection& sc = config.synthesize;
-  ctx.run_seed = config.run.seed;
-  ctx.vehicle = VehicleParams{};
-  ctx.track = &track;
-  ctx.line = &line;
-  ctx.lut = &SharedSpiralLut(lut_path, [](const std::string& m) { std::fprintf(stderr, "gtos: %s\n", m.c_str()); });
-  ctx.rollout.duration = sc.segment_s;
-  ctx.rollout.tau_max = sc.tau_max_s;
-  ctx.scenarios = MakeScenarios(sc, config.run.seed, line);
-}
-
-JobSpec SynthesizeJob(const CoordinatorConfig& config, const std::string& run_id, const fs::path& track_dir) {
-  JobSpec job;
-  job.run_id = run_id;
-  job.kind = kKindSynthesize;
-  job.assets = TrackAssets(track_dir);
-  const std::string first = job.assets.front().name;
-  const json spec = {{"config", ToYaml(config)}, {"track_dir", first.substr(0, first.rfind('/'))}};
-  job.spec = spec.dump();
-  return job;
-}
-
-namespace {
-
-class SynthesizeRunner : public TaskRunner {
- public:
-  explicit SynthesizeRunner(const EvalContext& ctx) : ev_(ctx) {}
-  std::string Run(std::string_view payload) override { return EncodeEvalResult(ev_.Evaluate(DecodeEvalTask(payload))); }
-
- private:
-  Evaluator ev_;
-};
-
-class SynthesizeContext : public JobContext {
- public:
-  SynthesizeContext(const CoordinatorConfig& config, const fs::path& track_dir, const fs::path& lut)
-      : model_(config, track_dir, lut) {}
-  std::unique_ptr<TaskRunner> NewRunner() const override { return std::make_unique<SynthesizeRunner>(model_.ctx); }
-
- private:
-  SynthesisModel model_;
-};
-
-}  // namespace
-
-// The job spec: {"config": canonical YAML, "track_dir": asset folder of the track}.
-std::unique_ptr<JobContext> MakeSynthesizeJobContext(const std::string& spec, const AssetLocator& assets,
-                                                     const JobEnvironment& env) {
-  const json j = json::parse(spec, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("config") || !j.contains("track_dir") ||
-      !j["config"].is_string() || !j["track_dir"].is_string()) {
-    throw Error("synthesize job spec: expected {\"config\": yaml, \"track_dir\": name}");
-  }
-  const CoordinatorConfig config = ParseConfig(j["config"].get<std::string>(), "synthesize job spec");
-  return std::make_unique<SynthesizeContext>(config, assets.Dir(j["track_dir"].get<std::string>()), env.lut_path);
-}
-
-SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOptions& options) {
+SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& options) {
   config.Validate();
   const SynthesizeSection& sc = config.synthesize;
   const std::string hash = ConfigHash(config);
@@ -406,11 +302,8 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
   fs::create_directories(stage_dir);
   const fs::path state_path = stage_dir / "state.json";
 
-  // The constant model (the same construction as a worker's, MakeSynthesizeJobContext).
-  const fs::path track_dir = ResolveTrack(config.run.track, options.deploy_dir);
-  const SynthesisModel model(config, track_dir, options.lut_path);
-  const EvalContext& ctx = model.ctx;
-  const BonusWeights bonus{sc.overtake_agg_bonus, sc.crash_agg_bonus, sc.crash_res_bonus};
+  const fs::path track_dir = config::ResolveTrack(config.run.track, options.deploy_dir);
+  const objective::BonusWeights bonus{sc.overtake_agg_bonus, sc.crash_agg_bonus, sc.crash_res_bonus};
 
   // Fresh start or resume.
   opt::MoCmaes optimizer(OptimizerOptions(config));
@@ -427,22 +320,18 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
   }
 
   SynthesisSummary summary;
-  std::unique_ptr<Executor> executor;
-  if (options.executor) {
-    executor = options.executor(ctx);
-  } else if (options.jobs != nullptr) {
-    executor = std::make_unique<JobBackedExecutor>(options.jobs, SynthesizeJob(config, options.run_id, track_dir));
-  } else {
-    executor = std::make_unique<ThreadPoolExecutor>(ctx, options.workers);
-  }
+  // One local executor for every generation: it keeps the job's constant model (track, line,
+  // scenario set) from one generation to the next, as a worker does.
+  jobs::LocalJobExecutor local(options.workers, jobs::JobEnvironment{options.lut_path});
+  jobs::JobExecutor* executor = options.jobs != nullptr ? options.jobs : &local;
   std::vector<int> all_scenarios(static_cast<std::size_t>(sc.scenarios));
   for (int j = 0; j < sc.scenarios; ++j) all_scenarios[static_cast<std::size_t>(j)] = j;
-  std::vector<EvalTask> tasks(static_cast<std::size_t>(sc.population));
+  std::vector<objective::EvalTask> tasks(static_cast<std::size_t>(sc.population));
   while (optimizer.generation() < sc.generations &&
          (options.max_generations < 0 || summary.generations_run < options.max_generations)) {
     const int g = optimizer.generation();
     for (int i = 0; i < sc.population; ++i) {
-      EvalTask& t = tasks[static_cast<std::size_t>(i)];
+      objective::EvalTask& t = tasks[static_cast<std::size_t>(i)];
       t.run_seed = config.run.seed;
       t.generation = g;
       t.genome = i;
@@ -463,16 +352,19 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
       options.jobs->SetStageMetrics(m.dump());
     }
     ProgressBar bar(options.progress, g, sc.generations);
-    const std::vector<EvalResult> results =
-        executor->Run(tasks, [&](int done, int total) { bar.Update(done, total); });
+    std::vector<std::string> payloads;
+    payloads.reserve(tasks.size());
+    for (const objective::EvalTask& t : tasks) payloads.push_back(tasks::EncodeEvalTask(t));
+    const std::vector<std::string> raw = executor->Run(tasks::SynthesizeJob(config, options.run_id, track_dir, g), payloads,
+                                                       [&](int done, int total) { bar.Update(done, total); });
     for (int i = 0; i < sc.population; ++i) {
-      const EvalResult& r = results[static_cast<std::size_t>(i)];
+      const objective::EvalResult r = tasks::DecodeEvalResult(raw.at(static_cast<std::size_t>(i)));
       if (r.generation != g || r.genome != i || r.outcomes.size() != all_scenarios.size()) {
         throw Error("synthesize: executor returned a result for (generation " + std::to_string(r.generation) +
                     ", genome " + std::to_string(r.genome) + ") in place of (" + std::to_string(g) + ", " +
                     std::to_string(i) + ")");
       }
-      const GenomeScore s = Score(r, bonus);
+      const objective::GenomeScore s = objective::Score(r, bonus);
       opt::GenomeRecord rec;
       rec.generation = g;
       rec.index = i;
@@ -498,7 +390,7 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
   so.d_near = sc.d_near;
   so.dpp.k = sc.dpp_size;
   so.dpp.count = 2;
-  so.seed = DeriveSeed(DeriveSeed(config.run.seed, kStageSynthesize), 0xD99ULL);
+  so.seed = DeriveSeed(config::StageSeed(config.run.seed, config::StageStream::kSynthesize), 0xD99ULL);
   opt::PopulationSets sets;
   std::string sets_error;
   try {
@@ -510,7 +402,7 @@ SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOp
     sets.near_optimal = opt::NearOptimal(v, sets.pareto, sc.d_near);
     sets.dpp.clear();
   }
-  WritePopulationCsv(options.run_dir / "population.csv", archive, sets);
+  objective::WritePopulationCsv(options.run_dir / "population.csv", archive, sets);
   WriteFigures(options.run_dir / "figures", archive, sets, summary.history);
   WriteSummary(stage_dir / "summary.json", summary.history, archive, sets, sets_error);
   summary.p_all = archive.size();

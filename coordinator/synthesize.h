@@ -2,7 +2,7 @@
 // EvalTasks, every genome archived (P_all), then the sets P_pf, P_no, P_DPP1, P_DPP2.
 //
 // Run directory (DESIGN §7):
-//   config.yaml, config.sha256        the effective config (PrepareRunDir)
+//   config.yaml, config.sha256        the effective config (run_dir.h: PrepareRunDir)
 //   synthesize/state.json             after each generation, atomically: optimizer state and
 //                                      archive (exact hex floats), so a killed run resumes at the
 //                                      last finished generation and ends with identical outputs
@@ -15,32 +15,21 @@
 #pragma once
 
 #include <filesystem>
-#include <functional>
-#include <memory>
 #include <string>
 #include <vector>
 
-#include "common/planner/race_setup.h"
-#include "coordinator/config.h"
-#include "coordinator/executor.h"
-#include "coordinator/jobs.h"
+#include "common/config/run_config.h"
+#include "common/jobs/runtime.h"
 
 namespace gtos::coord {
-
-// Creates the run directory and writes config.yaml + config.sha256; if the directory already
-// holds a config with another hash, throws gtos::Error (a run directory belongs to one config).
-void PrepareRunDir(const CoordinatorConfig& config, const std::filesystem::path& run_dir);
-
-using ExecutorFactory = std::function<std::unique_ptr<Executor>(const EvalContext&)>;
 
 struct SynthesisOptions {
   std::filesystem::path run_dir;
   std::filesystem::path deploy_dir;   // where shipped tracks live (run.track by name)
   std::filesystem::path lut_path;     // spiral table; empty: SpiralLut::DefaultPath()
-  int workers = 2;                    // thread pool size when `executor` is empty
-  ExecutorFactory executor;           // empty: `jobs`, or ThreadPoolExecutor(workers)
-  JobExecutor* jobs = nullptr;        // not owned: runs each generation as a job (DDS or local)
-  std::string run_id = "local";       // names the jobs ("<run_id>/synthesize/g<generation>")
+  int workers = 2;                    // threads of the in-process executor (when `jobs` is null)
+  jobs::JobExecutor* jobs = nullptr;  // not owned: runs each generation as job "<run_id>/synthesize/g<n>"
+  std::string run_id = "local";
   int max_generations = -1;           // run at most this many generations in this call (tests)
   bool progress = true;               // progress bar / per-generation lines on stderr
 };
@@ -62,22 +51,6 @@ struct SynthesisSummary {
   std::vector<int> dpp_sizes;
 };
 
-// The stage's constant model: track, planner line, spiral table and scenario set; built the same
-// way by the coordinator and by every worker of a synthesize job.
-struct SynthesisModel {
-  SynthesisModel(const CoordinatorConfig& config, const std::filesystem::path& track_dir,
-                 const std::filesystem::path& lut_path);
-  SynthesisModel(const SynthesisModel&) = delete;
-  SynthesisModel& operator=(const SynthesisModel&) = delete;
-  TrackModel track;
-  RaceLine line;
-  EvalContext ctx;
-};
-
-// The job of one generation (its id is set per generation): the run's canonical config and the
-// track folder as assets.
-JobSpec SynthesizeJob(const CoordinatorConfig& config, const std::string& run_id, const std::filesystem::path& track_dir);
-
-SynthesisSummary RunSynthesis(const CoordinatorConfig& config, const SynthesisOptions& options);
+SynthesisSummary RunSynthesis(const config::RunConfig& config, const SynthesisOptions& options);
 
 }  // namespace gtos::coord

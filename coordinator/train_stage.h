@@ -1,5 +1,5 @@
 // The train stage (issues 7 and 8): one task of kind "train" that fits the regret MLP on the
-// run's dataset (trainer/run.h) and returns the model directory as a bundle of files. Locally
+// run's dataset (common/tasks/train_task.h) and returns the model directory as a bundle of files. Locally
 // it runs in this process; with the DDS executor it goes to a gtos-trainer --watch process
 // (role "trainer"), which gets the dataset over the bus and also publishes the model on
 // gtos_model. The coordinator writes the bundle into the run directory:
@@ -11,36 +11,24 @@
 #pragma once
 
 #include <filesystem>
-#include <memory>
 #include <string>
-#include <utility>
-#include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "coordinator/config.h"
-#include "coordinator/jobs.h"
+#include "common/config/run_config.h"
+#include "common/jobs/runtime.h"
 
 namespace gtos::coord {
 
 struct TrainStageOptions {
   std::filesystem::path run_dir;
-  JobExecutor* jobs = nullptr;   // not owned; empty: in this process
+  jobs::JobExecutor* jobs = nullptr;  // not owned; null: in this process
   std::string run_id = "local";
-  int threads = 2;               // threads of the training (its results do not depend on them)
+  int threads = 2;                    // threads of the training (its results do not depend on them)
   bool progress = true;
 };
 
 // Returns the model's metrics (its sidecar). Throws gtos::Error when the dataset is missing.
-nlohmann::json RunTrainStage(const CoordinatorConfig& config, const TrainStageOptions& options);
-
-// The worker side of kind "train" (spec: {"train": canonical train YAML, "threads": n}).
-std::unique_ptr<JobContext> MakeTrainJobContext(const std::string& spec, const AssetLocator& assets,
-                                                const JobEnvironment& env);
-
-// A train task's result: (relative path, bytes) of the model directory's files, sidecar last.
-using FileBundle = std::vector<std::pair<std::string, std::string>>;
-std::string EncodeBundle(const FileBundle& files);
-FileBundle DecodeBundle(std::string_view bytes);
+nlohmann::json RunTrainStage(const config::RunConfig& config, const TrainStageOptions& options);
 
 }  // namespace gtos::coord

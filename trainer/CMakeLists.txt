@@ -1,21 +1,6 @@
-# gtos-trainer (regret MLP, issue 7): see README.md. gtos_trainer_lib holds the testable parts
-# (config, dataset reader, metrics, the run); the executable is a thin CLI over it.
-if(NOT (TARGET gtos_nn AND TARGET gtos_io AND TARGET gtos_viz))
-  message(STATUS "gtos-trainer: not built (needs the nn, io and viz areas)")
-  return()
-endif()
-add_library(gtos_trainer_lib STATIC
-  config.cc
-  metrics.cc
-  regret_data.cc
-  run.cc
-)
-target_include_directories(gtos_trainer_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gtos_trainer_lib
-  PUBLIC gtos_nn gtos_io gtos_core nlohmann_json::nlohmann_json
-  PRIVATE gtos_viz yaml-cpp gtos_options)
-target_compile_options(gtos_trainer_lib PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
-
-# --watch (the DDS role) runs the worker loop: worker/ defines gtos_worker_lib.
+# gtos-trainer: fits the regret MLP (common/regret) on a run's dataset, or with --watch serves the
+# train kind on the DDS bus (common/dds/task_server.h) and publishes each model. It links the
+# train task only: no planner, no simulator, no job store.
 add_executable(gtos-trainer main.cc watch.cc)
-target_link_libraries(gtos-trainer PRIVATE gtos_trainer_lib gtos_worker_lib CLI11::CLI11 gtos_options)
+target_link_libraries(gtos-trainer PRIVATE gtos_task_train gtos_regret gtos_task_server gtos_dds CLI11::CLI11
+  nlohmann_json::nlohmann_json gtos_options)

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "common/core/error.h"
-#include "trainer/run.h"
+#include "common/regret/fit.h"
 #include "trainer/watch.h"
 
 int main(int argc, char** argv) {
@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
                "With --watch it serves the DDS bus instead: it takes the train jobs of coordinators (the dataset\n"
                "arrives over the bus), returns the model to the coordinator and publishes it on gtos_model for\n"
                "race clients (gtos pull-model); it keeps serving until SIGINT/SIGTERM."};
-  gtos::trainer::RunOptions o;
+  gtos::regret::FitOptions o;
   std::string dataset, out, config;
   std::optional<int> epochs;
   std::optional<std::uint64_t> seed;
@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("--id", w.id, "--watch: id on the bus (default <host>-<pid>)");
   app.add_option("--cache", w.cache_dir, "--watch: asset cache folder (default $GTOS_CACHE_DIR/worker)");
   app.add_option("--model-name", w.model_name, "--watch: name the models are published under")->capture_default_str();
-  app.add_option("--config", config, "YAML file with a train: section (strict keys; see trainer/presets/)");
+  app.add_option("--config", config, "A run config (deploy/presets/) or a YAML file with only a train: section (strict keys)");
   app.add_option("--epochs", epochs, "Override train.epochs")->check(CLI::Range(1, 1000000));
   app.add_option("--seed", seed, "Override train.seed (init, shuffling, tree split)");
   app.add_option("--threads", o.threads, "Threads running the batch slices (results do not depend on it)")
@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
       w.log = !quiet;
       return gtos::trainer::RunWatch(w);
     }
-    const nlohmann::json m = gtos::trainer::RunTrainer(o);
+    const nlohmann::json m = gtos::regret::FitRegretModel(o);
     const nlohmann::json& v = m["validation"];
     const nlohmann::json& c = m["baselines"]["constant_per_action"];
     const nlohmann::json& r = m["baselines"]["uniform_random"];

@@ -5,14 +5,14 @@
 #include <memory>
 
 #include "common/dds/model_topic.h"
-#include "coordinator/train_stage.h"
-#include "trainer/run.h"
-#include "worker/worker_loop.h"
+#include "common/dds/task_server.h"
+#include "common/regret/fit.h"
+#include "common/tasks/train_task.h"
 
 namespace gtos::trainer {
 
 int RunWatch(const WatchOptions& options) {
-  worker::WorkerOptions o;
+  dds::TaskServerOptions o;
   o.id = options.id;
   o.role = "trainer";
   o.threads = 1;  // one training at a time; its threads come from the job (the model does not depend on them)
@@ -22,11 +22,11 @@ int RunWatch(const WatchOptions& options) {
   const std::string name = options.model_name;
   o.on_result = [publishers, name, log = options.log](dds::Participant& p, const dds::JobAnnouncement& job,
                                                       const std::string& payload) {
-    if (job.kind != coord::kKindTrain) return;
+    if (job.kind != tasks::kKindTrain) return;
     std::string blob, sidecar;
-    for (const auto& [file, bytes] : coord::DecodeBundle(payload)) {
-      if (file == std::string("model/") + kModelFile) blob = bytes;
-      if (file == std::string("model/") + kModelSidecar) sidecar = bytes;
+    for (const auto& [file, bytes] : tasks::DecodeBundle(payload)) {
+      if (file == std::string("model/") + regret::kModelFile) blob = bytes;
+      if (file == std::string("model/") + regret::kModelSidecar) sidecar = bytes;
     }
     if (blob.empty()) throw Error("the train result of " + job.job_id + " holds no model file");
     auto& pub = (*publishers)[job.run_id];
@@ -38,7 +38,8 @@ int RunWatch(const WatchOptions& options) {
                    m.sha256.substr(0, 16).c_str());
     }
   };
-  return worker::RunWorker(o, worker::InstallStopSignals());
+  tasks::RegisterTrainTask();
+  return dds::ServeTasks(o, dds::InstallStopSignals());
 }
 
 }  // namespace gtos::trainer

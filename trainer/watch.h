@@ -1,5 +1,6 @@
-// gtos-trainer --watch (issue 8): a worker of role "trainer" on the DDS bus (worker/worker_loop.h)
-// that takes train jobs (coordinator/train_stage.h: the dataset arrives as job assets), returns
+// gtos-trainer --watch (issue 8): a task server of role "trainer" on the DDS bus
+// (common/dds/task_server.h) that takes train jobs (common/tasks/train_task.h: the dataset
+// arrives as job assets), returns
 // the model directory to the coordinator, and publishes the model file with its sidecar on
 // gtos_model in the run's partition. The writer of every model it published stays alive as
 // long as the process, so race clients that start later still pull it (transient-local).

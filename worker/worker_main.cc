@@ -1,4 +1,5 @@
-// gtos-worker: a stateless rollout worker on the DDS bus (worker/worker_loop.h).
+// gtos-worker: a stateless rollout worker on the DDS bus: it serves the worker task kinds
+// (common/tasks/register.h) through the task server (common/dds/task_server.h).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -6,13 +7,14 @@
 #include <thread>
 
 #include "common/core/error.h"
-#include "worker/worker_loop.h"
+#include "common/dds/task_server.h"
+#include "common/tasks/register.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"gtos-worker: runs GTOS tasks (population rollouts, game subtrees) leased by a gtos-coordinator over "
                "Cyclone DDS.\nThe network is $CYCLONEDDS_URI (deploy/dds/*.xml), the domain $GTOS_DDS_DOMAIN. "
                "Stops on SIGINT/SIGTERM."};
-  gtos::worker::WorkerOptions o;
+  gtos::dds::TaskServerOptions o;
   o.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string cache, lut;
   bool quiet = false;
@@ -35,7 +37,8 @@ int main(int argc, char** argv) {
   o.log = !quiet;
   o.max_asset_bytes = static_cast<std::size_t>(max_asset_mib) << 20;
   try {
-    return gtos::worker::RunWorker(o, gtos::worker::InstallStopSignals());
+    gtos::tasks::RegisterWorkerTasks();
+    return gtos::dds::ServeTasks(o, gtos::dds::InstallStopSignals());
   } catch (const gtos::Error& e) {
     std::fprintf(stderr, "gtos-worker: error: %s\n", e.what());
     return 1;

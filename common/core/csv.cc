@@ -56,6 +56,14 @@ NumericTable ReadNumericCsv(const std::filesystem::path& path, const CsvOptions&
     if (line.empty() || line.front() == '#') continue;
     if (header_pending) {
       header_pending = false;
+      std::size_t start = 0;
+      while (true) {
+        const std::size_t next = line.find(options.delimiter, start);
+        table.header.emplace_back(Trim(line.substr(start, next == std::string_view::npos ? std::string_view::npos
+                                                                                           : next - start)));
+        if (next == std::string_view::npos) break;
+        start = next + 1;
+      }
       continue;
     }
     std::size_t count = 0;
@@ -93,7 +101,23 @@ NumericTable ReadNumericCsv(const std::filesystem::path& path, const CsvOptions&
     table.line_numbers.push_back(line_no);
   }
   if (table.rows() == 0) throw Error(path.string() + ": no data rows");
+  if (options.header_row && table.header.size() != table.columns) {
+    throw Error(path.string() + ": the header names " + std::to_string(table.header.size()) + " columns, the rows have " +
+                std::to_string(table.columns));
+  }
   return table;
+}
+
+std::size_t NumericTable::Column(std::string_view name) const {
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    if (header[c] == name) {
+      for (std::size_t d = c + 1; d < header.size(); ++d) {
+        if (header[d] == name) throw Error(path.string() + ": column '" + std::string(name) + "' appears twice in the header");
+      }
+      return c;
+    }
+  }
+  throw Error(path.string() + ": no column '" + std::string(name) + "' in the header");
 }
 
 }  // namespace gtos

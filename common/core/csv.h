@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace gtos {
@@ -14,6 +15,11 @@ struct NumericTable {
   std::size_t columns = 0;
   std::vector<double> values;     // row-major, rows() * columns
   std::vector<int> line_numbers;  // 1-based source line of each row
+  std::vector<std::string> header;  // column names (CsvOptions::header_row), else empty
+
+  // The index of the named column; throws gtos::Error naming the file when the header has no
+  // such column, or has it twice.
+  std::size_t Column(std::string_view name) const;
 
   std::size_t rows() const { return columns == 0 ? 0 : values.size() / columns; }
   double at(std::size_t row, std::size_t col) const { return values[row * columns + col]; }

@@ -35,7 +35,7 @@ enumerate:
   start_s_m: 0.0        # the regret's argmax is learnable only then (trainer/README.md)
   max_pairs: 0          # all 10 x 10 pairs
 train:                  # the paper's network and optimizer (defaults), a smaller budget: on ~13,600
-  epochs: 300           # rows the validation loss bottoms out within ~50 epochs (trainer/presets/quick.yaml)
+  epochs: 300           # rows the validation loss bottoms out within ~50 epochs (trainer/README.md)
   early_stop_patience: 50
 race:                   # head-to-head online races, GT ego vs non-GT ego from the same starts
   lines: 2              # start lines per pairing and side: 3 opponent kinds x 10 x 10 x 2 sides x 2 = 1,200 starts

@@ -18,7 +18,7 @@ gtos_bench(planner_bench gtos_planner gtos_control gtos_core)
 gtos_bench(game_bench gtos_game gtos_core)
 gtos_bench(opt_bench gtos_opt gtos_core)
 gtos_bench(raceline_bench gtos_raceline gtos_track gtos_core)
-gtos_bench(enumerate_bench gtos_coordinator_lib gtos_planner gtos_game gtos_opt gtos_core)
+gtos_bench(enumerate_bench gtos_objective gtos_planner gtos_game gtos_opt gtos_core)
 gtos_bench(nn_bench gtos_nn gtos_core)
 if(TARGET nn_bench)
   target_compile_options(nn_bench PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})  # see common/opt

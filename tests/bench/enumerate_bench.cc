@@ -5,7 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "common/planner/race_setup.h"
-#include "coordinator/race_segment.h"
+#include "common/objective/segment_simulator.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos {
@@ -26,7 +26,7 @@ void RunTree(benchmark::State& state, int m) {
   }
   const CarStart s[2] = {Race::OnLine(line, 30.0, 0.0, 3.0), Race::OnLine(line, 35.0, 0.0, 3.0)};
   const RaceSnapshot start = race.Start(s, 1);
-  RaceSegmentSimulator sim(&race, &pop, RolloutConfig{});
+  objective::RaceSegmentSimulator sim(&race, &pop, RolloutConfig{});
   game::ObjectiveGameConfig g;
   g.num_segments = m;
   g.horizon_s = 8.0 * m;

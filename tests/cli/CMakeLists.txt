@@ -57,9 +57,7 @@ gtos_expect_error(race_bad_agent "gtos: error: .*bad_vehicle.yaml: unknown key '
 
 # gtos race-replay (the race stage's starts; its replay is checked against the stage in
 # tests/coordinator/race_stage_test.cc): help, and a run directory without a config.
-if(TARGET gtos_coordinator_lib)
-  add_test(NAME cli.race_replay_help COMMAND ${GTOS_BIN} race-replay --help)
-  set_tests_properties(cli.race_replay_help PROPERTIES PASS_REGULAR_EXPRESSION "--start" TIMEOUT 30)
-  gtos_expect_error(race_replay_no_run "gtos: error: .*does-not-exist/config.yaml"
-    ${GTOS_BIN} race-replay --run ${BAD}/does-not-exist --start 0)
-endif()
+add_test(NAME cli.race_replay_help COMMAND ${GTOS_BIN} race-replay --help)
+set_tests_properties(cli.race_replay_help PROPERTIES PASS_REGULAR_EXPRESSION "--start" TIMEOUT 30)
+gtos_expect_error(race_replay_no_run "gtos: error: .*does-not-exist/config.yaml"
+  ${GTOS_BIN} race-replay --run ${BAD}/does-not-exist --start 0)

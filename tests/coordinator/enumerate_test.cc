@@ -11,13 +11,17 @@
 #include "common/core/csv.h"
 #include "common/core/error.h"
 #include "coordinator/enumerate.h"
+#include "coordinator/run_dir.h"
 #include "coordinator/synthesize.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos::coord {
 namespace {
 
-CoordinatorConfig Tiny(const std::string& enumerate_extra = "") {
+using config::ParseConfig;
+using config::RunConfig;
+
+RunConfig Tiny(const std::string& enumerate_extra = "") {
   return ParseConfig(
       "run: {seed: 3, track: Spielberg}\n"
       "synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}\n"
@@ -32,7 +36,7 @@ std::string Bytes(const std::filesystem::path& p) {
 
 std::filesystem::path RunTiny(int workers, const std::string& enumerate_extra = "") {
   const auto dir = testing::MakeTempDir("enumerate");
-  const CoordinatorConfig c = Tiny(enumerate_extra);
+  const RunConfig c = Tiny(enumerate_extra);
   PrepareRunDir(c, dir);
   SynthesisOptions s;
   s.run_dir = dir;

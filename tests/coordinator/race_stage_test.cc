@@ -12,17 +12,24 @@
 
 #include "common/core/error.h"
 #include "coordinator/enumerate.h"
+#include "coordinator/run_dir.h"
 #include "coordinator/race_stage.h"
 #include "coordinator/synthesize.h"
 #include "coordinator/train_stage.h"
+#include "common/tasks/race_task.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos::coord {
 namespace {
 
+using config::ParseConfig;
+using config::RaceOpponentKinds;
+using config::RaceSection;
+using config::RunConfig;
+
 namespace fs = std::filesystem;
 
-CoordinatorConfig Tiny() {
+RunConfig Tiny() {
   return ParseConfig(
       "run: {seed: 3, track: Spielberg}\n"
       "synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}\n"
@@ -41,7 +48,7 @@ std::string Bytes(const fs::path& p) {
 const fs::path& TinyRun() {
   static const fs::path dir = [] {
     const fs::path d = testing::MakeTempDir("race-stage");
-    const CoordinatorConfig c = Tiny();
+    const RunConfig c = Tiny();
     PrepareRunDir(c, d);
     SynthesisOptions s;
     s.run_dir = d;
@@ -91,6 +98,14 @@ std::vector<std::vector<std::string>> CsvRows(const std::string& text) {
     rows.push_back(cells);
   }
   return rows;
+}
+
+// The race client's replay of one start of the stage (common/tasks/race_task.h).
+tasks::RaceReplay Replay(const RunConfig& c, const RaceStageOptions& o, int start, int every,
+                         const StepObserver& observer = {}) {
+  const fs::path track = config::ResolveTrack(o.track.empty() ? c.run.track : o.track, o.deploy_dir);
+  const fs::path model = o.model.empty() ? o.run_dir / "model" / "regret_mlp.gtosnn" : o.model;
+  return tasks::ReplayRaceStart(c, o.run_dir / "population.csv", track, o.lut_path, model, start, every, observer);
 }
 
 TEST(RaceStageTest, PairedRacesAreCountedTestedAndIndependentOfTheThreadCount) {
@@ -151,7 +166,7 @@ TEST(RaceStageTest, AReplayedStartIsTheStagesRaceWithItsPoses) {
   const RaceStageOptions o = Options(run);
   int steps = 0;
   for (int start : {0, 5, 15}) {
-    const RaceReplay r = ReplayRaceStart(Tiny(), o, start, 10, [&](const World&, const RaceSnapshot&, const PlannerScratch&) { ++steps; });
+    const tasks::RaceReplay r = Replay(Tiny(), o, start, 10, [&](const World&, const RaceSnapshot&, const PlannerScratch&) { ++steps; });
     char gap[64];
     std::snprintf(gap, sizeof(gap), "%.17g", r.gt.gap_m);
     EXPECT_EQ(gap, rows[static_cast<std::size_t>(start) + 1][8]) << start;
@@ -168,7 +183,7 @@ TEST(RaceStageTest, AReplayedStartIsTheStagesRaceWithItsPoses) {
     }
   }
   EXPECT_GT(steps, 3 * 100);  // every 10-ms step of the GT races (3 s each unless a collision)
-  EXPECT_THROW(ReplayRaceStart(Tiny(), o, 16, 0), Error);
+  EXPECT_THROW(Replay(Tiny(), o, 16, 0), Error);
 }
 
 TEST(RaceStageTest, WithoutAModelItSaysWhichStageToRun) {
@@ -186,7 +201,7 @@ TEST(RaceStageTest, WithoutAModelItSaysWhichStageToRun) {
 
 TEST(RaceStageTest, UnseenOpponentsArePursuitDriversOutsideThePopulation) {
   const fs::path run = TinyRun();
-  CoordinatorConfig c = Tiny();
+  RunConfig c = Tiny();
   c.race.opponents = "unseen";
   RaceStageOptions o = Options(run);
   const nlohmann::json r = RunRaceStage(c, o);
@@ -198,7 +213,7 @@ TEST(RaceStageTest, UnseenOpponentsArePursuitDriversOutsideThePopulation) {
     EXPECT_EQ(rows[i][4], "-1");  // not a population id
   }
   EXPECT_EQ(r["per_opponent_kind"]["unseen"]["games"], 8);
-  const RaceReplay rep = ReplayRaceStart(c, o, 3, 10);
+  const tasks::RaceReplay rep = Replay(c, o, 3, 10);
   EXPECT_EQ(rep.opponent_kind, "unseen");
   EXPECT_EQ(rep.opp_id, -1);
   ASSERT_FALSE(rep.gt.trajectories[1].empty());
@@ -211,7 +226,7 @@ TEST(RaceStageTest, UnseenOpponentsArePursuitDriversOutsideThePopulation) {
 // go to race_<track>/ and figures/race_<track>_*.png, the run's own race/ is left alone.
 TEST(RaceStageTest, AnotherTrackIsAnUnseenMapExperimentWithItsOwnOutputs) {
   const fs::path run = TinyRun();
-  CoordinatorConfig c = Tiny();
+  RunConfig c = Tiny();
   c.race.opponents = "non_gt";
   RaceStageOptions o = Options(run);
   EXPECT_EQ(RaceStageFolder(c, o), "race");

@@ -14,16 +14,21 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/jobs/runtime.h"
 #include "common/planner/race_setup.h"
+#include "common/tasks/synthesize_task.h"
+#include "coordinator/run_dir.h"
 #include "coordinator/synthesize.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos::coord {
 namespace {
 namespace fs = std::filesystem;
+using config::RunConfig;
+using namespace objective;  // EvalTask, EvalResult, EvalContext, MakeScenarios
 
-CoordinatorConfig Tiny() {
-  CoordinatorConfig c;
+RunConfig Tiny() {
+  RunConfig c;
   c.run.seed = 7;
   c.run.track = "Spielberg";
   c.synthesize.generations = 2;
@@ -87,31 +92,34 @@ TEST(SynthesizeTest, OutputsAreIdenticalForAnyThreadCount) {
   }
 }
 
-// A serial executor that evaluates tasks in reverse order stands in for a distributed one: the
-// stage only sees results by index.
-class ReverseExecutor : public Executor {
+// A serial executor that runs a job's tasks in reverse order stands in for a distributed one:
+// the stage only sees results by index.
+class ReverseExecutor : public jobs::JobExecutor {
  public:
-  explicit ReverseExecutor(const EvalContext& ctx, std::atomic<int>* count) : ev_(ctx), count_(count) {}
-  std::vector<EvalResult> Run(std::span<const EvalTask> tasks, const ProgressFn& progress) override {
-    std::vector<EvalResult> out(tasks.size());
-    for (std::size_t i = tasks.size(); i-- > 0;) {
-      out[i] = ev_.Evaluate(tasks[i]);
+  explicit ReverseExecutor(std::atomic<int>* count) : count_(count) {}
+  std::vector<std::string> Run(const jobs::JobSpec& job, const std::vector<std::string>& payloads,
+                               const jobs::ProgressFn& progress) override {
+    const auto ctx = jobs::MakeJobContext(job.kind, job.spec, jobs::AssetLocator(job.assets), jobs::JobEnvironment{Lut()});
+    const auto runner = ctx->NewRunner();
+    std::vector<std::string> out(payloads.size());
+    for (std::size_t i = payloads.size(); i-- > 0;) {
+      out[i] = runner->Run(payloads[i]);
       ++*count_;
     }
-    if (progress) progress(static_cast<int>(tasks.size()), static_cast<int>(tasks.size()));
+    if (progress) progress(static_cast<int>(payloads.size()), static_cast<int>(payloads.size()));
     return out;
   }
 
  private:
-  Evaluator ev_;
   std::atomic<int>* count_;
 };
 
 TEST(SynthesizeTest, AnyExecutorPlugsIntoTheTaskInterface) {
   const fs::path dir = testing::MakeTempDir("coord-exec");
   std::atomic<int> count{0};
+  ReverseExecutor reverse(&count);
   SynthesisOptions o = Options(dir, 1);
-  o.executor = [&](const EvalContext& ctx) { return std::make_unique<ReverseExecutor>(ctx, &count); };
+  o.jobs = &reverse;
   EXPECT_TRUE(RunSynthesis(Tiny(), o).finished);
   EXPECT_EQ(count.load(), 2 * 6);
   ExpectSameOutputs(Ref().dir, dir);
@@ -138,7 +146,7 @@ TEST(SynthesizeTest, ResumedRunEqualsUninterrupted) {
   EXPECT_EQ(third.generations_run, 0);
   ExpectSameOutputs(Ref().dir, dir);
   // The state belongs to its config.
-  CoordinatorConfig other = Tiny();
+  RunConfig other = Tiny();
   other.run.seed = 8;
   EXPECT_THROW(RunSynthesis(other, o), Error);
 }
@@ -186,7 +194,7 @@ TEST(SynthesizeTest, PopulationCsvHoldsTheSetsAsDefined) {
             "id,generation,index,gamma,w_mc,w_al,w_hys,w_do,w_co,w_v1,w_v2,f_agg_m,f_res_s,crash_rate,"
             "overtake_rate,p_pf,p_no,p_dpp1,p_dpp2");
   ASSERT_EQ(rows.size(), 12u);  // P_all: 2 generations x 6 genomes
-  const CoordinatorConfig c = Tiny();
+  const RunConfig c = Tiny();
   int d1 = 0, d2 = 0;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
@@ -242,7 +250,7 @@ TEST(SynthesizeTest, FrontHypervolumeNeverDecreasesAndFiguresExist) {
 
 TEST(SynthesizeTest, TooSmallNearOptimalSetIsAClearError) {
   const fs::path dir = testing::MakeTempDir("coord-small");
-  CoordinatorConfig c = Tiny();
+  RunConfig c = Tiny();
   c.synthesize.generations = 1;
   c.synthesize.dpp_size = 4;  // 2 x 4 > 6 genomes
   try {
@@ -255,30 +263,32 @@ TEST(SynthesizeTest, TooSmallNearOptimalSetIsAClearError) {
 }
 
 TEST(SynthesizeTest, ExecutorRethrowsATaskError) {
-  TrackModel track = TrackModel::Load(testing::TrackDir("Spielberg"));
-  EvalContext ctx;
-  const RaceLine line = PlannerLine(track, ctx.vehicle);
-  ctx.track = &track;
-  ctx.line = &line;
-  ctx.lut = &SharedSpiralLut(Lut());
-  ctx.rollout.duration = 0.5;
-  ctx.run_seed = 1;
-  ctx.scenarios = MakeScenarios(Tiny().synthesize, 1, line);
-  ThreadPoolExecutor ex(ctx, 2);
-  std::vector<EvalTask> tasks(3);
+  const fs::path track_dir = testing::TrackDir("Spielberg");
+  RunConfig c = Tiny();
+  c.synthesize.segment_s = 0.5;
+  jobs::LocalJobExecutor ex(2, jobs::JobEnvironment{Lut()});
+  const jobs::JobSpec job = tasks::SynthesizeJob(c, "t", track_dir, 0);
+  std::vector<EvalTask> t(3);
   for (int i = 0; i < 3; ++i) {
-    tasks[i].run_seed = 1;
-    tasks[i].genome = i;
-    tasks[i].scenarios = {0};
+    t[i].run_seed = 7;
+    t[i].genome = i;
+    t[i].scenarios = {0};
   }
-  tasks[1].scenarios = {7};  // outside the set of 3
-  EXPECT_THROW(ex.Run(tasks, {}), Error);
-  tasks[1].scenarios = {0};
-  tasks[2].run_seed = 2;  // a task of another run
-  EXPECT_THROW(ex.Run(tasks, {}), Error);
-  tasks[2].run_seed = 1;
-  tasks[1].scenarios = {2, 1};
-  const std::vector<EvalResult> r = ex.Run(tasks, {});
+  auto run = [&] {
+    std::vector<std::string> payloads;
+    for (const EvalTask& x : t) payloads.push_back(tasks::EncodeEvalTask(x));
+    std::vector<EvalResult> out;
+    for (const std::string& r : ex.Run(job, payloads, {})) out.push_back(tasks::DecodeEvalResult(r));
+    return out;
+  };
+  t[1].scenarios = {7};  // outside the set of 3
+  EXPECT_THROW(run(), Error);
+  t[1].scenarios = {0};
+  t[2].run_seed = 2;  // a task of another run
+  EXPECT_THROW(run(), Error);
+  t[2].run_seed = 7;
+  t[1].scenarios = {2, 1};
+  const std::vector<EvalResult> r = run();
   ASSERT_EQ(r.size(), 3u);
   EXPECT_EQ(r[1].genome, 1);
   EXPECT_EQ(r[1].outcomes.size(), 2u);

@@ -24,15 +24,21 @@
 #include "common/io/sha256.h"
 #include "common/nn/model_file.h"
 #include "tests/support/test_paths.h"
-#include "trainer/config.h"
-#include "trainer/metrics.h"
-#include "trainer/regret_data.h"
+#include "common/config/run_config.h"
+#include "common/config/train_config.h"
+#include "common/regret/metrics.h"
+#include "common/regret/regret_data.h"
 
-namespace gtos::trainer {
+namespace gtos::regret {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using config::ConfigHash;
+using config::LoadTrainConfig;
+using config::ParseTrainConfig;
+using config::ToYaml;
+using config::TrainConfig;
 
 // ---------------------------------------------------------------------------------------------
 // Config
@@ -57,10 +63,13 @@ TEST(TrainConfigTest, DefaultsAreThePapersAndRoundTripCanonically) {
   d.seed = 12345678901234ull;
   EXPECT_EQ(ParseTrainConfig(ToYaml(d), "canonical"), d);
   EXPECT_NE(ConfigHash(d), ConfigHash(c));
-  // The coordinator's sections may share the file.
-  const TrainConfig e = ParseTrainConfig("run: {seed: 3}\nenumerate: {segments: 3}\ntrain: {epochs: 7, hidden: [16]}\n", "p");
+  // A run config's train section: the run config reader hands it over (and checks the rest);
+  // the train reader alone takes only a train section.
+  const std::string run_config = "run: {seed: 3}\nenumerate: {segments: 3}\ntrain: {epochs: 7, hidden: [16]}\n";
+  const TrainConfig e = config::ParseConfig(run_config, "p").train;
   EXPECT_EQ(e.epochs, 7);
   EXPECT_EQ(e.hidden, std::vector<int>{16});
+  EXPECT_THROW(ParseTrainConfig(run_config, "p"), Error);
 }
 
 std::string ConfigError(const std::string& yaml) {
@@ -438,4 +447,4 @@ TEST(TrainerCliTest, BadInputIsOneLineNonZeroAndWritesNothing) {
 }
 
 }  // namespace
-}  // namespace gtos::trainer
+}  // namespace gtos::regret

@@ -1,0 +1,322 @@
+#include "common/config/run_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "common/core/error.h"
+#include "common/io/sha256.h"
+
+namespace gtos::config {
+namespace {
+
+// Each section is described once, by a function that visits its fields with a visitor: the
+// reader (YAML → struct, strict), the range checker (struct → errors) and the writer
+// (struct → canonical YAML) all walk the same list.
+template <class V>
+void VisitRun(RunSection& s, V& v) {
+  v.U64("seed", &s.seed);
+  v.String("track", &s.track);
+}
+
+template <class V>
+void VisitSynthesize(SynthesizeSection& s, V& v) {
+  v.Int("generations", &s.generations, 1, 100000);
+  v.Int("population", &s.population, 2, 100000);
+  v.Int("scenarios", &s.scenarios, 1, 100000);
+  v.Double("segment_s", &s.segment_s, 0.1, 600.0);
+  v.Double("gap_min_m", &s.gap_min_m, 1.0, 50.0);
+  v.Double("gap_max_m", &s.gap_max_m, 1.0, 50.0);
+  v.Double("start_speed_mps", &s.start_speed_mps, 0.0, 20.0);
+  v.Double("tau_max_s", &s.tau_max_s, 0.1, 100.0);
+  v.Double("overtake_agg_bonus", &s.overtake_agg_bonus, 0.0, 10.0);
+  v.Double("crash_agg_bonus", &s.crash_agg_bonus, 0.0, 10.0);
+  v.Double("crash_res_bonus", &s.crash_res_bonus, 0.0, 100.0);
+  v.Double("sigma0", &s.sigma0, 1e-6, 1.0);
+  v.Double("ref_agg_m", &s.ref_agg_m, -1000.0, 1000.0);
+  v.Double("ref_res_s", &s.ref_res_s, -1000.0, 1000.0);
+  v.Double("d_near", &s.d_near, 0.0, 1000.0);
+  v.Int("dpp_size", &s.dpp_size, 1, 10000);
+}
+
+template <class V>
+void VisitEnumerate(EnumerateSection& s, V& v) {
+  v.Int("segments", &s.segments, 2, 6);
+  v.Double("step", &s.step, 1e-6, 1000.0);
+  v.Double("horizon_s", &s.horizon_s, 0.1, 3600.0);
+  v.Double("lidar_hz", &s.lidar_hz, 0.0, 100.0);
+  v.Double("gap_m", &s.gap_m, 1.0, 50.0);
+  v.Double("start_speed_mps", &s.start_speed_mps, 0.0, 20.0);
+  v.String("start", &s.start);
+  v.Double("start_s_m", &s.start_s_m, 0.0, 1e6);
+  v.Int("cfr_plus", &s.cfr_plus, 0, 1);
+  v.Int("max_iterations", &s.max_iterations, 1, 10000000);
+  v.Double("target_nash_conv", &s.target_nash_conv, 0.0, 1000.0);
+  v.Int("max_pairs", &s.max_pairs, 0, 1000000);
+}
+
+template <class V>
+void VisitRace(RaceSection& s, V& v) {
+  v.Int("lines", &s.lines, 1, 100000);
+  v.Int("sides", &s.sides, 1, 2);
+  v.String("opponents", &s.opponents);
+  v.Int("max_pairings", &s.max_pairings, 0, 1000000);
+}
+
+template <class V>
+void VisitSections(RunConfig& c, V& v) {
+  v.Section("run", [&] { VisitRun(c.run, v); });
+  v.Section("synthesize", [&] { VisitSynthesize(c.synthesize, v); });
+  v.Section("enumerate", [&] { VisitEnumerate(c.enumerate, v); });
+  v.Section("race", [&] { VisitRace(c.race, v); });
+}
+
+std::string Num(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", x);
+  return buf;
+}
+
+std::string RangeText(double lo, double hi) { return "[" + Num(lo) + ", " + Num(hi) + "]"; }
+
+// Checks ranges of an in-memory config.
+struct Checker {
+  std::string where, section;
+  void Section(const char* name, const auto& body) {
+    section = name;
+    body();
+  }
+  std::string Key(const char* key) const { return where + ": " + section + "." + key; }
+  void Int(const char* key, int* v, int lo, int hi) const {
+    if (*v < lo || *v > hi) {
+      throw Error(Key(key) + " = " + std::to_string(*v) + " is outside " + RangeText(lo, hi));
+    }
+  }
+  void Double(const char* key, double* v, double lo, double hi) const {
+    if (!std::isfinite(*v) || *v < lo || *v > hi) {
+      throw Error(Key(key) + " = " + Num(*v) + " is outside " + RangeText(lo, hi));
+    }
+  }
+  void U64(const char*, std::uint64_t*) const {}
+  void String(const char* key, std::string* v) const {
+    if (v->empty()) throw Error(Key(key) + " must not be empty");
+  }
+};
+
+// Strict YAML reader: sections and keys must be known, values of the right type and in range.
+struct Reader {
+  std::string where;
+  YAML::Node root;
+  const YAML::Node* node = nullptr;  // the section being read (null: absent)
+  std::string section;
+  std::vector<std::string> known_sections, known_keys;
+  Checker checker{where, ""};
+
+  std::string Key(const std::string& key) const { return where + ": " + section + "." + key; }
+
+  void Section(const char* name, const auto& body) {
+    known_sections.emplace_back(name);
+    section = name;
+    checker.section = name;
+    known_keys.clear();
+    // Const access: a missing section is not created (and yields an invalid node).
+    const YAML::Node n = static_cast<const YAML::Node&>(root)[name];
+    if (n && !n.IsNull() && !n.IsMap()) throw Error(where + ": '" + section + "' must be a mapping");
+    node = (n && n.IsMap()) ? &n : nullptr;
+    body();
+    if (node) {
+      for (const auto& kv : *node) {
+        const std::string key = kv.first.as<std::string>();
+        bool ok = false;
+        for (const std::string& k : known_keys) ok = ok || k == key;
+        if (!ok) {
+          std::string list;
+          for (const std::string& k : known_keys) list += (list.empty() ? "" : ", ") + k;
+          throw Error(Key(key) + ": unknown key (known: " + list + ")");
+        }
+      }
+    }
+    node = nullptr;
+  }
+  YAML::Node Value(const char* key) {
+    known_keys.emplace_back(key);
+    if (!node) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node v = (*node)[key];
+    if (v && !v.IsScalar()) throw Error(Key(key) + ": expected a scalar value");
+    return v;
+  }
+  void Int(const char* key, int* out, int lo, int hi) {
+    const YAML::Node v = Value(key);
+    if (!v) return;
+    try {
+      *out = v.as<int>();
+    } catch (const YAML::Exception&) {
+      throw Error(Key(key) + ": expected an integer, got '" + v.Scalar() + "'");
+    }
+    checker.Int(key, out, lo, hi);
+  }
+  void Double(const char* key, double* out, double lo, double hi) {
+    const YAML::Node v = Value(key);
+    if (!v) return;
+    try {
+      *out = v.as<double>();
+    } catch (const YAML::Exception&) {
+      throw Error(Key(key) + ": expected a number, got '" + v.Scalar() + "'");
+    }
+    checker.Double(key, out, lo, hi);
+  }
+  void U64(const char* key, std::uint64_t* out) {
+    const YAML::Node v = Value(key);
+    if (!v) return;
+    const std::string t = v.Scalar();
+    bool ok = !t.empty() && t.size() <= 19;
+    for (char ch : t) ok = ok && ch >= '0' && ch <= '9';
+    if (!ok) throw Error(Key(key) + ": expected an integer in [0, 9223372036854775807], got '" + t + "'");
+    *out = std::stoull(t);
+  }
+  void String(const char* key, std::string* out) {
+    const YAML::Node v = Value(key);
+    if (!v) return;
+    *out = v.Scalar();
+    checker.String(key, out);
+  }
+};
+
+struct Writer {
+  std::string out;
+  void Section(const char* name, const auto& body) {
+    out += std::string(name) + ":\n";
+    body();
+  }
+  void Int(const char* key, int* v, int, int) { out += "  " + std::string(key) + ": " + std::to_string(*v) + "\n"; }
+  void Double(const char* key, double* v, double, double) { out += "  " + std::string(key) + ": " + Num(*v) + "\n"; }
+  void U64(const char* key, std::uint64_t* v) { out += "  " + std::string(key) + ": " + std::to_string(*v) + "\n"; }
+  void String(const char* key, std::string* v) {
+    // Double-quoted YAML scalar: escape the two characters that need it.
+    std::string q;
+    for (char ch : *v) {
+      if (ch == '"' || ch == '\\') q += '\\';
+      q += ch;
+    }
+    out += "  " + std::string(key) + ": \"" + q + "\"\n";
+  }
+};
+
+void CrossChecks(const RunConfig& c, const std::string& where) {
+  const SynthesizeSection& s = c.synthesize;
+  if (s.gap_min_m > s.gap_max_m) {
+    throw Error(where + ": synthesize.gap_min_m = " + Num(s.gap_min_m) + " exceeds synthesize.gap_max_m = " +
+                Num(s.gap_max_m));
+  }
+  const EnumerateSection& e = c.enumerate;
+  if (e.start != "random" && e.start != "fixed") {
+    throw Error(where + ": enumerate.start = \"" + e.start + "\": expected \"random\" or \"fixed\"");
+  }
+  try {
+    RaceOpponentKinds(c.race);
+  } catch (const Error& err) {
+    throw Error(where + ": " + err.what());
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> RaceOpponentKinds(const RaceSection& race) {
+  std::vector<std::string> out;
+  std::string item;
+  for (std::size_t i = 0; i <= race.opponents.size(); ++i) {
+    if (i == race.opponents.size() || race.opponents[i] == ',') {
+      if (item != "non_gt" && item != "random" && item != "unseen") {
+        throw Error("race.opponents = \"" + race.opponents + "\": '" + item +
+                    "' is not an opponent kind (a comma-separated list of non_gt, random, unseen)");
+      }
+      if (std::find(out.begin(), out.end(), item) != out.end()) {
+        throw Error("race.opponents = \"" + race.opponents + "\": '" + item + "' is listed twice");
+      }
+      out.push_back(item);
+      item.clear();
+    } else if (race.opponents[i] != ' ') {
+      item += race.opponents[i];
+    }
+  }
+  return out;
+}
+
+void RunConfig::Validate(const std::string& where) const {
+  RunConfig copy = *this;
+  Checker checker{where, ""};
+  VisitSections(copy, checker);
+  CrossChecks(*this, where);
+}
+
+RunConfig ParseConfig(const std::string& yaml_text, const std::string& where) {
+  Reader r{where, {}, nullptr, {}, {}, {}};
+  try {
+    r.root.reset(YAML::Load(yaml_text));
+  } catch (const YAML::Exception& e) {
+    throw Error(where + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (r.root.IsNull()) r.root.reset(YAML::Node(YAML::NodeType::Map));
+  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, synthesize, enumerate)");
+  RunConfig c;
+  VisitSections(c, r);
+  r.known_sections.emplace_back("train");
+  if (const YAML::Node t = static_cast<const YAML::Node&>(r.root)["train"]; t) {
+    YAML::Node only(YAML::NodeType::Map);
+    only["train"] = t;
+    YAML::Emitter e;
+    e << only;
+    c.train = ParseTrainConfig(e.c_str(), where);
+  }
+  for (const auto& kv : r.root) {
+    const std::string name = kv.first.as<std::string>();
+    bool ok = false;
+    std::string list;
+    for (const std::string& k : r.known_sections) {
+      ok = ok || k == name;
+      list += (list.empty() ? "" : ", ") + k;
+    }
+    if (!ok) throw Error(where + ": unknown section '" + name + "' (known: " + list + ")");
+  }
+  CrossChecks(c, where);
+  return c;
+}
+
+RunConfig LoadConfig(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::FILE* f = std::fopen(file.c_str(), "rb");
+  if (!f) throw Error(file + ": config file not found or not readable");
+  std::string text;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  return ParseConfig(text, file);
+}
+
+TrainConfig LoadTrainConfig(const std::filesystem::path& path) { return LoadConfig(path).train; }
+
+std::string ToYaml(const RunConfig& config) {
+  RunConfig copy = config;
+  Writer w;
+  w.out = "# GTOS effective run configuration (canonical form; its SHA-256 is in config.sha256)\n";
+  VisitSections(copy, w);
+  return w.out + ToYaml(config.train);
+}
+
+std::string ConfigHash(const RunConfig& config) { return io::Sha256Hex(ToYaml(config)); }
+
+std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir) {
+  const std::filesystem::path p(track);
+  std::error_code ec;
+  if (std::filesystem::is_directory(p, ec)) return p;
+  const std::filesystem::path shipped = deploy_dir / "tracks" / track;
+  if (p.is_relative() && std::filesystem::is_directory(shipped, ec)) return shipped;
+  throw Error("run.track = '" + track + "': no such folder, nor a shipped track under " +
+              (deploy_dir / "tracks").string());
+}
+
+}  // namespace gtos::config

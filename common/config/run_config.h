@@ -1,0 +1,130 @@
+// A run's configuration (DESIGN §7, STYLE §6): a typed struct with one section per stage,
+// shared by every role (the coordinator plans with it, workers rebuild a stage's constant model
+// from it, the trainer reads its train: section), loaded from strict YAML (an unknown section or key, a wrong type or an out-of-range value
+// is a one-line gtos::Error naming the file and the key), and written back into the run directory
+// in canonical form (every key, defaults included) with its SHA-256.
+//
+//   run:        { seed, track }
+//   synthesize: { generations, population, scenarios, segment_s, ... }   (issue 5)
+//   enumerate:  { segments, step, horizon_s, ... }                         (issue 6)
+//   train:      { epochs, hidden, lr, ... }                               (train_config.h)
+//   race:       { lines, sides, opponents, ... }
+// This file owns the list of sections: a new stage adds its section here. Missing keys keep
+// their defaults (the paper's values); the canonical file records what was used.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/config/train_config.h"
+
+namespace gtos::config {
+
+struct RunSection {
+  std::uint64_t seed = 1;
+  // A track folder: a path (absolute, or relative to the working directory), or the name of a
+  // shipped track under deploy/tracks/.
+  std::string track = "Spielberg";
+  bool operator==(const RunSection&) const = default;
+};
+
+// Population synthesis (DESIGN §1): MO-CMA-ES over θ against a fixed scenario set.
+struct SynthesizeSection {
+  int generations = 50;    // optimizer generations, generation 0 = the initial population
+  int population = 100;    // genomes per generation (MO-CMA-ES μ)
+  int scenarios = 120;     // fixed (opponent θ, track section) scenarios per genome
+  double segment_s = 8.0;  // s, one rollout
+  // Scenario starts: the ego at a uniform random arc length of the planner line, the opponent
+  // on the line ahead (probability 1/2) or behind, at a uniform gap in [gap_min_m, gap_max_m];
+  // both start on the line at min(start_speed_mps, line speed there).
+  double gap_min_m = 3.0;
+  double gap_max_m = 8.0;
+  double start_speed_mps = 3.0;
+  double tau_max_s = 10.0;  // cap of one LiDAR step's time to collision in f_res
+  // Exploration bonus (DESIGN §1): per rollout, an overtake by the ego adds overtake_agg_bonus ·
+  // |f_agg|; a car–car collision of the ego adds crash_agg_bonus · |f_agg| and crash_res_bonus (s).
+  double overtake_agg_bonus = 0.1;
+  double crash_agg_bonus = 0.1;
+  double crash_res_bonus = 1.0;
+  double sigma0 = 0.2;  // initial MO-CMA-ES step size, in box widths
+  // Hypervolume reference in V = (f_agg m, f_res s): the worst values counted. The optimizer
+  // minimizes (−f_agg, −f_res) against (−ref_agg_m, −ref_res_s).
+  double ref_agg_m = -20.0;
+  double ref_res_s = 0.0;
+  // Sets (DESIGN §1): P_no radius (raw V), two disjoint k-DPP subsets of dpp_size each.
+  double d_near = 0.3;
+  int dpp_size = 20;
+  bool operator==(const SynthesizeSection&) const = default;
+};
+
+// Game-tree enumeration (DESIGN §1, issue 6): every pair of P_DPP1 x P_DPP2 plays every joint
+// action sequence of an m-segment game; CFR on each tree; the regret dataset.
+struct EnumerateSection {
+  int segments = 4;           // m (m - 1 simultaneous decisions)
+  double step = 1.0;          // epsilon: an action moves V by +-step on one axis (raw V units)
+  double horizon_s = 32.0;    // T: seconds per game (T/m per segment)
+  double lidar_hz = 40.0;     // f_res LiDAR rate inside the segments
+  double gap_m = 4.0;         // start: the second car this far ahead on the planner line
+  double start_speed_mps = 3.0;
+  // Where the trees start on the planner line: "random" (a uniform arc length per pair) or
+  // "fixed" (every pair at start_s_m, the race start); which car leads is drawn per pair.
+  std::string start = "random";
+  double start_s_m = 0.0;
+  int cfr_plus = 1;           // 1: CFR+, 0: vanilla CFR
+  int max_iterations = 10000; // CFR iterations per tree at most
+  double target_nash_conv = 1e-3;  // m: stop CFR at this NashConv of the average policy
+  int max_pairs = 0;          // 0: all |P_DPP1| x |P_DPP2| pairs; else the first max_pairs
+  bool operator==(const EnumerateSection&) const = default;
+};
+
+// Head-to-head races of the online agents (DESIGN §2, Table 2): for every pairing of an ego
+// variant (a P_DPP1 point) with an opponent, `sides` starts (ego behind, ego ahead) x `lines`
+// start lines drawn on the planner line; each start is raced by the game-theoretic ego (argmax of
+// the model's predicted regret) and by the non-GT ego (its start θ kept), against the same
+// opponent from the same state. The race has the game's shape: enumerate.segments segments of
+// enumerate.horizon_s / segments seconds, the first observed, a decision before each other one.
+struct RaceSection {
+  int lines = 5;                         // start lines per pairing and side
+  int sides = 2;                         // 1: ego starts behind; 2: behind and ahead
+  // non_gt: a P_DPP2 point kept; random: a θ of P_all; unseen: a planner of another kind (pure
+  // pursuit of the demo's line, blind to the ego, speed scales 0.8..1.0 over the variants)
+  std::string opponents = "non_gt,random";
+  int max_pairings = 0;                  // 0: all |P_DPP1| x opponents; else the first ones
+  bool operator==(const RaceSection&) const = default;
+};
+
+struct RunConfig {
+  RunSection run;
+  SynthesizeSection synthesize;
+  EnumerateSection enumerate;
+  RaceSection race;
+  // The train stage: the `train:` section (train_config.h), written back in its canonical form.
+  TrainConfig train;
+
+  // Throws gtos::Error ("<where>: <section>.<key> ...") when a value is out of range.
+  void Validate(const std::string& where = "config") const;
+  bool operator==(const RunConfig&) const = default;
+};
+
+// The opponent kinds of race.opponents in order; throws gtos::Error for an unknown or repeated one.
+std::vector<std::string> RaceOpponentKinds(const RaceSection& race);
+
+// Strict load; errors name the file and the key.
+RunConfig LoadConfig(const std::filesystem::path& path);
+RunConfig ParseConfig(const std::string& yaml_text, const std::string& where);
+
+// The train: section of a run config file (the other sections are checked too; a file with only
+// a train: section is a run config with every other section at its defaults).
+TrainConfig LoadTrainConfig(const std::filesystem::path& path);
+
+// Canonical YAML: every section and key in a fixed order, doubles with 17 significant digits,
+// so ParseConfig(ToYaml(c)) == c and equal configs hash equally.
+std::string ToYaml(const RunConfig& config);
+std::string ConfigHash(const RunConfig& config);  // SHA-256 hex of ToYaml
+
+// Resolves run.track to a folder (see RunSection::track). Throws gtos::Error when none exists.
+std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir);
+
+}  // namespace gtos::config

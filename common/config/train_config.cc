@@ -1,0 +1,246 @@
+#include "common/config/train_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <initializer_list>
+#include <iterator>
+#include <variant>
+
+#include "common/core/error.h"
+#include "common/io/sha256.h"
+
+namespace gtos::config {
+namespace {
+
+constexpr const char* kSection = "train";
+
+struct IntRange {
+  int* v;
+  int lo, hi;
+};
+struct DoubleRange {
+  double* v;
+  double lo, hi;
+};
+struct IntList {
+  std::vector<int>* v;
+  int lo, hi;
+};
+using Target = std::variant<IntRange, DoubleRange, std::uint64_t*, bool*, std::string*, IntList>;
+
+struct Field {
+  const char* key;
+  Target target;
+};
+
+// The one list of the section's keys, read by the parser, the range check and the writer.
+std::vector<Field> Fields(TrainConfig& c) {
+  return {
+      {"seed", &c.seed},
+      {"hidden", IntList{&c.hidden, 1, 1 << 16}},
+      {"activation", &c.activation},
+      {"loss", &c.loss},
+      {"lr", DoubleRange{&c.lr, 1e-12, 10.0}},
+      {"batch_size", IntRange{&c.batch_size, 1, 1 << 20}},
+      {"epochs", IntRange{&c.epochs, 1, 1000000}},
+      {"adam_beta1", DoubleRange{&c.adam_beta1, 0.0, 0.999999}},
+      {"adam_beta2", DoubleRange{&c.adam_beta2, 0.0, 0.999999999}},
+      {"adam_eps", DoubleRange{&c.adam_eps, 0.0, 1.0}},
+      {"plateau_factor", DoubleRange{&c.plateau_factor, 0.0, 0.999999}},
+      {"plateau_patience", IntRange{&c.plateau_patience, 0, 1000000}},
+      {"plateau_threshold", DoubleRange{&c.plateau_threshold, 0.0, 1.0}},
+      {"plateau_cooldown", IntRange{&c.plateau_cooldown, 0, 1000000}},
+      {"plateau_min_lr", DoubleRange{&c.plateau_min_lr, 0.0, 10.0}},
+      {"early_stop_patience", IntRange{&c.early_stop_patience, 0, 1000000}},
+      {"restore_best", &c.restore_best},
+      {"val_fraction", DoubleRange{&c.val_fraction, 0.01, 0.9}},
+      {"standardize", &c.standardize},
+      {"slices", IntRange{&c.slices, 1, 64}},
+      {"weight_decay", DoubleRange{&c.weight_decay, 0.0, 10.0}},
+      {"target_center", &c.target_center},
+      {"target_baseline", &c.target_baseline},
+      {"select_fraction", DoubleRange{&c.select_fraction, 0.0, 0.9}},
+      {"select_by", &c.select_by},
+  };
+}
+
+std::string Num(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", x);
+  return buf;
+}
+
+template <class T>
+T As(const YAML::Node& v, const std::string& key, const char* expected) {
+  try {
+    return v.as<T>();
+  } catch (const YAML::Exception&) {
+    throw Error(key + ": expected " + expected + ", got '" + (v.IsScalar() ? v.Scalar() : std::string("a list/map")) +
+                "'");
+  }
+}
+
+void CheckInt(const std::string& key, int v, int lo, int hi) {
+  if (v < lo || v > hi) {
+    throw Error(key + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+}
+
+// Reads one value into its field (type and range checked); `key` is "<file>: train.<name>".
+void ReadField(const YAML::Node& v, const Field& f, const std::string& key) {
+  if (!std::holds_alternative<IntList>(f.target) && !v.IsScalar()) throw Error(key + ": expected a scalar value");
+  std::visit(
+      [&](auto&& t) {
+        using T = std::decay_t<decltype(t)>;
+        if constexpr (std::is_same_v<T, IntRange>) {
+          *t.v = As<int>(v, key, "an integer");
+          CheckInt(key, *t.v, t.lo, t.hi);
+        } else if constexpr (std::is_same_v<T, DoubleRange>) {
+          *t.v = As<double>(v, key, "a number");
+          if (!std::isfinite(*t.v) || *t.v < t.lo || *t.v > t.hi) {
+            throw Error(key + " = " + Num(*t.v) + " is outside [" + Num(t.lo) + ", " + Num(t.hi) + "]");
+          }
+        } else if constexpr (std::is_same_v<T, std::uint64_t*>) {
+          const std::string s = v.Scalar();
+          bool ok = !s.empty() && s.size() <= 19;
+          for (char ch : s) ok = ok && ch >= '0' && ch <= '9';
+          if (!ok) throw Error(key + ": expected an integer in [0, 9223372036854775807], got '" + s + "'");
+          *t = std::stoull(s);
+        } else if constexpr (std::is_same_v<T, bool*>) {
+          *t = As<bool>(v, key, "true or false");
+        } else if constexpr (std::is_same_v<T, std::string*>) {
+          *t = v.Scalar();
+        } else {  // IntList
+          if (!v.IsSequence()) throw Error(key + ": expected a list of integers, e.g. [2048] ([] = a linear model)");
+          t.v->clear();
+          for (const YAML::Node& e : v) {
+            t.v->push_back(As<int>(e, key, "a list of integers"));
+            CheckInt(key, t.v->back(), t.lo, t.hi);
+          }
+        }
+      },
+      f.target);
+}
+
+std::string WriteField(const Field& f) {
+  return std::visit(
+      [](auto&& t) -> std::string {
+        using T = std::decay_t<decltype(t)>;
+        if constexpr (std::is_same_v<T, IntRange>) {
+          return std::to_string(*t.v);
+        } else if constexpr (std::is_same_v<T, DoubleRange>) {
+          return Num(*t.v);
+        } else if constexpr (std::is_same_v<T, std::uint64_t*>) {
+          return std::to_string(*t);
+        } else if constexpr (std::is_same_v<T, bool*>) {
+          return *t ? "true" : "false";
+        } else if constexpr (std::is_same_v<T, std::string*>) {
+          return "\"" + *t + "\"";  // names only: no quotes or backslashes to escape
+        } else {
+          std::string s = "[";
+          for (std::size_t i = 0; i < t.v->size(); ++i) s += (i ? ", " : "") + std::to_string((*t.v)[i]);
+          return s + "]";
+        }
+      },
+      f.target);
+}
+
+}  // namespace
+
+nn::MlpSpec TrainConfig::Spec(int inputs) const {
+  nn::MlpSpec s;
+  s.sizes = {inputs};
+  s.sizes.insert(s.sizes.end(), hidden.begin(), hidden.end());
+  s.sizes.push_back(1);
+  s.activation = nn::ParseActivation(activation, "train.activation");
+  return s;
+}
+
+nn::TrainOptions TrainConfig::Options(int threads) const {
+  nn::TrainOptions o;
+  o.loss = nn::ParseLoss(loss, "train.loss");
+  o.lr = lr;
+  o.batch_size = batch_size;
+  o.epochs = epochs;
+  o.adam = {adam_beta1, adam_beta2, adam_eps, weight_decay};
+  o.plateau.factor = plateau_factor;
+  o.plateau.patience = plateau_patience;
+  o.plateau.threshold = plateau_threshold;
+  o.plateau.cooldown = plateau_cooldown;
+  o.plateau.min_lr = plateau_min_lr;
+  o.early_stop_patience = early_stop_patience;
+  o.restore_best = restore_best;
+  o.seed = seed;
+  o.slices = slices;
+  o.threads = threads;
+  return o;
+}
+
+TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& where) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw Error(where + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  TrainConfig c;
+  if (root.IsNull()) return c;
+  if (!root.IsMap()) throw Error(where + ": expected a mapping with a 'train' section");
+  for (const auto& kv : root) {
+    const std::string name = kv.first.as<std::string>();
+    if (name != kSection) {
+      throw Error(where + ": unknown section '" + name + "' (a train config holds only 'train'; a run config's other " +
+                  "sections are read by ParseConfig, run_config.h)");
+    }
+    const YAML::Node& sec = kv.second;
+    if (sec.IsNull()) continue;
+    if (!sec.IsMap()) throw Error(where + ": 'train' must be a mapping");
+    const std::vector<Field> fields = Fields(c);
+    for (const auto& item : sec) {
+      const std::string key = item.first.as<std::string>();
+      const Field* f = nullptr;
+      std::string known;
+      for (const Field& x : fields) {
+        if (key == x.key) f = &x;
+        known += (known.empty() ? "" : ", ") + std::string(x.key);
+      }
+      const std::string qualified = where + ": train." + key;
+      if (!f) throw Error(qualified + ": unknown key (known: " + known + ")");
+      ReadField(item.second, *f, qualified);
+    }
+  }
+  // Names are checked here so that a bad one names the file and key.
+  nn::ParseActivation(c.activation, where + ": train.activation");
+  nn::ParseLoss(c.loss, where + ": train.loss");
+  auto one_of = [&](const std::string& key, const std::string& v, std::initializer_list<const char*> known) {
+    std::string list;
+    for (const char* k : known) {
+      if (v == k) return;
+      list += (list.empty() ? "" : ", ") + std::string(k);
+    }
+    throw Error(where + ": train." + key + ": unknown value '" + v + "' (known: " + list + ")");
+  };
+  one_of("target_center", c.target_center, {"none", "infoset"});
+  one_of("target_baseline", c.target_baseline, {"none", "action_mean"});
+  one_of("select_by", c.select_by, {"loss", "agreement", "regret_given_up"});
+  if (c.select_by != "loss" && c.select_fraction == 0.0) {
+    throw Error(where + ": train.select_by: '" + c.select_by +
+                "' needs select_fraction > 0 (selecting on the held-out trees would report a chosen score)");
+  }
+  return c;
+}
+
+std::string ToYaml(const TrainConfig& config) {
+  TrainConfig copy = config;
+  std::string out = "# gtos-trainer effective configuration (canonical form; its SHA-256 is the model's train config hash)\n";
+  out += std::string(kSection) + ":\n";
+  for (const Field& f : Fields(copy)) out += "  " + std::string(f.key) + ": " + WriteField(f) + "\n";
+  return out;
+}
+
+std::string ConfigHash(const TrainConfig& config) { return io::Sha256Hex(ToYaml(config)); }
+
+}  // namespace gtos::config

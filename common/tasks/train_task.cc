@@ -1,0 +1,161 @@
+#include "common/tasks/train_task.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "common/core/error.h"
+#include "common/io/atomic_file.h"
+#include "common/io/bytes.h"
+#include "common/io/safe_path.h"
+#include "common/jobs/runtime.h"
+#include "common/regret/fit.h"
+
+namespace gtos::tasks {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr std::uint32_t kBundleTag = 0x424E4431;  // "BND1"
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw Error(p.string() + ": cannot read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The files a train task returns, in write order (the sidecar last: a model directory is
+// complete exactly when its sidecar exists).
+const char* const kBundleFiles[] = {"model/train_config.yaml", "model/history.csv", "figures/training_curve.png",
+                                    "model/regret_mlp.gtosnn", "model/regret_mlp.json"};
+
+class TrainRunner : public jobs::TaskRunner {
+ public:
+  TrainRunner(fs::path dataset, std::string train_yaml, int threads, bool progress)
+      : dataset_(std::move(dataset)), yaml_(std::move(train_yaml)), threads_(threads), progress_(progress) {}
+  std::string Run(std::string_view payload) override {
+    if (jobs::DecodeTaskIndex(payload) != 0) throw Error("a train job has one task (0)");
+    static std::atomic<int> counter{0};
+    const fs::path tmp = fs::temp_directory_path() /
+                         ("gtos-train-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+    struct Cleanup {
+      fs::path p;
+      ~Cleanup() {
+        std::error_code ec;
+        fs::remove_all(p, ec);
+      }
+    } cleanup{tmp};
+    io::WriteFileAtomic(tmp / "train.yaml", yaml_);
+    regret::FitOptions o;
+    o.dataset = dataset_;
+    o.out = tmp / "out";
+    o.config = tmp / "train.yaml";
+    o.threads = threads_;
+    o.progress = progress_;
+    regret::FitRegretModel(o);
+    FileBundle files;
+    for (const char* f : kBundleFiles) files.emplace_back(f, ReadAll(o.out / f));
+    return EncodeBundle(files);
+  }
+
+ private:
+  fs::path dataset_;
+  std::string yaml_;
+  int threads_;
+  bool progress_;
+};
+
+class TrainContext : public jobs::JobContext {
+ public:
+  TrainContext(fs::path dataset, std::string yaml, int threads, bool progress)
+      : dataset_(std::move(dataset)), yaml_(std::move(yaml)), threads_(threads), progress_(progress) {}
+  std::unique_ptr<jobs::TaskRunner> NewRunner() const override {
+    return std::make_unique<TrainRunner>(dataset_, yaml_, threads_, progress_);
+  }
+
+ private:
+  fs::path dataset_;
+  std::string yaml_;
+  int threads_;
+  bool progress_;
+};
+
+}  // namespace
+
+std::string EncodeBundle(const FileBundle& files) {
+  io::ByteWriter w;
+  w.Put(kBundleTag);
+  w.Put<std::uint64_t>(files.size());
+  for (const auto& [name, bytes] : files) {
+    w.PutString(name);
+    w.PutString(bytes);
+  }
+  return w.Take();
+}
+
+FileBundle DecodeBundle(std::string_view bytes) {
+  io::ByteReader r(bytes, "model bundle");
+  if (r.Get<std::uint32_t>() != kBundleTag) throw Error("model bundle: wrong record type or format version");
+  const std::uint64_t n = r.Get<std::uint64_t>();
+  if (n > 64) throw Error("model bundle: implausible file count " + std::to_string(n));
+  FileBundle files;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    std::string name = r.GetString();
+    const std::string why = io::WhyNotConfined(name);
+    if (!why.empty()) throw Error("model bundle: file name '" + io::PrintableName(name) + "' " + why);
+    files.emplace_back(std::move(name), r.GetString());
+  }
+  r.ExpectEnd();
+  return files;
+}
+
+namespace {
+
+std::unique_ptr<jobs::JobContext> MakeContext(const std::string& spec, const jobs::AssetLocator& assets,
+                                              const jobs::JobEnvironment& env) {
+  const nlohmann::json j = nlohmann::json::parse(spec, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("train") || !j["train"].is_string() || !j.contains("threads") ||
+      !j["threads"].is_number_integer()) {
+    throw Error("train job spec: expected {\"train\": yaml, \"threads\": n}");
+  }
+  (void)config::ParseTrainConfig(j["train"].get<std::string>(), "train job spec");  // fail early
+  return std::make_unique<TrainContext>(assets.Dir("dataset"), j["train"].get<std::string>(), j["threads"].get<int>(),
+                                        env.progress);
+}
+
+}  // namespace
+
+jobs::JobSpec TrainJob(const config::TrainConfig& train, const std::string& run_id, const fs::path& dataset_dir,
+                       int threads) {
+  std::error_code ec;
+  if (!fs::is_regular_file(dataset_dir / "regret_dataset.json", ec)) {
+    throw Error((dataset_dir / "regret_dataset.json").string() + ": not found (run the enumerate stage first)");
+  }
+  jobs::JobSpec job;
+  job.run_id = run_id;
+  job.job_id = run_id + "/train/0";
+  job.kind = kKindTrain;
+  for (const auto& e : fs::directory_iterator(dataset_dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.rfind("regret_", 0) == 0) job.assets.push_back(jobs::FileAsset("dataset/" + name, e.path()));
+  }
+  std::sort(job.assets.begin(), job.assets.end(),
+            [](const jobs::AssetFile& a, const jobs::AssetFile& b) { return a.name < b.name; });
+  job.spec = nlohmann::json{{"train", config::ToYaml(train)}, {"threads", threads}}.dump();
+  return job;
+}
+
+void RegisterTrainTask() {
+  jobs::RegisterTaskKind({kKindTrain, "trainer", MakeContext, [](std::string_view r) { (void)DecodeBundle(r); }});
+}
+
+}  // namespace gtos::tasks

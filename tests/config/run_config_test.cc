@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "common/core/error.h"
+#include "common/io/sha256.h"
+#include "common/config/run_config.h"
+#include "tests/support/test_paths.h"
+
+namespace gtos::config {
+namespace {
+
+// The message of the gtos::Error thrown by parsing `yaml`, or "" when it parses.
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    ParseConfig(yaml, "cfg.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void ExpectOneLineError(const std::string& yaml, const std::string& key, const std::string& what) {
+  const std::string msg = ErrorOf(yaml);
+  ASSERT_FALSE(msg.empty()) << yaml;
+  EXPECT_EQ(msg.rfind("cfg.yaml: ", 0), 0u) << msg;  // names the file first
+  EXPECT_NE(msg.find(key), std::string::npos) << msg;
+  EXPECT_NE(msg.find(what), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+}
+
+TEST(ConfigTest, EmptyFileGivesThePapersDefaults) {
+  const RunConfig c = ParseConfig("", "cfg.yaml");
+  EXPECT_EQ(c.synthesize.population, 100);
+  EXPECT_EQ(c.synthesize.scenarios, 120);
+  EXPECT_EQ(c.synthesize.segment_s, 8.0);
+  EXPECT_EQ(c.synthesize.dpp_size, 20);
+  EXPECT_EQ(c.synthesize.d_near, 0.3);
+  EXPECT_EQ(c.synthesize.overtake_agg_bonus, 0.1);
+  EXPECT_EQ(c.synthesize.crash_agg_bonus, 0.1);
+  EXPECT_EQ(c.synthesize.crash_res_bonus, 1.0);
+  EXPECT_EQ(c.run.track, "Spielberg");
+  EXPECT_EQ(c.enumerate.start, "random");
+}
+
+TEST(ConfigTest, UnknownKeysAndSectionsAreRejected) {
+  ExpectOneLineError("synthesize:\n  populaton: 10\n", "synthesize.populaton", "unknown key");
+  ExpectOneLineError("run:\n  sed: 3\n", "run.sed", "unknown key");
+  ExpectOneLineError("enumerat:\n  pairs: 3\n", "'enumerat'", "unknown section");
+}
+
+TEST(ConfigTest, WrongTypesAreRejected) {
+  ExpectOneLineError("synthesize:\n  population: many\n", "synthesize.population", "expected an integer");
+  ExpectOneLineError("synthesize:\n  population: 10.5\n", "synthesize.population", "expected an integer");
+  ExpectOneLineError("synthesize:\n  segment_s: fast\n", "synthesize.segment_s", "expected a number");
+  ExpectOneLineError("run:\n  seed: -1\n", "run.seed", "expected an integer");
+  ExpectOneLineError("synthesize:\n  population: [1, 2]\n", "synthesize.population", "scalar");
+  ExpectOneLineError("synthesize: 3\n", "'synthesize'", "mapping");
+  ExpectOneLineError("run: {seed: 1\n", "cfg.yaml", "malformed YAML");
+}
+
+TEST(ConfigTest, OutOfRangeValuesAreRejected) {
+  ExpectOneLineError("synthesize:\n  population: 1\n", "synthesize.population", "outside [2, 100000]");
+  ExpectOneLineError("synthesize:\n  generations: 0\n", "synthesize.generations", "outside");
+  ExpectOneLineError("synthesize:\n  segment_s: 0\n", "synthesize.segment_s", "outside");
+  ExpectOneLineError("synthesize:\n  d_near: -0.1\n", "synthesize.d_near", "outside");
+  ExpectOneLineError("synthesize:\n  sigma0: .nan\n", "synthesize.sigma0", "outside");
+  ExpectOneLineError("synthesize:\n  gap_min_m: 9\n  gap_max_m: 4\n", "synthesize.gap_min_m", "exceeds");
+  ExpectOneLineError("run:\n  track: ''\n", "run.track", "empty");
+  ExpectOneLineError("enumerate:\n  start: grid\n", "enumerate.start", "expected \"random\" or \"fixed\"");
+  ExpectOneLineError("enumerate:\n  start_s_m: -1\n", "enumerate.start_s_m", "outside");
+  RunConfig c;
+  c.synthesize.dpp_size = 0;
+  EXPECT_THROW(c.Validate(), Error);
+}
+
+TEST(ConfigTest, CanonicalYamlRoundTripsAndHashes) {
+  RunConfig c;
+  c.run.seed = 12345678901234ULL;
+  c.run.track = "a \"quoted\" \\ path";
+  c.synthesize.segment_s = 0.1 + 0.2;  // not a short decimal: needs 17 digits
+  c.synthesize.population = 7;
+  c.enumerate.start = "fixed";
+  c.enumerate.start_s_m = 12.25;
+  const std::string yaml = ToYaml(c);
+  EXPECT_TRUE(ParseConfig(yaml, "canonical") == c) << yaml;
+  EXPECT_EQ(ConfigHash(c), io::Sha256Hex(yaml));
+  RunConfig d = c;
+  d.synthesize.dpp_size = 19;
+  EXPECT_NE(ConfigHash(c), ConfigHash(d));
+  EXPECT_EQ(ConfigHash(c), ConfigHash(ParseConfig(yaml, "canonical")));
+}
+
+TEST(ConfigTest, PresetsLoad) {
+  const auto presets = testing::TracksDir().parent_path() / "presets";
+  const RunConfig paper = LoadConfig(presets / "paper.yaml");
+  EXPECT_EQ(paper.synthesize.population, 100);
+  EXPECT_EQ(paper.synthesize.scenarios, 120);
+  EXPECT_EQ(paper.synthesize.segment_s, 8.0);
+  EXPECT_EQ(paper.synthesize.dpp_size, 20);
+  EXPECT_EQ(paper.synthesize.d_near, 0.3);
+  const RunConfig quick = LoadConfig(presets / "quick.yaml");
+  EXPECT_EQ(quick.run.track, "Spielberg");
+  EXPECT_NO_THROW(ResolveTrack(quick.run.track, testing::TracksDir().parent_path()));
+  EXPECT_THROW(ResolveTrack("NoSuchTrack", testing::TracksDir().parent_path()), Error);
+  EXPECT_THROW(LoadConfig(presets / "missing.yaml"), Error);
+}
+
+}  // namespace
+}  // namespace gtos::config

@@ -1,0 +1,2 @@
+gtos_test(objective_test SOURCES evaluation_test.cc segment_simulator_test.cc population_file_test.cc
+          LIBS gtos_objective gtos_planner gtos_io)

@@ -1,0 +1,44 @@
+#include "worker/cli/race_video.h"
+
+#include <cstdio>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "common/core/error.h"
+#include "common/viz/map_canvas.h"
+
+namespace gtos::cli {
+
+void RaceVideoWriter::Frame(const World& world, const RaceSnapshot& snap, const PlannerScratch& scratch) {
+  if (world.state().step % 4 != 0) return;  // 25 fps of simulated time
+  MapCanvas canvas(track_, 3.0, 900);
+  const double* x;
+  const double* y;
+  for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
+    if (!scratch.feasible[k]) continue;
+    LatticePlanner::CandidatePath(scratch, k, &x, &y);
+    canvas.DrawPolyline(std::vector<double>(x, x + PlannerConfig::kSamples),
+                        std::vector<double>(y, y + PlannerConfig::kSamples), {200, 200, 230}, 1, false);
+  }
+  const Rgb colors[2] = {{220, 40, 40}, {40, 90, 220}};
+  for (int i = 0; i < world.state().num_cars; ++i) {
+    const PlannerMemory& m = snap.planners[i];
+    canvas.DrawPolyline(std::vector<double>(m.px.begin(), m.px.end()),
+                        std::vector<double>(m.py.begin(), m.py.end()), colors[i], 2, false);
+    const VehicleState& s = world.state().cars[i].x;
+    canvas.DrawMarker(s[kX], s[kY], colors[i], 5);
+  }
+  char buf[128];
+  std::snprintf(buf, sizeof(buf), "t = %.2f s   ego (red) %.1f m/s   opp (blue) %.1f m/s", world.state().time,
+                world.state().cars[0].x[kV], world.state().num_cars > 1 ? world.state().cars[1].x[kV] : 0.0);
+  canvas.DrawText(buf, 0);
+  cv::Mat frame(canvas.height(), canvas.width(), CV_8UC3, const_cast<unsigned char*>(canvas.data()));
+  if (!writer_.isOpened()) {
+    writer_.open(path_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, frame.size());
+    if (!writer_.isOpened()) throw Error(path_ + ": cannot open the video for writing (use an .avi path in an existing folder)");
+  }
+  writer_.write(frame);
+}
+
+}  // namespace gtos::cli

@@ -1,0 +1,151 @@
+// `gtos run`: the embedded default (DESIGN §3) — the whole offline pipeline on this machine as
+// separate processes on loopback DDS: N gtos-worker processes, one gtos-trainer --watch and a
+// gtos-coordinator (--executor dds) that drives the stages; when it finishes, the others are
+// stopped (SIGTERM, then SIGKILL after 10 s). Their logs go to RUN_DIR/logs/.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/core/error.h"
+#include "worker/cli/commands.h"
+
+extern char** environ;
+
+#ifndef GTOS_DEPLOY_DIR
+#define GTOS_DEPLOY_DIR "deploy"
+#endif
+
+namespace gtos::cli {
+namespace fs = std::filesystem;
+namespace {
+
+struct RunArgs {
+  std::string preset = "quick", config, run_dir, stages, deploy = GTOS_DEPLOY_DIR;
+  int workers = 2, worker_threads = 1, train_threads = 2;
+  bool quiet = false;
+};
+
+fs::path SelfDir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path(".") : exe.parent_path();
+}
+
+pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  if (!log.empty()) {
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  }
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw Error("cannot start " + argv[0] + ": " + std::strerror(rc));
+  return pid;
+}
+
+void StopAll(const std::vector<pid_t>& pids) {
+  for (pid_t p : pids) kill(p, SIGTERM);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<bool> done(pids.size(), false);
+  for (;;) {
+    bool all = true;
+    for (std::size_t i = 0; i < pids.size(); ++i) {
+      if (!done[i]) done[i] = waitpid(pids[i], nullptr, WNOHANG) == pids[i];
+      all = all && done[i];
+    }
+    if (all) return;
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(10)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  for (std::size_t i = 0; i < pids.size(); ++i) {
+    if (!done[i]) {
+      kill(pids[i], SIGKILL);
+      waitpid(pids[i], nullptr, 0);
+    }
+  }
+}
+
+int RunPipeline(const RunArgs& a) {
+  const fs::path bin = SelfDir();
+  for (const char* b : {"gtos-coordinator", "gtos-worker", "gtos-trainer"}) {
+    if (!fs::exists(bin / b)) throw Error((bin / b).string() + ": not found (build every target: ninja -C build)");
+  }
+  const fs::path config = a.config.empty() ? fs::path(a.deploy) / "presets" / (a.preset + ".yaml") : fs::path(a.config);
+  if (!fs::is_regular_file(config)) {
+    throw Error(config.string() + ": no such config (--preset names a file in " + a.deploy + "/presets/, or give --config)");
+  }
+  const std::string run_dir = a.run_dir.empty() ? "runs/" + (a.config.empty() ? a.preset : config.stem().string()) : a.run_dir;
+  fs::create_directories(fs::path(run_dir) / "logs");
+  if (std::getenv("CYCLONEDDS_URI") == nullptr) {
+    const std::string uri = "file://" + fs::absolute(fs::path(a.deploy) / "dds" / "loopback.xml").string();
+    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  }
+  const char* domain = std::getenv("GTOS_DDS_DOMAIN");
+  std::fprintf(stderr, "gtos run: %s -> %s with %d worker process(es) and a trainer on DDS domain %s (CYCLONEDDS_URI=%s); "
+               "logs in %s/logs\n", config.c_str(), run_dir.c_str(), a.workers, domain ? domain : "default",
+               std::getenv("CYCLONEDDS_URI"), run_dir.c_str());
+  std::vector<pid_t> helpers;
+  try {
+    for (int i = 0; i < a.workers; ++i) {
+      helpers.push_back(Spawn({(bin / "gtos-worker").string(), "--threads", std::to_string(a.worker_threads), "--id",
+                               "local-" + std::to_string(getpid()) + "-w" + std::to_string(i + 1)},
+                              fs::path(run_dir) / "logs" / ("worker-" + std::to_string(i + 1) + ".log")));
+    }
+    helpers.push_back(Spawn({(bin / "gtos-trainer").string(), "--watch", "--threads", std::to_string(a.train_threads),
+                             "--id", "local-" + std::to_string(getpid()) + "-trainer"},
+                            fs::path(run_dir) / "logs" / "trainer.log"));
+    std::vector<std::string> cargs = {(bin / "gtos-coordinator").string(), "run", "--config", config.string(),
+                                      "--run-dir", run_dir, "--executor", "dds",
+                                      "--deploy-dir", a.deploy, "--train-threads", std::to_string(a.train_threads)};
+    if (!a.stages.empty()) cargs.insert(cargs.end(), {"--stages", a.stages});
+    if (a.quiet) cargs.push_back("--quiet");
+    const pid_t c = Spawn(cargs, {});
+    int status = 0;
+    while (waitpid(c, &status, 0) < 0 && errno == EINTR) {
+    }
+    StopAll(helpers);
+    const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::fprintf(stderr, "gtos run: coordinator exited with %d; workers and trainer stopped\n", rc);
+    return rc;
+  } catch (...) {
+    StopAll(helpers);
+    throw;
+  }
+}
+
+}  // namespace
+
+std::function<int()> RegisterRun(CLI::App* app) {
+  auto a = std::make_shared<RunArgs>();
+  app->add_option("--preset", a->preset, "A config in deploy/presets/ (quick, paper)")->capture_default_str();
+  app->add_option("--config", a->config, "A config file instead of a preset");
+  app->add_option("--run-dir", a->run_dir, "Run directory (default runs/<preset>)");
+  app->add_option("--stages", a->stages, "Stages, in order (default: the coordinator's, every stage)");
+  app->add_option("--workers", a->workers, "Worker processes")->capture_default_str()->check(CLI::Range(1, 64));
+  app->add_option("--worker-threads", a->worker_threads, "Threads per worker process")->capture_default_str()->check(CLI::Range(1, 256));
+  app->add_option("--train-threads", a->train_threads, "Threads of the trainer (the model does not depend on them)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app->add_option("--deploy-dir", a->deploy, "Shipped tracks, presets and DDS configs")->capture_default_str();
+  app->add_flag("--quiet", a->quiet, "No progress output from the coordinator");
+  return [a] { return RunPipeline(*a); };
+}
+
+}  // namespace gtos::cli
