@@ -1,9 +1,12 @@
-# The regret approximator's network (issue 7): MLP forward/backward on Eigen (float32 for
-# training and inference, double for the gradient checks), L1/L2 losses, Adam, ReduceLROnPlateau,
-# feature standardization, the training loop on a fixed batch split over threads, and the
-# versioned model file. Used by trainer/ and by the racers.
+# The networks of the regret approximator (issue 7) and of the PPO policies (issue 15): MLP
+# forward/backward on Eigen (float32 for training and inference, double for the gradient checks),
+# L1/L2 losses, PyTorch-default and orthogonal init, Adam, gradient clipping by global norm,
+# Gaussian and categorical log-probabilities, ReduceLROnPlateau, feature standardization, the
+# training loop on a fixed batch split over threads, and the versioned model file. Used by
+# trainer/, common/rl and by the racers.
 add_library(gtos_nn STATIC
   adam.cc
+  grad_clip.cc
   mlp.cc
   model_file.cc
   plateau.cc

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include <Eigen/QR>
+
 #include "common/core/error.h"
 
 namespace gtos::nn {
@@ -152,6 +154,32 @@ void InitPytorchDefault(const MlpSpec& spec, const ParamLayout& layout, Rng* rng
 }
 
 template <class S>
+void InitOrthogonal(const MlpSpec& spec, const ParamLayout& layout, std::span<const double> gains, Rng* rng,
+                    std::span<S> params) {
+  GTOS_CHECK(static_cast<Eigen::Index>(params.size()) == layout.size(), "parameter vector has the wrong size");
+  GTOS_CHECK(static_cast<int>(gains.size()) == spec.num_layers(), "one gain per layer");
+  std::fill(params.begin(), params.end(), S(0));
+  for (int l = 0; l < spec.num_layers(); ++l) {
+    const Eigen::Index in = spec.sizes[static_cast<std::size_t>(l)], out = spec.sizes[static_cast<std::size_t>(l) + 1];
+    const Eigen::Index rows = std::max(out, in), cols = std::min(out, in);
+    Eigen::MatrixXd g(rows, cols);
+    for (Eigen::Index k = 0; k < g.size(); ++k) g.data()[k] = rng->Normal();
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(g);
+    Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(rows, cols);
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      if (qr.matrixQR()(c, c) < 0.0) q.col(c) = -q.col(c);
+    }
+    q *= gains[static_cast<std::size_t>(l)];
+    Eigen::Map<Matrix<S>> w(params.data() + layout.weights(l), out, in);  // params need not be aligned here
+    if (out >= in) {
+      w = q.cast<S>();
+    } else {
+      w = q.transpose().cast<S>();
+    }
+  }
+}
+
+template <class S>
 Workspace<S>::Workspace(const MlpSpec& spec, int chunk_cols) : chunk(chunk_cols) {
   GTOS_CHECK(chunk_cols >= 1, "workspace chunk must be positive");
   for (int l = 0; l < spec.num_layers(); ++l) act.emplace_back(spec.sizes[static_cast<std::size_t>(l) + 1], chunk);
@@ -192,12 +220,42 @@ void Forward(const MlpSpec& spec, const ParamLayout& layout, const S* params, co
 }
 
 template <class S>
+void BackwardChunk(const MlpSpec& spec, const ParamLayout& layout, const S* params, const Matrix<S>& x,
+                   Eigen::Index col0, int n, S* grad, Workspace<S>* ws) {
+  const int layers = spec.num_layers();
+  // Backward: gW_l += δ_l · a_{l−1}ᵀ, gb_l += Σ_j δ_l[:, j], δ_{l−1} = f'(a_{l−1}) ⊙ W_lᵀ δ_l
+  // (written over a_{l−1}).
+  for (int l = layers - 1; l >= 0; --l) {
+    const auto li = static_cast<std::size_t>(l);
+    const Eigen::Index in = spec.sizes[li], out = spec.sizes[li + 1];
+    const auto delta = ws->act[li].leftCols(n);
+    MMap<S> gw(grad + layout.weights(l), out, in);
+    MVMap<S> gb(grad + layout.bias(l), out);
+    if (l == 0) {
+      gw.noalias() += delta * x.middleCols(col0, n).transpose();
+    } else {
+      gw.noalias() += delta * ws->act[li - 1].leftCols(n).transpose();
+    }
+    for (int j = 0; j < n; ++j) gb += delta.col(j);
+    if (l == 0) break;
+    S* a = ws->act[li - 1].data();  // (in x cn), contiguous
+    if (out == 1) {
+      const S* w = params + layout.weights(l);  // W_l is 1 x in: contiguous
+      for (int j = 0; j < n; ++j) DerivScaledInPlace(spec.activation, a + j * in, w, delta(0, j), in);
+    } else {
+      MMap<S> back(ws->back.data(), in, n);
+      back.noalias() = CMap<S>(params + layout.weights(l), out, in).transpose() * delta;
+      DerivInPlace(spec.activation, a, back.data(), in * n);
+    }
+  }
+}
+
+template <class S>
 double LossAndGradient(const MlpSpec& spec, const ParamLayout& layout, const S* params, const Matrix<S>& x,
                        const S* y, int n, LossKind loss, S scale, S* grad, Workspace<S>* ws) {
   GTOS_CHECK(Aligned(grad), "gradient must be aligned");
   GTOS_CHECK(n <= x.cols(), "more samples than columns");
   MVMap<S>(grad, layout.size()).setZero();
-  const int layers = spec.num_layers();
   const int outs = spec.outputs();
   double total = 0.0;
   for (int c0 = 0; c0 < n; c0 += ws->chunk) {
@@ -221,31 +279,7 @@ double LossAndGradient(const MlpSpec& spec, const ParamLayout& layout, const S* 
         p[i] = s2 * e;
       }
     }
-    // Backward: gW_l += δ_l · a_{l−1}ᵀ, gb_l += Σ_j δ_l[:, j], δ_{l−1} = f'(a_{l−1}) ⊙ W_lᵀ δ_l
-    // (written over a_{l−1}).
-    for (int l = layers - 1; l >= 0; --l) {
-      const auto li = static_cast<std::size_t>(l);
-      const Eigen::Index in = spec.sizes[li], out = spec.sizes[li + 1];
-      const auto delta = ws->act[li].leftCols(cn);
-      MMap<S> gw(grad + layout.weights(l), out, in);
-      MVMap<S> gb(grad + layout.bias(l), out);
-      if (l == 0) {
-        gw.noalias() += delta * x.middleCols(c0, cn).transpose();
-      } else {
-        gw.noalias() += delta * ws->act[li - 1].leftCols(cn).transpose();
-      }
-      for (int j = 0; j < cn; ++j) gb += delta.col(j);
-      if (l == 0) break;
-      S* a = ws->act[li - 1].data();  // (in x cn), contiguous
-      if (out == 1) {
-        const S* w = params + layout.weights(l);  // W_l is 1 x in: contiguous
-        for (int j = 0; j < cn; ++j) DerivScaledInPlace(spec.activation, a + j * in, w, delta(0, j), in);
-      } else {
-        MMap<S> back(ws->back.data(), in, cn);
-        back.noalias() = CMap<S>(params + layout.weights(l), out, in).transpose() * delta;
-        DerivInPlace(spec.activation, a, back.data(), in * cn);
-      }
-    }
+    BackwardChunk(spec, layout, params, x, c0, cn, grad, ws);
   }
   return total;
 }
@@ -266,6 +300,9 @@ double SumLoss(LossKind loss, const float* pred, const float* y, Eigen::Index co
                                 int, Workspace<S>*);                                                           \
   template void Forward<S>(const MlpSpec&, const ParamLayout&, const S*, const Matrix<S>&, Matrix<S>*,         \
                            Workspace<S>*);                                                                     \
+  template void BackwardChunk<S>(const MlpSpec&, const ParamLayout&, const S*, const Matrix<S>&, Eigen::Index, int, \
+                                 S*, Workspace<S>*);                                                           \
+  template void InitOrthogonal<S>(const MlpSpec&, const ParamLayout&, std::span<const double>, Rng*, std::span<S>); \
   template double LossAndGradient<S>(const MlpSpec&, const ParamLayout&, const S*, const Matrix<S>&, const S*, \
                                      int, LossKind, S, S*, Workspace<S>*);
 GTOS_NN_INSTANTIATE(float)

@@ -71,6 +71,16 @@ class ParamLayout {
 template <class S>
 void InitPytorchDefault(const MlpSpec& spec, const ParamLayout& layout, Rng* rng, std::span<S> params);
 
+// Orthogonal init (Saxe et al. 2014; torch.nn.init.orthogonal_'s construction): per layer l, a
+// (rows x cols) matrix of standard normals from rng (Rng::Normal, rows = max(out, in), column-major,
+// layers in order) is QR-factored (Householder), Q's columns get the signs of R's diagonal, and
+// W_l = gains[l] · Q (transposed when out < in), so W_l has orthonormal rows or columns scaled by
+// the gain. Biases and padding are 0. gains: one per layer (CleanRL's PPO: √2 hidden, 0.01 for a
+// policy head, 1 for a value head).
+template <class S>
+void InitOrthogonal(const MlpSpec& spec, const ParamLayout& layout, std::span<const double> gains, Rng* rng,
+                    std::span<S> params);
+
 template <class S>
 using Matrix = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
 template <class S>
@@ -97,6 +107,14 @@ void ForwardChunk(const MlpSpec& spec, const ParamLayout& layout, const S* param
 template <class S>
 void Forward(const MlpSpec& spec, const ParamLayout& layout, const S* params, const Matrix<S>& x, Matrix<S>* out,
              Workspace<S>* ws);
+
+// Backward pass of the chunk that ForwardChunk(…, x, col0, n, ws) just computed, for a caller's
+// loss: on entry ws->act.back().leftCols(n) holds dL/d(output) (written over the outputs); adds
+// dL/dparams into grad (layout.size() scalars, aligned; not zeroed here). The hidden activations
+// in ws are overwritten. Allocates nothing.
+template <class S>
+void BackwardChunk(const MlpSpec& spec, const ParamLayout& layout, const S* params, const Matrix<S>& x,
+                   Eigen::Index col0, int n, S* grad, Workspace<S>* ws);
 
 // Loss and gradient of the first n samples (columns) of x against y (outputs x n, column-major:
 // y[j * outputs + o]): returns Σ_j Σ_o loss(pred − y) (|e| for L1, e² for L2, summed in double)
