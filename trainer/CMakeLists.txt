@@ -19,3 +19,11 @@ target_compile_options(gtos_trainer_lib PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 # --watch (the DDS role) runs the worker loop: worker/ defines gtos_worker_lib.
 add_executable(gtos-trainer main.cc watch.cc)
 target_link_libraries(gtos-trainer PRIVATE gtos_trainer_lib gtos_worker_lib CLI11::CLI11 gtos_options)
+
+# `gtos-trainer ppo` / `ppo-eval` (issue 15), when the rl area is built.
+if(TARGET gtos_rl)
+  target_sources(gtos-trainer PRIVATE ppo_command.cc)
+  target_compile_definitions(gtos-trainer PRIVATE GTOS_HAVE_RL=1)
+  target_link_libraries(gtos-trainer PRIVATE gtos_rl gtos_viz)
+  target_compile_options(gtos-trainer PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
+endif()

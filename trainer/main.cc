@@ -8,18 +8,28 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "common/core/error.h"
 #include "trainer/run.h"
 #include "trainer/watch.h"
+#if GTOS_HAVE_RL
+#include "trainer/ppo_command.h"
+#endif
 
 int main(int argc, char** argv) {
+#if GTOS_HAVE_RL
+  // `gtos-trainer ppo ...` / `gtos-trainer ppo-eval ...` (issue 15): PPO, in trainer/ppo_command.cc.
+  if (argc > 1 && std::string_view(argv[1]) == "ppo") return gtos::trainer::PpoMain(argc - 1, argv + 1);
+  if (argc > 1 && std::string_view(argv[1]) == "ppo-eval") return gtos::trainer::PpoEvalMain(argc - 1, argv + 1);
+#endif
   CLI::App app{"gtos-trainer: trains the regret MLP (40 -> 2048 -> 1 by default) on RUN_DIR/dataset and writes\n"
                "OUT/model/regret_mlp.gtosnn (+ .json sidecar, train_config.yaml, history.csv) and\n"
                "OUT/figures/training_curve.png.\n"
                "With --watch it serves the DDS bus instead: it takes the train jobs of coordinators (the dataset\n"
                "arrives over the bus), returns the model to the coordinator and publishes it on gtos_model for\n"
-               "race clients (gtos pull-model); it keeps serving until SIGINT/SIGTERM."};
+               "race clients (gtos pull-model); it keeps serving until SIGINT/SIGTERM.\n"
+               "gtos-trainer ppo --help / gtos-trainer ppo-eval --help: PPO policies for the single-agent comparison."};
   gtos::trainer::RunOptions o;
   std::string dataset, out, config;
   std::optional<int> epochs;

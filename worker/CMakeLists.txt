@@ -3,6 +3,12 @@ add_executable(gtos gtos_main.cc bus_commands.cc race_command.cc race_video.cc r
 target_compile_definitions(gtos PRIVATE GTOS_DEPLOY_DIR="${GTOS_DEPLOY_DIR}")
 target_link_libraries(gtos PRIVATE gtos_dds gtos_io gtos_planner gtos_control gtos_raceline gtos_viz gtos_sim gtos_track gtos_core
   CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio)
+# `gtos sim --policy` (issue 15): PPO policies.
+if(TARGET gtos_rl)
+  target_sources(gtos PRIVATE sim_policy.cc)
+  target_compile_definitions(gtos PRIVATE GTOS_HAVE_RL=1)
+  target_link_libraries(gtos PRIVATE gtos_rl)
+endif()
 
 # gtos-worker (and the loop gtos-trainer --watch shares): needs the stage runners.
 if(TARGET gtos_coordinator_lib)

@@ -10,6 +10,9 @@
 #include "common/raceline/min_curvature.h"
 #include "common/viz/map_canvas.h"
 #include "worker/commands.h"
+#if GTOS_HAVE_RL
+#include "worker/sim_policy.h"
+#endif
 
 namespace gtos::cli {
 namespace {
@@ -31,6 +34,7 @@ struct SimArgs {
   PurePursuitConfig pursuit{};
   bool geometric_pursuit = false;  // the classic kinematic pure pursuit instead of the vehicle-model form
   std::uint64_t seed = 1;
+  std::string policy;  // drive this PPO policy (worker/sim_policy.cc)
 };
 
 int RunSimAgent(const SimArgs& a) {
@@ -74,6 +78,16 @@ int RunSimAgent(const SimArgs& a) {
 }
 
 int RunSim(const SimArgs& a) {
+  if (!a.policy.empty()) {
+#if !GTOS_HAVE_RL
+    throw Error("sim: --policy needs a build with the rl area (it is in GTOS_SKIP_AREAS)");
+#else
+    if (!a.agent.empty() || !a.raceline.empty() || a.optimize_raceline || !a.vehicle.empty()) {
+      throw Error("sim: --policy drives a PPO policy on the gym vehicle; --agent, --raceline, --optimize-raceline and --vehicle do not apply");
+    }
+    return RunSimPolicy(SimPolicyArgs{a.track, a.policy, a.render, a.laps, a.start_s, a.start_d, a.time_limit, a.seed, a.json});
+#endif
+  }
   if (!a.agent.empty()) return RunSimAgent(a);
   if (!a.raceline.empty() && a.optimize_raceline) {
     throw Error("sim: give --raceline FILE or --optimize-raceline, not both");
@@ -173,6 +187,8 @@ std::function<int()> RegisterSim(CLI::App* app) {
   app->add_option("--render", a->render, "Write a PNG of the map, the race line and the driven path coloured by speed");
   app->add_option("--agent", a->agent, "Drive with the lattice planner and this agent YAML (gamma, w_mc, ..., w_v2) "
                   "instead of pure pursuit on the race line");
+  app->add_option("--policy", a->policy, "Drive this PPO policy (gtos-trainer ppo's policy.gtospol) on its own "
+                  "observations and actions instead of pure pursuit; starts on the race line at --start-s/--start-d");
   app->add_option("--vehicle", a->vehicle, "YAML of vehicle parameters (default: F1TENTH gym parameters)");
   app->add_option("--raceline", a->raceline, "Drive this race line (TUM CSV, e.g. from `gtos raceline`) instead "
                   "of the track's shipped one; Frenet progress and laps follow it too");

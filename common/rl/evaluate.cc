@@ -34,11 +34,12 @@ RacingEnvConfig PolicyRacingConfig(const PolicyModel& policy, const std::string&
   return c;
 }
 
-TrialResult RunPolicyEpisode(const TrackModel& track, const PolicyModel& policy, const RacingEnvConfig& config,
-                             const CarStart& start, std::uint64_t noise_seed, bool deterministic, Rng* rng,
-                             int record_every) {
-  RacingEnv env(track, config);
-  PolicyRunner runner(policy);
+TrialResult RunPolicyEpisode(RacingEnv* env_ptr, PolicyRunner* runner_ptr, const CarStart& start, std::uint64_t noise_seed,
+                             bool deterministic, Rng* rng, int record_every) {
+  RacingEnv& env = *env_ptr;
+  PolicyRunner& runner = *runner_ptr;
+  const PolicyModel& policy = runner.model();
+  GTOS_CHECK(policy.shape.obs_dim == env.obs_dim(), "policy and env observation sizes differ");
   std::vector<float> obs(static_cast<std::size_t>(env.obs_dim())), act(static_cast<std::size_t>(policy.shape.head));
   env.ResetAt(start, noise_seed, obs);
   TrialResult r;
@@ -59,6 +60,7 @@ TrialResult RunPolicyEpisode(const TrackModel& track, const PolicyModel& policy,
   const RacingEpisodeInfo& info = env.info();
   r.collision = info.collision;
   r.collision_kind = info.collision_kind;
+  r.diverged = info.diverged;
   r.timed_out = info.timed_out;
   r.laps_completed = info.laps;
   for (int i = 0; i < std::min(info.laps, kMaxLaps); ++i) r.lap_times.push_back(info.lap_times[static_cast<std::size_t>(i)]);
@@ -75,12 +77,13 @@ std::vector<TrialResult> RunPolicyTrials(const TrackModel& track, const PolicyMo
   if (o.trials < 1 || o.trials > 100000) throw Error("trials: --trials must be in [1, 100000]");
   const RacingEnvConfig config = PolicyRacingConfig(policy, where, o.laps, o.time_limit);
   std::vector<TrialResult> out;
+  RacingEnv env(track, config);
+  PolicyRunner runner(policy);
   for (int i = 0; i < o.trials; ++i) {
     Rng rng(DeriveSeed(o.seed, static_cast<std::uint64_t>(i)));
-    const RacingEnv probe(track, config);
-    const CarStart start = probe.DrawStart(&rng);
+    const CarStart start = env.DrawStart(&rng);
     const std::uint64_t noise = rng.NextU64();
-    TrialResult r = RunPolicyEpisode(track, policy, config, start, noise, o.deterministic, &rng, o.record_every);
+    TrialResult r = RunPolicyEpisode(&env, &runner, start, noise, o.deterministic, &rng, o.record_every);
     r.trial = i;
     out.push_back(std::move(r));
   }

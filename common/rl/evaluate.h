@@ -30,6 +30,7 @@ struct TrialResult {
   bool success = false;
   bool collision = false;
   CollisionKind collision_kind = CollisionKind::kNone;
+  bool diverged = false;  // the dynamics spun up (racing_env.h), counted as a collision
   bool timed_out = false;
   int laps_completed = 0;
   std::vector<double> lap_times;
@@ -50,10 +51,10 @@ struct TrialSummary {
 // The start of trial `trial` on a track (for the policy and for any other agent of a table).
 CarStart TrialStart(const TrackModel& track, const RacingEnvConfig& config, std::uint64_t seed, int trial);
 
-// One episode of the policy from `start` (LiDAR noise from noise_seed; rng for sampled actions).
-TrialResult RunPolicyEpisode(const TrackModel& track, const PolicyModel& policy, const RacingEnvConfig& config,
-                             const CarStart& start, std::uint64_t noise_seed, bool deterministic, Rng* rng,
-                             int record_every);
+// One episode of the policy (runner) in env from `start` (LiDAR noise from noise_seed; rng for
+// sampled actions).
+TrialResult RunPolicyEpisode(RacingEnv* env, PolicyRunner* runner, const CarStart& start, std::uint64_t noise_seed,
+                             bool deterministic, Rng* rng, int record_every);
 
 // The policy's env description as a racing config (one-line error naming `where` otherwise),
 // with laps / time_limit overridden where the options give them.

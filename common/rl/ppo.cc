@@ -116,6 +116,15 @@ PpoConfig PpoConfig::CleanRlContinuous() {
   return c;
 }
 
+PpoConfig PpoConfig::PaperRacing(bool continuous) {
+  PpoConfig c = continuous ? CleanRlContinuous() : CleanRlDiscrete();
+  c.total_steps = 1000000;
+  c.num_envs = 7;
+  c.num_steps = 1000;
+  c.num_minibatches = continuous ? 35 : 4;
+  return c;
+}
+
 // One environment's acting state: everything a rollout of this env touches, so that envs roll
 // out in parallel without sharing.
 struct PpoTrainer::EnvSlot {

@@ -85,6 +85,12 @@ struct PpoConfig {
   // CleanRL ppo_continuous_action.py's defaults (1 env x 2048 steps, 1M steps, lr 3e-4, 10
   // epochs, 32 minibatches, entropy 0, observation and reward normalization).
   static PpoConfig CleanRlContinuous();
+  // The paper's settings for the racing env (issue 15): 1M steps, 7,000 steps between updates
+  // (7 envs x 1000 steps), γ 0.99, λ 0.95, clip 0.2, vf 0.5, max grad norm 0.5; continuous: lr
+  // 3e-4, 10 epochs, entropy 0 and CleanRL's continuous wrappers; discrete: lr 2.5e-4, 4 epochs,
+  // entropy 0.01. Minibatches: CleanRL's count where it divides 7,000 (discrete: 4 of 1,750),
+  // else the nearest divisor (continuous: 35 of 200 for CleanRL's 32).
+  static PpoConfig PaperRacing(bool continuous);
 };
 
 struct EpisodeRecord {

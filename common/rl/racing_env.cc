@@ -23,6 +23,15 @@ WorldOptions WorldFor(const RacingEnvConfig& c) {
   return w;
 }
 
+// The single-track model spinning up (yaw rate or slip beyond anything a car survives): see
+// racing_env.h.
+bool Diverged(const VehicleState& x) {
+  for (double v : x) {
+    if (!std::isfinite(v)) return true;
+  }
+  return std::fabs(x[kPsiDot]) > 50.0 || std::fabs(x[kBeta]) > 3.0;
+}
+
 }  // namespace
 
 const char* RacingModeName(RacingMode m) { return m == RacingMode::kContinuous ? "continuous" : "discrete"; }
@@ -147,6 +156,17 @@ CarStart RacingEnv::DrawStart(Rng* rng) const {
               "' keeps 0.1 m from the walls (move 'start_s' or shrink the start ranges)");
 }
 
+CarStart RacingEnv::StartAt(double s, double d) const {
+  const double len = start_line_.length();
+  s = std::fmod(std::fmod(s, len) + len, len);
+  CarStart c;
+  start_line_.PointAt(s, &c.x, &c.y);
+  c.yaw = start_line_.HeadingAt(s);
+  c.x -= std::sin(c.yaw) * d;
+  c.y += std::cos(c.yaw) * d;
+  return c;
+}
+
 void RacingEnv::Reset(std::span<float> obs) {
   const CarStart start = DrawStart(&rng_);
   ResetAt(start, rng_.NextU64(), obs);
@@ -169,7 +189,8 @@ CarCommand RacingEnv::Command(int index, std::span<const float> values) const {
     const double a0 = std::clamp(static_cast<double>(values[0]), -1.0, 1.0);
     const double a1 = std::clamp(static_cast<double>(values[1]), -1.0, 1.0);
     cmd.steer = 0.5 * (vehicle_.s_max + vehicle_.s_min) + 0.5 * (vehicle_.s_max - vehicle_.s_min) * a0;
-    cmd.speed = 0.5 * (vehicle_.v_max + vehicle_.v_min) + 0.5 * (vehicle_.v_max - vehicle_.v_min) * a1;
+    const double v_lo = std::max(0.0, vehicle_.v_min);
+    cmd.speed = 0.5 * (vehicle_.v_max + v_lo) + 0.5 * (vehicle_.v_max - v_lo) * a1;
   }
   return cmd;
 }
@@ -183,6 +204,11 @@ StepResult RacingEnv::Step(int index, std::span<const float> values, std::span<f
     if (ev.lap_completed[0] && info_.laps < kMaxLaps) info_.lap_times[static_cast<std::size_t>(info_.laps)] = c.last_lap_time;
     info_.laps = c.laps;
     info_.max_speed = std::max(info_.max_speed, c.x[kV]);
+    if (Diverged(c.x)) {
+      info_.diverged = true;
+      info_.collision = true;  // a failure like a crash (see racing_env.h)
+      break;
+    }
     if (c.collision != CollisionKind::kNone) {
       info_.collision = true;
       info_.collision_kind = c.collision;

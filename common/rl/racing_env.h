@@ -9,17 +9,22 @@
 // inputs) and the scan 13x smaller.
 //
 // Actions (the vehicle's command: target steering angle and speed, held for one step):
-//  * continuous: a ∈ [−1, 1]² mapped affinely onto [s_min, s_max] x [v_min, v_max] (±0.4189 rad,
-//    −5..20 m/s): the unit box of the MuJoCo tasks that CleanRL's ppo_continuous_action.py is
-//    tuned on, so its initial std of 1 means the same there and here;
+//  * continuous: a ∈ [−1, 1]² mapped affinely onto [s_min, s_max] x [max(0, v_min), v_max]
+//    (±0.4189 rad, 0..20 m/s): the unit box of the MuJoCo tasks that CleanRL's
+//    ppo_continuous_action.py is tuned on, so its initial std of 1 means the same there and here.
+//    Not reverse (v_min = −5 m/s): backwards above 0.5 m/s the simulator's single-track model
+//    (as the gym's) is unstable — measured: the yaw rate grows ×3 per 0.01 s to 10⁴ rad/s, the yaw
+//    to ∞, and the collision check then reads outside the map;
 //  * discrete: steer {0.3, −0.3, 0.0} rad at 5.0 m/s.
 // One step = action_repeat simulator steps of world_dt (default 5 x 0.01 s = 0.05 s, 20 Hz:
 // twice the lattice planner's replanning rate; a lap of Spielberg is ~1,350 steps at 5 m/s).
 //
 // Reward: step_reward (0.01) for every step without collision; on completing `laps` (2) laps
 // without collision, + finish_reward (40) − lap_time_penalty (0.1 per s) · the laps' total time;
-// a collision ends the episode (terminated, that step rewards 0); the time limit (default laps ·
-// line length / 2 m/s + 10 s, as `gtos sim`) truncates it.
+// a collision ends the episode (terminated, that step rewards 0), and so does a divergence of the
+// dynamics (|yaw rate| > 50 rad/s, |slip| > 3 rad or a non-finite state: a spin no car survives,
+// counted as a crash); the time limit (default laps · line length / 2 m/s + 10 s, as `gtos sim`)
+// truncates it.
 //
 // Starts: on the race line as `gtos sim` drives it (solo_laps.h DriveLine: the track's race line
 // moved to start_clearance = 0.45 m from the walls where it passes closer: the shipped lines
@@ -82,8 +87,9 @@ inline constexpr int kMaxLaps = 16;
 struct RacingEpisodeInfo {
   int laps = 0;
   std::array<double, kMaxLaps> lap_times{};
-  bool collision = false;
+  bool collision = false;  // a wall or car, or a divergence
   CollisionKind collision_kind = CollisionKind::kNone;
+  bool diverged = false;
   bool finished = false;   // `laps` laps without collision
   bool timed_out = false;
   double time = 0.0;       // simulated s
@@ -105,6 +111,9 @@ class RacingEnv final : public Env {
 
   // A start drawn as Reset draws it.
   CarStart DrawStart(Rng* rng) const;
+  // The start at arc length s of the start line, d to its left, on its heading, standing
+  // (unperturbed; `gtos sim --policy`). Throws gtos::Error when it touches a wall.
+  CarStart StartAt(double s, double d) const;
   // Starts an episode at a given pose with the given LiDAR noise seed.
   void ResetAt(const CarStart& start, std::uint64_t noise_seed, std::span<float> obs);
   // The simulator command of an action.

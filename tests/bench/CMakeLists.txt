@@ -23,3 +23,7 @@ gtos_bench(nn_bench gtos_nn gtos_core)
 if(TARGET nn_bench)
   target_compile_options(nn_bench PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})  # see common/opt
 endif()
+gtos_bench(rl_bench gtos_rl gtos_core)
+if(TARGET rl_bench)
+  target_compile_options(rl_bench PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
+endif()

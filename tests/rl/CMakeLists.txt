@@ -12,3 +12,13 @@ gtest_discover_tests(rl_oracle_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 
 # Its own binary: it replaces malloc and the global operator new.
 gtos_test(rl_alloc_test SOURCES alloc_test.cc LIBS gtos_rl)
 target_compile_options(rl_alloc_test PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
+# gtos-trainer ppo / ppo-eval (and gtos sim --policy when gtos is built) end to end.
+if(TARGET gtos-trainer)
+  gtos_test(rl_cli_test SOURCES ppo_cli_test.cc LIBS gtos_rl)
+  target_compile_definitions(rl_cli_test PRIVATE GTOS_TRAINER_BIN="$<TARGET_FILE:gtos-trainer>")
+  add_dependencies(rl_cli_test gtos-trainer)
+  if(TARGET gtos)
+    target_compile_definitions(rl_cli_test PRIVATE GTOS_BIN="$<TARGET_FILE:gtos>")
+    add_dependencies(rl_cli_test gtos)
+  endif()
+endif()

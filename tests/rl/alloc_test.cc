@@ -78,7 +78,7 @@ TEST(RlAllocation, RacingRolloutsAndUpdatesAllocateNothing) {
     RacingEnvConfig ec;
     ec.mode = mode;
     ec.time_limit = 2.0;  // 40 steps
-    PpoConfig c = mode == RacingMode::kDiscrete ? PpoConfig::CleanRlDiscrete() : PpoConfig::CleanRlContinuous();
+    PpoConfig c = PpoConfig::PaperRacing(mode == RacingMode::kContinuous);
     c.num_envs = 3;
     c.num_steps = 100;
     c.num_minibatches = 4;

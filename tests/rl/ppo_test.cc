@@ -171,10 +171,36 @@ TEST(PpoConfig, ErrorsNameTheFlag) {
   EXPECT_EQ(PpoConfig{}.num_iterations(), 976);  // CleanRL: 500000 // 512
 }
 
-// PointEnv's optimum walks to 0 (about −0.6 per episode from |x| = 1, −2.2 on average from
-// U(−1, 1) starting points... measured −0.2 to −0.3 for the trained policy); standing still
-// scores −Σ x0² · 20 ≈ −6.7 on average and a random policy about −7. 30k steps of CleanRL's
-// continuous PPO get the mean of the last 50 episodes above −1.
+// The paper's racing settings (issue 15).
+TEST(PpoConfig, PaperRacingSettings) {
+  const PpoConfig c = PpoConfig::PaperRacing(true), d = PpoConfig::PaperRacing(false);
+  for (const PpoConfig* p : {&c, &d}) {
+    EXPECT_EQ(p->batch_size(), 7000);
+    EXPECT_EQ(p->num_iterations(), 142);  // 994,000 steps, CleanRL's floor
+    EXPECT_EQ(p->gamma, 0.99);
+    EXPECT_EQ(p->gae_lambda, 0.95);
+    EXPECT_EQ(p->clip_coef, 0.2);
+    EXPECT_EQ(p->vf_coef, 0.5);
+    EXPECT_EQ(p->max_grad_norm, 0.5);
+    EXPECT_TRUE(p->anneal_lr);
+    EXPECT_NO_THROW(p->Validate());
+  }
+  EXPECT_EQ(c.lr, 3e-4);
+  EXPECT_EQ(c.update_epochs, 10);
+  EXPECT_EQ(c.ent_coef, 0.0);
+  EXPECT_EQ(c.minibatch_size(), 200);
+  EXPECT_TRUE(c.norm_obs && c.norm_reward);
+  EXPECT_EQ(d.lr, 2.5e-4);
+  EXPECT_EQ(d.update_epochs, 4);
+  EXPECT_EQ(d.ent_coef, 0.01);
+  EXPECT_EQ(d.minibatch_size(), 1750);
+  EXPECT_FALSE(d.norm_obs || d.norm_reward);
+}
+
+// PointEnv's optimum walks straight to 0: −Σ_k max(|x0| − 0.1k, 0)², −0.68 on average over
+// x0 ~ U(−1, 1); standing still scores −20 x0², −6.7 on average, and the initial policy (std 1,
+// clipped) about as badly. 30k steps of CleanRL's continuous PPO get the mean of the last 50
+// episodes above −1 (and the first 50 are below −4).
 TEST(Ppo, ContinuousPolicyLearnsToReachTheOrigin) {
   PpoConfig c = PpoConfig::CleanRlContinuous();
   c.num_envs = 4;

@@ -49,11 +49,11 @@ TEST(RacingEnv, ActionsMapOntoTheVehicleCommand) {
   EXPECT_FALSE(cont.action_space().discrete);
   const std::vector<float> lo{-1, -1}, mid{0, 0}, hi{1, 1};
   EXPECT_DOUBLE_EQ(cont.Command(0, lo).steer, -0.4189);
-  EXPECT_DOUBLE_EQ(cont.Command(0, lo).speed, -5.0);
+  EXPECT_DOUBLE_EQ(cont.Command(0, lo).speed, 0.0);  // no reverse: see racing_env.h
   EXPECT_DOUBLE_EQ(cont.Command(0, hi).steer, 0.4189);
   EXPECT_DOUBLE_EQ(cont.Command(0, hi).speed, 20.0);
   EXPECT_DOUBLE_EQ(cont.Command(0, mid).steer, 0.0);
-  EXPECT_DOUBLE_EQ(cont.Command(0, mid).speed, 7.5);
+  EXPECT_DOUBLE_EQ(cont.Command(0, mid).speed, 10.0);
   c.mode = RacingMode::kDiscrete;
   const RacingEnv disc(Spielberg(), c);
   EXPECT_EQ(disc.action_space().n, 3);
@@ -113,7 +113,7 @@ TEST(RacingEnv, FinishingTheLapsPaysTheBonusLessTheTimePenalty) {
   for (; steps < 5000; ++steps) {
     const CarCommand cmd = pursuit.Act(env.world().state().cars[0].x, &mem);
     a[0] = static_cast<float>(cmd.steer / 0.4189);
-    a[1] = static_cast<float>((cmd.speed - 7.5) / 12.5);
+    a[1] = static_cast<float>((cmd.speed - 10.0) / 10.0);
     r = env.Step(0, a, obs);
     total += r.reward;
     if (r.terminated || r.truncated) break;
@@ -127,6 +127,30 @@ TEST(RacingEnv, FinishingTheLapsPaysTheBonusLessTheTimePenalty) {
   EXPECT_NEAR(r.reward, 0.01 + 40.0 - 0.1 * lap, 1e-12);
   // The episode lasted ceil(lap / 0.05) steps (the lap ends inside the last one).
   EXPECT_EQ(steps + 1, static_cast<int>(std::ceil(lap / 0.05 - 1e-9)));
+}
+
+// Reversing at 5 m/s with full steering spins the single-track model up (racing_env.h): the
+// episode ends as a failure instead of the state running to infinity.
+TEST(RacingEnv, ADivergingSpinEndsTheEpisode) {
+  RacingEnvConfig c;
+  c.mode = RacingMode::kDiscrete;
+  c.discrete_speed = -5.0;
+  RacingEnv env(Spielberg(), c);
+  env.Seed(1);
+  std::vector<float> obs(84);
+  env.Reset(obs);
+  StepResult r;
+  int steps = 0;
+  for (; steps < 400; ++steps) {
+    r = env.Step(steps / 6 % 2, {}, obs);
+    if (r.terminated || r.truncated) break;
+  }
+  EXPECT_TRUE(r.terminated);
+  EXPECT_TRUE(env.info().collision);
+  EXPECT_TRUE(env.info().diverged);  // within 0.1 s (measured: ψ̇ 142 rad/s in the second step)
+  EXPECT_LE(steps, 1);
+  const VehicleState& x = env.world().state().cars[0].x;
+  for (double v : x) EXPECT_TRUE(std::isfinite(v));
 }
 
 TEST(RacingEnv, TheTimeLimitTruncates) {
