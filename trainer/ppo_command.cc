@@ -188,6 +188,7 @@ int PpoMain(int argc, char** argv) {
   std::optional<double> lr, ent_coef;
   std::optional<std::vector<int>> hidden;
   bool quiet = false, bootstrap = false;
+  std::optional<double> speed_min, speed_max, time_limit;
   EvalSpec eval;
   app.add_option("--env", env_name, "racing (the F1TENTH env of --track) or cartpole")
       ->check(CLI::IsMember({"racing", "cartpole"}))
@@ -208,6 +209,9 @@ int PpoMain(int argc, char** argv) {
   app.add_option("--lr", lr, "Initial learning rate (annealed linearly to 0)");
   app.add_option("--ent-coef", ent_coef, "Entropy coefficient");
   app.add_option("--hidden", hidden, "Hidden layer widths of both networks (default 64 64)");
+  app.add_option("--speed-min", speed_min, "Racing, continuous: lowest speed command (m/s; default 0, a variant)");
+  app.add_option("--speed-max", speed_max, "Racing, continuous: highest speed command (m/s; default the vehicle's 20)");
+  app.add_option("--time-limit", time_limit, "Racing: episode and success time limit (s; default laps * length / 2 m/s + 10 s)");
   app.add_flag("--bootstrap-truncation", bootstrap, "Bootstrap episodes cut by the time limit with V(final observation) "
                "(CleanRL does not)");
   AddEvalOptions(&app, &eval, "After training, run the Table 1 trials of the policy on this track (repeatable; racing only)");
@@ -240,6 +244,14 @@ int PpoMain(int argc, char** argv) {
     std::unique_ptr<TrackModel> track;
     rl::RacingEnvConfig env_cfg;
     env_cfg.mode = mode;
+    if (speed_min) env_cfg.speed_min = *speed_min;
+    if (speed_max) env_cfg.speed_max = *speed_max;
+    if (time_limit) env_cfg.time_limit = *time_limit;
+    try {
+      env_cfg.Validate();
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()) + " (--speed-min, --speed-max, --time-limit)");
+    }
     rl::EnvFactory factory;
     if (cartpole) {
       factory = [](int) { return std::make_unique<rl::CartPole>(); };

@@ -60,6 +60,7 @@ void RacingEnvConfig::Validate() const {
     if (!(std::fabs(s) <= 1.0)) bad("'discrete_steer' angles must be within ±1 rad");
   }
   if (!(discrete_speed >= -20.0 && discrete_speed <= 30.0)) bad("'discrete_speed' must be in [-20, 30] m/s");
+  if (!(speed_min >= 0.0 && speed_min < speed_max && speed_max <= 30.0)) bad("speeds: need 0 <= 'speed_min' < 'speed_max' <= 30 m/s");
   if (!(start_s_range >= 0.0 && start_d_range >= 0.0 && start_yaw_range >= 0.0 && std::isfinite(start_s)) ||
       start_d_range > 1.0 || start_yaw_range > 1.0) {
     bad("start ranges must be >= 0 ('start_d_range' <= 1 m, 'start_yaw_range' <= 1 rad)");
@@ -83,6 +84,8 @@ nlohmann::json RacingEnvConfig::ToJson() const {
           {"lap_time_penalty", lap_time_penalty},
           {"discrete_steer", discrete_steer},
           {"discrete_speed", discrete_speed},
+          {"speed_min", speed_min},
+          {"speed_max", speed_max},
           {"start_s", start_s},
           {"start_s_range", start_s_range},
           {"start_d_range", start_d_range},
@@ -111,6 +114,8 @@ RacingEnvConfig RacingEnvConfig::FromJson(const nlohmann::json& j, const std::st
     c.lap_time_penalty = j.at("lap_time_penalty").get<double>();
     c.discrete_steer = j.at("discrete_steer").get<std::vector<double>>();
     c.discrete_speed = j.at("discrete_speed").get<double>();
+    c.speed_min = j.at("speed_min").get<double>();
+    c.speed_max = j.at("speed_max").get<double>();
     c.start_s = j.at("start_s").get<double>();
     c.start_s_range = j.at("start_s_range").get<double>();
     c.start_d_range = j.at("start_d_range").get<double>();
@@ -134,6 +139,9 @@ RacingEnv::RacingEnv(const TrackModel& track, const RacingEnvConfig& config, con
     space_.high = {1.0f, 1.0f};
   }
   time_limit_ = config_.TimeLimit(track);
+  speed_lo_ = std::max({0.0, vehicle_.v_min, config_.speed_min});
+  speed_hi_ = std::min(vehicle_.v_max, config_.speed_max);
+  if (!(speed_lo_ < speed_hi_)) throw Error("racing env: the speed range is empty within the vehicle's limits");
   start_line_ = DriveLine(track, vehicle_, VelocityProfileOptions{8.0, 0.8}, config_.start_clearance).line;
 }
 
@@ -189,8 +197,7 @@ CarCommand RacingEnv::Command(int index, std::span<const float> values) const {
     const double a0 = std::clamp(static_cast<double>(values[0]), -1.0, 1.0);
     const double a1 = std::clamp(static_cast<double>(values[1]), -1.0, 1.0);
     cmd.steer = 0.5 * (vehicle_.s_max + vehicle_.s_min) + 0.5 * (vehicle_.s_max - vehicle_.s_min) * a0;
-    const double v_lo = std::max(0.0, vehicle_.v_min);
-    cmd.speed = 0.5 * (vehicle_.v_max + v_lo) + 0.5 * (vehicle_.v_max - v_lo) * a1;
+    cmd.speed = 0.5 * (speed_hi_ + speed_lo_) + 0.5 * (speed_hi_ - speed_lo_) * a1;
   }
   return cmd;
 }

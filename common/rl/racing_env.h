@@ -9,8 +9,8 @@
 // inputs) and the scan 13x smaller.
 //
 // Actions (the vehicle's command: target steering angle and speed, held for one step):
-//  * continuous: a ∈ [−1, 1]² mapped affinely onto [s_min, s_max] x [max(0, v_min), v_max]
-//    (±0.4189 rad, 0..20 m/s): the unit box of the MuJoCo tasks that CleanRL's
+//  * continuous: a ∈ [−1, 1]² mapped affinely onto [s_min, s_max] x [speed_min, speed_max]
+//    (±0.4189 rad, 0..20 m/s = [max(0, v_min), v_max]): the unit box of the MuJoCo tasks that CleanRL's
 //    ppo_continuous_action.py is tuned on, so its initial std of 1 means the same there and here.
 //    Not reverse (v_min = −5 m/s): backwards above 0.5 m/s the simulator's single-track model
 //    (as the gym's) is unstable — measured: the yaw rate grows ×3 per 0.01 s to 10⁴ rad/s, the yaw
@@ -65,6 +65,10 @@ struct RacingEnvConfig {
   double lap_time_penalty = 0.1;  // per second of the laps' total time
   std::vector<double> discrete_steer{0.3, -0.3, 0.0};
   double discrete_speed = 5.0;
+  // The continuous speed range, clamped to [max(0, v_min), v_max] of the vehicle; the defaults
+  // are that whole range (a variant may raise speed_min: a car that cannot stop).
+  double speed_min = 0.0;
+  double speed_max = 20.0;
   double start_s = 0.0;
   double start_s_range = 1.0;
   double start_d_range = 0.15;
@@ -136,6 +140,7 @@ class RacingEnv final : public Env {
   ActionSpace space_;
   Rng rng_;
   double time_limit_ = 0.0;
+  double speed_lo_ = 0.0, speed_hi_ = 0.0;
   RacingEpisodeInfo info_;
 };
 

@@ -54,6 +54,13 @@ TEST(RacingEnv, ActionsMapOntoTheVehicleCommand) {
   EXPECT_DOUBLE_EQ(cont.Command(0, hi).speed, 20.0);
   EXPECT_DOUBLE_EQ(cont.Command(0, mid).steer, 0.0);
   EXPECT_DOUBLE_EQ(cont.Command(0, mid).speed, 10.0);
+  RacingEnvConfig v = c;  // a variant's narrower speed range
+  v.speed_min = 2.0;
+  v.speed_max = 8.0;
+  const RacingEnv narrow(Spielberg(), v);
+  EXPECT_DOUBLE_EQ(narrow.Command(0, lo).speed, 2.0);
+  EXPECT_DOUBLE_EQ(narrow.Command(0, mid).speed, 5.0);
+  EXPECT_DOUBLE_EQ(narrow.Command(0, hi).speed, 8.0);
   c.mode = RacingMode::kDiscrete;
   const RacingEnv disc(Spielberg(), c);
   EXPECT_EQ(disc.action_space().n, 3);
