@@ -114,8 +114,8 @@ RacingEnvConfig RacingEnvConfig::FromJson(const nlohmann::json& j, const std::st
     c.lap_time_penalty = j.at("lap_time_penalty").get<double>();
     c.discrete_steer = j.at("discrete_steer").get<std::vector<double>>();
     c.discrete_speed = j.at("discrete_speed").get<double>();
-    c.speed_min = j.at("speed_min").get<double>();
-    c.speed_max = j.at("speed_max").get<double>();
+    c.speed_min = j.value("speed_min", 0.0);  // absent in the first policies: the vehicle's range
+    c.speed_max = j.value("speed_max", 20.0);
     c.start_s = j.at("start_s").get<double>();
     c.start_s_range = j.at("start_s_range").get<double>();
     c.start_d_range = j.at("start_d_range").get<double>();
