@@ -2,6 +2,10 @@
 # common/nn, GAE, the CleanRL normalizing wrappers, vectorized environments rolled out in
 # parallel, the policy file, CartPole-v1 (the oracle) and the F1TENTH racing environment on
 # common/sim, and the Table 1 trial protocol for a policy.
+if(NOT (TARGET gtos_nn AND TARGET gtos_io))
+  message(STATUS "gtos_rl: not built (needs the nn and io areas)")
+  return()
+endif()
 add_library(gtos_rl STATIC
   cartpole.cc
   evaluate.cc

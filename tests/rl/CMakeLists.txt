@@ -1,6 +1,9 @@
 # PPO (issue 15): GAE, loss gradients, orthogonal init and clipping, CartPole, the policy file,
 # the trainer's reproducibility, the racing environment; the allocation check in its own binary;
 # the CleanRL oracle (CartPole-v1, seeds 1-3, label "oracle").
+if(NOT TARGET gtos_rl)
+  return()
+endif()
 gtos_test(rl_test SOURCES gae_test.cc loss_grad_test.cc nn_ext_test.cc cartpole_test.cc policy_file_test.cc ppo_test.cc
           racing_env_test.cc LIBS gtos_rl gtos_control)
 target_compile_options(rl_test PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
