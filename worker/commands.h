@@ -39,5 +39,8 @@ struct SoloAgentResult {
 };
 SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_file, int laps,
                              double start_s, double time_limit, std::uint64_t seed);
+// The same with the Frenet-frame planner (`gtos sim --frenet`) on the demo's line.
+SoloAgentResult RunSoloFrenet(const TrackModel& track, int laps, double start_s, double time_limit,
+                              std::uint64_t seed, double speed_scale);
 
 }  // namespace gtos::cli

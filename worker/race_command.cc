@@ -8,6 +8,7 @@
 
 
 #include "common/core/error.h"
+#include "common/planner/frenet_planner.h"
 #include "common/planner/race_setup.h"
 #include "common/raceline/velocity_profile.h"
 #include "common/planner/rollout.h"
@@ -22,6 +23,10 @@ void LogToStderr(const std::string& msg) { std::fprintf(stderr, "gtos: %s\n", ms
 
 struct RaceArgs {
   std::string track, ego, opp, render, video;
+  std::string opp_planner = "lattice";  // lattice | frenet | pursuit
+  double opp_speed_scale = 1.0;         // frenet / pursuit: scale of their line's speed profile
+  double side_by_side = 0.0;            // > 0: both on the start line --ego-s, this far apart
+  bool ego_right = false;               // side by side: the ego on the right
   double duration = 8.0;
   bool json = false;
   double ego_s = 0.0, opp_s = 4.0, ego_d = 0.0, opp_d = 0.0, v0 = 3.0;
@@ -50,18 +55,60 @@ nlohmann::json CarJson(const CarOutcome& c) {
 
 int RunRace(const RaceArgs& a) {
   const TrackModel track = TrackModel::Load(a.track);
-  const AgentParams ego = LoadAgentParams(a.ego), opp = LoadAgentParams(a.opp);
+  if (a.opp_planner == "lattice" && a.opp.empty()) throw Error("race: --opp AGENT.yaml is needed with --opp-planner lattice");
+  const AgentParams ego = LoadAgentParams(a.ego), opp = a.opp.empty() ? AgentParams{} : LoadAgentParams(a.opp);
   const VehicleParams vehicle;
   const RaceLine line = PlannerLine(track, vehicle);
   const SpiralLut& lut = SharedSpiralLut({}, &LogToStderr);
   Race race(track, line, lut, vehicle);
-  const CarStart starts[2] = {Race::OnLine(line, a.ego_s, a.ego_d, a.v0), Race::OnLine(line, a.opp_s, a.opp_d, a.v0)};
+  double ego_s = a.ego_s, opp_s = a.opp_s, ego_d = a.ego_d, opp_d = a.opp_d;
+  if (a.side_by_side > 0.0) {
+    // Side by side on the start line: the corridor across the line at ego_s (cells at least
+    // 0.25 m from a wall), the cars `side_by_side` apart around its middle.
+    auto free_to = [&](double sign) {
+      double d = 0.0;
+      for (; d < 5.0; d += 0.02) {
+        const CarStart c = Race::OnLine(line, ego_s, sign * (d + 0.02), 0.0);
+        if (!track.InCorridor(c.x, c.y) || track.WallDistance(c.x, c.y) < 0.25) break;
+      }
+      return sign * d;
+    };
+    const double left = free_to(1.0), right = free_to(-1.0);
+    if (left - right < a.side_by_side) {
+      throw Error("race: the corridor at s = " + std::to_string(ego_s) + " m is " + std::to_string(left - right + 0.5) +
+                  " m wide, too narrow for --side-by-side " + std::to_string(a.side_by_side));
+    }
+    const double mid = 0.5 * (left + right), half = 0.5 * a.side_by_side;
+    opp_s = ego_s;
+    ego_d = a.ego_right ? mid - half : mid + half;
+    opp_d = a.ego_right ? mid + half : mid - half;
+  }
+  const CarStart starts[2] = {Race::OnLine(line, ego_s, ego_d, a.v0), Race::OnLine(line, opp_s, opp_d, a.v0)};
   const RaceSnapshot start = race.Start(starts, a.seed);
   RolloutConfig cfg;
   cfg.duration = a.duration;
   cfg.lidar_hz = a.lidar_hz;
   cfg.tau_max = a.tau_max;
   cfg.record_every = 2;
+  // An opponent of another kind (--opp-planner), on the pure-pursuit demo's line (the race
+  // stage's unseen opponents): the Frenet planner, which sees the ego, or pure pursuit, blind to it.
+  const RaceLine other_line = a.opp_planner == "lattice" ? RaceLine{} : FrenetLine(track, vehicle);
+  std::unique_ptr<FrenetPlanner> frenet;
+  std::unique_ptr<PurePursuit> pursuit;
+  if (a.opp_planner == "frenet") {
+    FrenetConfig fc;
+    fc.speed_scale = a.opp_speed_scale;
+    frenet = std::make_unique<FrenetPlanner>(track, other_line, vehicle, fc);
+    cfg.frenet[1] = frenet.get();
+  } else if (a.opp_planner == "pursuit") {
+    PurePursuitConfig pp;
+    pp.model = true;
+    pp.vehicle = vehicle;
+    pp.delay = vehicle.steer_delay_steps * WorldOptions{}.dt;
+    pp.speed_scale = a.opp_speed_scale;
+    pursuit = std::make_unique<PurePursuit>(other_line, pp);
+    cfg.pursuit[1] = pursuit.get();
+  }
   const AgentParams agents[2] = {ego, opp};
   std::unique_ptr<RaceVideoWriter> video;
   StepObserver observer;
@@ -94,6 +141,8 @@ int RunRace(const RaceArgs& a) {
   }
   nlohmann::json j;
   j["track"] = track.name();
+  j["opp_planner"] = a.opp_planner;
+  j["start"] = {{"ego_s", ego_s}, {"ego_d", ego_d}, {"opp_s", opp_s}, {"opp_d", opp_d}};
   j["duration_s"] = r.time;
   j["ego"] = CarJson(r.cars[0]);
   j["opp"] = CarJson(r.cars[1]);
@@ -113,11 +162,20 @@ std::function<int()> RegisterRace(CLI::App* app) {
   auto a = std::make_shared<RaceArgs>();
   app->add_option("--track", a->track, "Track folder in the F1TENTH format")->required();
   app->add_option("--ego", a->ego, "Agent YAML of the ego car (gamma, w_mc, w_al, w_hys, w_do, w_co, w_v1, w_v2)")->required();
-  app->add_option("--opp", a->opp, "Agent YAML of the opponent")->required();
+  app->add_option("--opp", a->opp, "Agent YAML of the opponent (with --opp-planner lattice)");
+  app->add_option("--opp-planner", a->opp_planner, "The opponent's planner: lattice (an agent YAML, --opp), "
+                  "frenet (the Frenet-frame sampling planner, which sees the ego) or pursuit (pure pursuit, "
+                  "blind to the ego); frenet and pursuit follow the demo's line")
+      ->check(CLI::IsMember({"lattice", "frenet", "pursuit"}))->capture_default_str();
+  app->add_option("--opp-speed-scale", a->opp_speed_scale, "frenet / pursuit opponent: scale of its line's speed profile")
+      ->check(CLI::Range(0.1, 1.5))->capture_default_str();
   app->add_option("--duration", a->duration, "Race length (s)")->capture_default_str();
   app->add_flag("--json", a->json, "Print one JSON object: per car progress_m, collision, f_agg, f_res; overtakes");
   app->add_option("--render", a->render, "PNG of both paths on the map");
   app->add_option("--video", a->video, "MJPG AVI of the race (map, cars, chosen paths, candidates faint)");
+  app->add_option("--side-by-side", a->side_by_side, "Start both cars on the start line --ego-s, this far "
+                  "apart (m, centre to centre) around the middle of the corridor (--ego-d/--opp-s/--opp-d ignored)");
+  app->add_flag("--ego-right", a->ego_right, "Side by side: the ego on the right (default: on the left)");
   app->add_option("--ego-s", a->ego_s, "Ego start: arc length on the planner line (m)")->capture_default_str();
   app->add_option("--opp-s", a->opp_s, "Opponent start: arc length (m)")->capture_default_str();
   app->add_option("--ego-d", a->ego_d, "Ego start: lateral offset, + left (m)")->capture_default_str();
@@ -144,6 +202,43 @@ SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_f
   cfg.record_every = 2;
   cfg.lidar_hz = 0.5;  // f_res is not needed here; keep scans rare
   const RolloutResult r = race.Run(snap, std::span<const AgentParams>(&agent, 1), cfg);
+  SoloAgentResult out;
+  out.lap_times = r.cars[0].lap_times;
+  out.laps_completed = static_cast<int>(r.cars[0].lap_times.size());
+  out.collision = r.cars[0].collision;
+  out.collision_kind = r.cars[0].collision_kind;
+  out.collision_time = r.cars[0].collision_time;
+  out.time = r.time;
+  out.progress = r.cars[0].progress;
+  for (const PoseSample& p : r.trajectories[0]) {
+    out.path_x.push_back(p.x);
+    out.path_y.push_back(p.y);
+    out.path_v.push_back(p.v);
+    out.max_speed = std::max(out.max_speed, p.v);
+  }
+  out.line_profile_lap_time = ProfileLapTime(line);
+  return out;
+}
+
+SoloAgentResult RunSoloFrenet(const TrackModel& track, int laps, double start_s, double time_limit,
+                              std::uint64_t seed, double speed_scale) {
+  const VehicleParams vehicle;
+  const RaceLine line = FrenetLine(track, vehicle);
+  FrenetConfig fc;
+  fc.speed_scale = speed_scale;
+  const FrenetPlanner planner(track, line, vehicle, fc);
+  const SpiralLut& lut = SharedSpiralLut({}, &LogToStderr);
+  Race race(track, line, lut, vehicle);
+  const CarStart start = Race::OnLine(line, start_s, 0.0, 0.0);
+  const RaceSnapshot snap = race.Start(std::span<const CarStart>(&start, 1), seed);
+  RolloutConfig cfg;
+  cfg.duration = time_limit > 0.0 ? time_limit : laps * track.length() / 2.0 + 10.0;
+  cfg.stop_after_laps = laps;
+  cfg.record_every = 2;
+  cfg.lidar_hz = 0.5;
+  cfg.frenet[0] = &planner;
+  const AgentParams unused;
+  const RolloutResult r = race.Run(snap, std::span<const AgentParams>(&unused, 1), cfg);
   SoloAgentResult out;
   out.lap_times = r.cars[0].lap_times;
   out.laps_completed = static_cast<int>(r.cars[0].lap_times.size());

@@ -24,8 +24,14 @@ void RaceVideoWriter::Frame(const World& world, const RaceSnapshot& snap, const 
   const Rgb colors[2] = {{220, 40, 40}, {40, 90, 220}};
   for (int i = 0; i < world.state().num_cars; ++i) {
     const PlannerMemory& m = snap.planners[i];
-    canvas.DrawPolyline(std::vector<double>(m.px.begin(), m.px.end()),
-                        std::vector<double>(m.py.begin(), m.py.end()), colors[i], 2, false);
+    const FrenetMemory& f = snap.frenet[i];  // a car driven by the Frenet planner: its trajectory
+    if (f.has_plan) {
+      canvas.DrawPolyline(std::vector<double>(f.px.begin(), f.px.end()),
+                          std::vector<double>(f.py.begin(), f.py.end()), colors[i], 2, false);
+    } else {
+      canvas.DrawPolyline(std::vector<double>(m.px.begin(), m.px.end()),
+                          std::vector<double>(m.py.begin(), m.py.end()), colors[i], 2, false);
+    }
     const VehicleState& s = world.state().cars[i].x;
     canvas.DrawMarker(s[kX], s[kY], colors[i], 5);
   }

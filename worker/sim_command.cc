@@ -21,6 +21,7 @@ struct SimArgs {
   std::string render;
   std::string vehicle;
   std::string agent;
+  bool frenet = false;             // drive with the Frenet-frame planner
   std::string raceline;            // drive this TUM-format line instead of the shipped one
   bool optimize_raceline = false;  // drive GTOS's minimum-curvature line
   double start_s = 0.0;
@@ -35,26 +36,29 @@ struct SimArgs {
 
 int RunSimAgent(const SimArgs& a) {
   const TrackModel track = TrackModel::Load(a.track);
-  if (!a.vehicle.empty()) throw Error("sim: --vehicle is not supported together with --agent yet");
+  if (!a.vehicle.empty()) throw Error("sim: --vehicle is not supported together with --agent or --frenet yet");
   if (!a.raceline.empty() || a.optimize_raceline) {
-    throw Error("sim: --agent plans around the track's race line; --raceline/--optimize-raceline are not supported with it yet");
+    throw Error("sim: --agent and --frenet plan around the track's race line; --raceline/--optimize-raceline are not supported with them yet");
   }
-  const SoloAgentResult r = RunSoloAgent(track, a.agent, a.laps, a.start_s, a.time_limit, a.seed);
+  if (a.frenet && !a.agent.empty()) throw Error("sim: give --agent FILE or --frenet, not both");
+  const char* driver = a.frenet ? "frenet planner" : "lattice planner";
+  const SoloAgentResult r = a.frenet ? RunSoloFrenet(track, a.laps, a.start_s, a.time_limit, a.seed, a.speed_scale)
+                                     : RunSoloAgent(track, a.agent, a.laps, a.start_s, a.time_limit, a.seed);
   if (!a.render.empty()) {
     MapCanvas canvas(track);
     canvas.DrawPolyline(track.reference().x(), track.reference().y(), {120, 120, 255}, 1, true);
     canvas.DrawLegendEntry("race line", {120, 120, 255}, 0);
     canvas.DrawColoredPath(r.path_x, r.path_y, r.path_v, 0.0, std::max(1.0, r.max_speed), "speed (m/s)");
     char buf[160];
-    std::snprintf(buf, sizeof(buf), "%s, lattice planner: %d/%d laps%s", track.name().c_str(), r.laps_completed,
+    std::snprintf(buf, sizeof(buf), "%s, %s: %d/%d laps%s", track.name().c_str(), driver, r.laps_completed,
                   a.laps, r.collision ? ", COLLISION" : "");
     canvas.DrawText(buf, 0);
     canvas.Save(a.render);
   }
   nlohmann::json j;
   j["track"] = track.name();
-  j["driver"] = "lattice planner";
-  j["agent"] = a.agent;
+  j["driver"] = driver;
+  if (!a.frenet) j["agent"] = a.agent;
   j["laps_requested"] = a.laps;
   j["laps_completed"] = r.laps_completed;
   j["lap_times_s"] = r.lap_times;
@@ -74,7 +78,7 @@ int RunSimAgent(const SimArgs& a) {
 }
 
 int RunSim(const SimArgs& a) {
-  if (!a.agent.empty()) return RunSimAgent(a);
+  if (!a.agent.empty() || a.frenet) return RunSimAgent(a);
   if (!a.raceline.empty() && a.optimize_raceline) {
     throw Error("sim: give --raceline FILE or --optimize-raceline, not both");
   }
@@ -173,6 +177,8 @@ std::function<int()> RegisterSim(CLI::App* app) {
   app->add_option("--render", a->render, "Write a PNG of the map, the race line and the driven path coloured by speed");
   app->add_option("--agent", a->agent, "Drive with the lattice planner and this agent YAML (gamma, w_mc, ..., w_v2) "
                   "instead of pure pursuit on the race line");
+  app->add_flag("--frenet", a->frenet, "Drive with the Frenet-frame sampling planner (quintic/quartic "
+                "polynomials, Werling et al. 2010) on the demo's line instead of pure pursuit");
   app->add_option("--vehicle", a->vehicle, "YAML of vehicle parameters (default: F1TENTH gym parameters)");
   app->add_option("--raceline", a->raceline, "Drive this race line (TUM CSV, e.g. from `gtos raceline`) instead "
                   "of the track's shipped one; Frenet progress and laps follow it too");

@@ -59,6 +59,40 @@ CarCommand PurePursuit::ActGeometric(const VehicleState& x, PurePursuitMemory* m
   return cmd;
 }
 
+double ModelPursuitSteer(const VehicleParams& p, const VehicleState& x, double cx, double cy, double psi,
+                         double gx, double gy, double kappa_path, double speed_cmd) {
+  const double v = std::max(0.0, x[kV]);
+  // Steady state of the single-track model (vehicle.cc: Derivative) on that curvature: each axle
+  // carries its share of the lateral acceleration v^2 kappa, l_other / L of it, on its load
+  // m (g l_other -+ a h) / L, a being the acceleration the simulator will apply for this speed
+  // command; its slip angle is force / (mu C_S load). Then delta = L kappa + alpha_f - alpha_r and
+  // the side slip of the centre of gravity is beta = lr kappa - alpha_r.
+  // These are feedforward terms of the line, not of the measured slip: steering along the
+  // measured psi + beta feeds the fast side-slip response back and oscillated into the walls
+  // within seconds at 8 m/s.
+  double beta, alpha_f = 0.0, alpha_r = 0.0;
+  const bool dynamic = std::fabs(x[kV]) >= p.kinematic_below;
+  if (dynamic) {
+    const double a = AccelConstraint(x[kV], CommandToInput(0.0, speed_cmd, x, p).accel, p);
+    const double front = std::max(p.g * p.lr - a * p.h, 0.1 * p.g * p.lr);
+    const double rear = std::max(p.g * p.lf + a * p.h, 0.1 * p.g * p.lf);
+    const double ay = v * v * kappa_path;
+    alpha_f = ay * p.lr / (p.mu * p.C_Sf * front);
+    alpha_r = ay * p.lf / (p.mu * p.C_Sr * rear);
+    beta = p.lr * kappa_path - alpha_r;
+  } else {
+    beta = std::atan(p.lr * kappa_path);  // kinematic model about the centre of gravity
+  }
+  // Pure pursuit for the centre of gravity moving along psi + beta: the arc to the goal.
+  const double c = std::cos(psi + beta), s = std::sin(psi + beta);
+  const double dx = gx - cx, dy = gy - cy;
+  const double lateral = -s * dx + c * dy;
+  const double curvature = 2.0 * lateral / std::max(dx * dx + dy * dy, 1e-6);
+  const double lwb = p.wheelbase();
+  const double steer = dynamic ? lwb * curvature + alpha_f - alpha_r : std::atan(lwb * curvature);
+  return std::clamp(steer, p.s_min, p.s_max);
+}
+
 CarCommand PurePursuit::ActModel(const VehicleState& x, PurePursuitMemory* memory) const {
   const VehicleParams& p = config_.vehicle;
   const ClosedPolyline& path = line_->line;
@@ -83,35 +117,7 @@ CarCommand PurePursuit::ActModel(const VehicleState& x, PurePursuitMemory* memor
   const double th = path.HeadingAt(f.s);
   const double ex = gx - lx, ey = gy - ly;
   const double kappa_line = 2.0 * (-std::sin(th) * ex + std::cos(th) * ey) / std::max(ex * ex + ey * ey, 1e-6);
-  // Steady state of the single-track model (vehicle.cc: Derivative) on that curvature: each axle
-  // carries its share of the lateral acceleration v^2 kappa, l_other / L of it, on its load
-  // m (g l_other -+ a h) / L, a being the acceleration the simulator will apply for this speed
-  // command; its slip angle is force / (mu C_S load). Then delta = L kappa + alpha_f - alpha_r and
-  // the side slip of the centre of gravity is beta = lr kappa - alpha_r.
-  // These are feedforward terms of the line, not of the measured slip: steering along the
-  // measured psi + beta feeds the fast side-slip response back and oscillated into the walls
-  // within seconds at 8 m/s.
-  double beta, alpha_f = 0.0, alpha_r = 0.0;
-  const bool dynamic = std::fabs(x[kV]) >= p.kinematic_below;
-  if (dynamic) {
-    const double a = AccelConstraint(x[kV], CommandToInput(0.0, cmd.speed, x, p).accel, p);
-    const double front = std::max(p.g * p.lr - a * p.h, 0.1 * p.g * p.lr);
-    const double rear = std::max(p.g * p.lf + a * p.h, 0.1 * p.g * p.lf);
-    const double ay = v * v * kappa_line;
-    alpha_f = ay * p.lr / (p.mu * p.C_Sf * front);
-    alpha_r = ay * p.lf / (p.mu * p.C_Sr * rear);
-    beta = p.lr * kappa_line - alpha_r;
-  } else {
-    beta = std::atan(p.lr * kappa_line);  // kinematic model about the centre of gravity
-  }
-  // Pure pursuit for the centre of gravity moving along psi + beta: the arc to the goal.
-  const double c = std::cos(psi + beta), s = std::sin(psi + beta);
-  const double dx = gx - cx, dy = gy - cy;
-  const double lateral = -s * dx + c * dy;
-  const double curvature = 2.0 * lateral / std::max(dx * dx + dy * dy, 1e-6);
-  const double lwb = p.wheelbase();
-  const double steer = dynamic ? lwb * curvature + alpha_f - alpha_r : std::atan(lwb * curvature);
-  cmd.steer = std::clamp(steer, p.s_min, p.s_max);
+  cmd.steer = ModelPursuitSteer(p, x, cx, cy, psi, gx, gy, kappa_line, cmd.speed);
   return cmd;
 }
 

@@ -47,6 +47,14 @@ struct PurePursuitMemory {
   bool operator==(const PurePursuitMemory&) const = default;
 };
 
+// The steering law of the vehicle-model form (above) for any path: the angle that takes the
+// centre of gravity, at (cx, cy) with body heading psi when the command acts, on the arc to the
+// goal (gx, gy), with the steady-state slip feedforward of a path of curvature kappa_path driven
+// under speed command speed_cmd from state x. Used by PurePursuit and by planners that track
+// their own paths (common/planner/frenet_planner).
+double ModelPursuitSteer(const VehicleParams& p, const VehicleState& x, double cx, double cy, double psi,
+                         double gx, double gy, double kappa_path, double speed_cmd);
+
 class PurePursuit {
  public:
   PurePursuit(const RaceLine& line, const PurePursuitConfig& config = {});

@@ -1,5 +1,6 @@
 add_library(gtos_planner STATIC
   agent.cc
+  frenet_planner.cc
   lattice_planner.cc
   race_setup.cc
   rollout.cc

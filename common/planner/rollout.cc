@@ -24,6 +24,11 @@ void RolloutConfig::Validate() const {
   if (!(tau_max > 0.0)) throw Error("rollout: 'tau_max' must be > 0");
   if (record_every < 0) throw Error("rollout: 'record_every' must be >= 0");
   if (stop_after_laps < 0) throw Error("rollout: 'stop_after_laps' must be >= 0");
+  for (int i = 0; i < kMaxCars; ++i) {
+    if (pursuit[static_cast<std::size_t>(i)] != nullptr && frenet[static_cast<std::size_t>(i)] != nullptr) {
+      throw Error("rollout: car " + std::to_string(i) + " has both a pure pursuit and a Frenet planner");
+    }
+  }
 }
 
 Race::Race(const TrackModel& track, const RaceLine& line, const SpiralLut& lut,
@@ -64,6 +69,11 @@ RolloutResult Race::Run(const RaceSnapshot& from, std::span<const AgentParams> a
                 std::to_string(agents.size()) + " agents)");
   }
   for (int i = 0; i < n; ++i) agents[i].Validate("rollout agent " + std::to_string(i));
+  for (const FrenetPlanner* f : config.frenet) {
+    if (f != nullptr && std::fabs(f->config().dt - world_.options().dt) > 1e-12) {
+      throw Error("rollout: the Frenet planner's dt differs from the world's");
+    }
+  }
   RolloutResult res;
   RaceSnapshot snap = from;
   world_.Restore(snap.world);
@@ -96,6 +106,17 @@ RolloutResult Race::Run(const RaceSnapshot& from, std::span<const AgentParams> a
       }
       if (config.pursuit[static_cast<std::size_t>(i)] != nullptr) {
         cmds[i] = config.pursuit[static_cast<std::size_t>(i)]->Act(w.cars[i].x, &snap.pursuit[static_cast<std::size_t>(i)]);
+        continue;
+      }
+      if (const FrenetPlanner* fp = config.frenet[static_cast<std::size_t>(i)]; fp != nullptr) {
+        FrenetMemory& fm = snap.frenet[static_cast<std::size_t>(i)];
+        const bool plans = fm.steps % fp->config().replan_every == 0;
+        FrenetStats fs;
+        cmds[i] = fp->Act(w.cars[i].x, opp, &fm, &frenet_scratch_, &fs);
+        if (plans) {
+          ++res.cars[i].plans;
+          if (fs.fallback) ++res.cars[i].infeasible_plans;
+        }
         continue;
       }
       PlanStats st;

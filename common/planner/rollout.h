@@ -16,6 +16,7 @@
 
 #include "common/control/pure_pursuit.h"
 #include "common/planner/agent.h"
+#include "common/planner/frenet_planner.h"
 #include "common/planner/lattice_planner.h"
 #include "common/sim/world.h"
 
@@ -35,6 +36,10 @@ struct RolloutConfig {
   // Car i driven by this pure pursuit (a planner of another kind: it follows its line, blind to
   // the other car) instead of its lattice planner, whose agent θ is then ignored. Not owned.
   std::array<const PurePursuit*, kMaxCars> pursuit{};
+  // Car i driven by this Frenet-frame planner (another kind that sees the other car:
+  // common/planner/frenet_planner.h) instead of its lattice planner; its dt must be the world's.
+  // Not owned. At most one of pursuit[i], frenet[i].
+  std::array<const FrenetPlanner*, kMaxCars> frenet{};
   void Validate() const;
 };
 
@@ -44,6 +49,7 @@ struct RaceSnapshot {
   std::array<PlannerMemory, kMaxCars> planners{};
   std::array<double, kMaxCars> start_offset{};  // along-track position at progress 0 (car 0 at 0)
   std::array<PurePursuitMemory, kMaxCars> pursuit{};  // cars driven by RolloutConfig::pursuit
+  std::array<FrenetMemory, kMaxCars> frenet{};        // cars driven by RolloutConfig::frenet
   bool operator==(const RaceSnapshot&) const = default;
 };
 
@@ -106,6 +112,7 @@ class Race {
   World world_;
   LatticePlanner planner_;
   PlannerScratch scratch_;
+  FrenetScratch frenet_scratch_;
 };
 
 }  // namespace gtos

@@ -52,6 +52,16 @@ add_test(NAME cli.race_json_video COMMAND ${GTOS_BIN} race --track ${T}/Oschersl
   --duration 4 --json --render ${CMAKE_CURRENT_BINARY_DIR}/race.png --video ${CMAKE_CURRENT_BINARY_DIR}/race.avi)
 set_tests_properties(cli.race_json_video PROPERTIES
   PASS_REGULAR_EXPRESSION "\"ego\":\\{.*\"f_agg\".*\"f_res\".*\"progress_m\".*\"opp\".*\"overtakes\"" TIMEOUT 180)
+# The Frenet-frame planner (the unseen opponent of another kind): solo laps, and a race against it.
+add_test(NAME cli.sim_frenet_spielberg COMMAND ${GTOS_BIN} sim --track ${T}/Spielberg --frenet --laps 1 --json)
+set_tests_properties(cli.sim_frenet_spielberg PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"driver\":\"frenet planner\".*\"laps_completed\":1" FAIL_REGULAR_EXPRESSION "\"collision\":true" TIMEOUT 180)
+add_test(NAME cli.race_frenet_opponent COMMAND ${GTOS_BIN} race --track ${T}/Spielberg --ego ${AGENT} --opp-planner frenet
+  --ego-s 10 --side-by-side 0.7 --duration 6 --json)
+set_tests_properties(cli.race_frenet_opponent PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"opp\":\{.*\"plans\":1[0-9][0-9],.*\"opp_planner\":\"frenet\"" TIMEOUT 180)
+gtos_expect_error(race_lattice_needs_opp "gtos: error: race: --opp AGENT.yaml is needed"
+  ${GTOS_BIN} race --track ${T}/Spielberg --ego ${AGENT})
 gtos_expect_error(race_bad_agent "gtos: error: .*bad_vehicle.yaml: unknown key 'mu'"
   ${GTOS_BIN} race --track ${T}/Spielberg --ego ${CMAKE_CURRENT_SOURCE_DIR}/bad_vehicle.yaml --opp ${AGENT})
 
