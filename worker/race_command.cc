@@ -8,6 +8,7 @@
 
 
 #include "common/core/error.h"
+#include "common/control/solo_laps.h"
 #include "common/planner/frenet_planner.h"
 #include "common/planner/race_setup.h"
 #include "common/raceline/velocity_profile.h"
@@ -90,9 +91,13 @@ int RunRace(const RaceArgs& a) {
   cfg.lidar_hz = a.lidar_hz;
   cfg.tau_max = a.tau_max;
   cfg.record_every = 2;
-  // An opponent of another kind (--opp-planner), on the pure-pursuit demo's line (the race
-  // stage's unseen opponents): the Frenet planner, which sees the ego, or pure pursuit, blind to it.
-  const RaceLine other_line = a.opp_planner == "lattice" ? RaceLine{} : FrenetLine(track, vehicle);
+  // An opponent of another kind (--opp-planner): the Frenet planner, which sees the ego, on the
+  // planners' line (FrenetLine), or pure pursuit, blind to it, on the line the race stage's unseen
+  // opponents follow (the pure-pursuit demo's: moved 0.45 m from walls where the corridor allows).
+  const RaceLine other_line = a.opp_planner == "frenet"    ? FrenetLine(track, vehicle)
+                              : a.opp_planner == "pursuit" ? DriveLine(track, vehicle, SoloLapsOptions{}.profile,
+                                                                       SoloLapsOptions{}.min_clearance)
+                                                           : RaceLine{};
   std::unique_ptr<FrenetPlanner> frenet;
   std::unique_ptr<PurePursuit> pursuit;
   if (a.opp_planner == "frenet") {
@@ -164,8 +169,8 @@ std::function<int()> RegisterRace(CLI::App* app) {
   app->add_option("--ego", a->ego, "Agent YAML of the ego car (gamma, w_mc, w_al, w_hys, w_do, w_co, w_v1, w_v2)")->required();
   app->add_option("--opp", a->opp, "Agent YAML of the opponent (with --opp-planner lattice)");
   app->add_option("--opp-planner", a->opp_planner, "The opponent's planner: lattice (an agent YAML, --opp), "
-                  "frenet (the Frenet-frame sampling planner, which sees the ego) or pursuit (pure pursuit, "
-                  "blind to the ego); frenet and pursuit follow the demo's line")
+                  "frenet (the Frenet-frame sampling planner on the planner line, which sees the ego) or pursuit "
+                  "(pure pursuit on the demo's line, blind to the ego: the race stage's unseen opponent)")
       ->check(CLI::IsMember({"lattice", "frenet", "pursuit"}))->capture_default_str();
   app->add_option("--opp-speed-scale", a->opp_speed_scale, "frenet / pursuit opponent: scale of its line's speed profile")
       ->check(CLI::Range(0.1, 1.5))->capture_default_str();

@@ -270,14 +270,18 @@ FrenetState EvaluateCandidate(const FrenetCandidate& c, double t) {
     f.s = c.lon.X(t);
     f.s_d = c.lon.V(t);
     f.s_dd = c.lon.A(t);
-    f.d = c.lat.X(t);
-    f.d_d = c.lat.V(t);
-    f.d_dd = c.lat.A(t);
   } else {
     const double v = c.lon.V(c.T);
     f.s = c.lon.X(c.T) + v * (t - c.T);
     f.s_d = v;
-    f.d = c.lat.X(c.T);
+  }
+  const double tl = c.T_lat > 0.0 ? c.T_lat : c.T;
+  if (t <= tl) {
+    f.d = c.lat.X(t);
+    f.d_d = c.lat.V(t);
+    f.d_dd = c.lat.A(t);
+  } else {
+    f.d = c.lat.X(tl);
   }
   return f;
 }
@@ -386,19 +390,32 @@ FrenetCheck FrenetPlanner::Check(const FrenetCandidate& c, std::span<const Orien
   return FrenetCheck::kOk;
 }
 
-void FrenetPlanner::PredictOpponent(const FrenetPrediction& p, std::span<OrientedBox> boxes) const {
+void FrenetPlanner::PredictOpponent(const FrenetPrediction& p, std::span<OrientedBox> boxes, bool margins) const {
   constexpr int K = FrenetConfig::kSteps;
   GTOS_CHECK(static_cast<int>(boxes.size()) >= K + 1, "frenet prediction: boxes buffer");
   const double h = horizon() / K;
-  int hint = -1;
+  const bool grow = margins && !p.behind;
+  // Along the line the box covers both the car going on at s' and the car keeping its share of
+  // the line's speed (slowing for the corners ahead as the line does, speeding up out of them):
+  // these cars race the line's profile.
+  int hint = -1, hint_p = -1;
+  const double v_here = LineSpeed(p.s, &hint_p);
+  const double ratio = v_here > 1e-6 ? std::clamp(p.s_d / v_here, 0.0, 1.5) : 1.0;
+  double s_profile = p.s;
   for (int k = 0; k <= K; ++k) {
     const double t = k * h;
-    const FrenetFrame::Point r = frame_.At(p.s + p.s_d * t, &hint);
-    const double d = p.d + p.d_d * t;
-    const double ml = p.behind ? 0.0 : config_.opponent_margin_long + config_.opponent_margin_growth * t;
-    const double mw = p.behind ? 0.0 : config_.opponent_margin_lat + config_.opponent_margin_growth * t;
+    if (k > 0) s_profile += h * ratio * LineSpeed(s_profile, &hint_p);
+    const double s_cv = p.s + p.s_d * t;
+    const double s_mid = 0.5 * (s_cv + s_profile), s_span = std::fabs(s_cv - s_profile);
+    const FrenetFrame::Point r = frame_.At(s_mid, &hint);
+    // Laterally the box covers both the car staying at d and the car moving on at d': lateral
+    // speeds of these cars reverse within a second (bang-bang steering, returns to their line).
+    const double d = p.d + 0.5 * p.d_d * t;
+    const double sweep = std::fabs(p.d_d * t);
+    const double ml = grow ? config_.opponent_margin_long + config_.opponent_margin_growth * t : 0.0;
+    const double mw = grow ? config_.opponent_margin_lat + config_.opponent_margin_growth * t : 0.0;
     boxes[k] = OrientedBox{r.x - std::sin(r.theta) * d, r.y + std::cos(r.theta) * d, r.theta + p.dpsi,
-                           vehicle_.length + 2.0 * ml, vehicle_.width + 2.0 * mw};
+                           vehicle_.length + s_span + 2.0 * ml, vehicle_.width + sweep + 2.0 * mw};
   }
 }
 
@@ -417,7 +434,7 @@ FrenetState FrenetPlanner::StartState(const VehicleState& ego, FrenetMemory* mem
   m.d_d = v * std::sin(dth);
   if (mem->has_plan) {
     const double te = static_cast<double>(mem->steps - mem->plan_step) * config_.dt;
-    const FrenetState q = EvaluateCandidate(FrenetCandidate{mem->lon, mem->lat, mem->T}, te);
+    const FrenetState q = EvaluateCandidate(FrenetCandidate{mem->lon, mem->lat, mem->T, mem->T_lat}, te);
     if (te <= horizon() && std::fabs(q.d - m.d) <= config_.reuse_tolerance_d &&
         std::fabs(q.s_d - m.s_d) <= config_.reuse_tolerance_v && std::fabs(frame_.Delta(q.s, m.s)) <= 1.0) {
       m.s_d = q.s_d;
@@ -466,6 +483,7 @@ void FrenetPlanner::Store(const FrenetCandidate& c, std::span<const CartesianSta
   mem->lon = c.lon;
   mem->lat = c.lat;
   mem->T = c.T;
+  mem->T_lat = c.T_lat;
   for (int i = 0; i < FrenetConfig::kTrackSamples; ++i) {
     const CartesianState& q = samples[static_cast<std::size_t>(i * FrenetConfig::kTrackEvery)];
     mem->px[i] = q.x;
@@ -561,10 +579,11 @@ bool FrenetPlanner::Plan(const VehicleState& ego, const OpponentObservation& opp
   });
   auto candidate = [&](int idx) {
     const int iv = idx % NV, it = (idx / NV) % NT, io = idx / (NV * NT);
-    return FrenetCandidate{sc->lon[it * NV + iv], sc->lat[io * NT + it], config_.times[it]};
+    return FrenetCandidate{sc->lon[it * NV + iv], sc->lat[io * NT + it], config_.times[it], 0.0};
   };
-  int chosen = -1, best = -1;
-  double best_time = -1.0;
+  int chosen = -1;
+  FrenetCandidate best{};
+  double best_time = -1.0, best_cost = kInf;
   FrenetMemory trial;
   for (int n = 0; n < n_valid; ++n) {
     const int idx = sc->order[n];
@@ -587,21 +606,90 @@ bool FrenetPlanner::Plan(const VehicleState& ego, const OpponentObservation& opp
     ++st.rejected[static_cast<std::size_t>(r)];
     if (fail_time > best_time) {
       best_time = fail_time;
-      best = idx;
+      best = candidate(idx);
+      best_cost = sc->cost[idx];
       sc->best_samples = sc->samples;
     }
   }
   (void)NC;
+  if (chosen < 0) {
+    // Nothing passed. The margins around the other car may be violated already (then every
+    // candidate fails at the first sample): check again against its bare box. Two sets: the
+    // emergency stops (v0 (1 - t/T)^2 from a braking of emergency_brake_fraction a_max, to each end
+    // offset, the nearest first) and the candidates; the first that passes is taken, the stops
+    // first unless the other car is clearly behind (then braking is what makes it hit us), else
+    // the one that fails latest.
+    if (with_opp) PredictOpponent(pred, sc->opp_boxes, false);
+    const double a_e = config_.emergency_brake_fraction * vehicle_.a_max;
+    const double v0 = std::max(0.0, s0.s_d);
+    const double Te = std::max(2.0 * v0 / a_e, config_.times[0]);
+    const QuarticPolynomial stop = QuarticFromBoundary(s0.s, v0, -2.0 * v0 / Te, 0.0, 0.0, Te);
+    bool found = false;
+    std::array<int, NO> by_distance{};  // offsets by distance to the present one (ties: by index)
+    std::iota(by_distance.begin(), by_distance.end(), 0);
+    std::sort(by_distance.begin(), by_distance.end(), [&](int i, int j) {
+      const double di = std::fabs(config_.offsets[i] - s0.d), dj = std::fabs(config_.offsets[j] - s0.d);
+      return di < dj || (di == dj && i < j);
+    });
+    // The lateral part of a stop ends halfway (a car that still moves sideways when it stops
+    // turns hard at the end); the first holds the present offset.
+    const double Te_lat = 0.5 * Te;
+    auto try_stops = [&] {
+      for (int k = -1; k < NO && !found; ++k) {
+        const double d1 = k < 0 ? s0.d : config_.offsets[by_distance[k]];
+        const FrenetCandidate c{stop, QuinticFromBoundary(s0.d, s0.d_d, s0.d_dd, d1, 0.0, 0.0, Te_lat), Te, Te_lat};
+        double fail_time = kInf;
+        ++st.checked;
+        const FrenetCheck rr = Check(c, opp_boxes, sc->samples, &fail_time);
+        if (rr == FrenetCheck::kOk) {
+          found = true;
+          best = c;
+          best_cost = kInf;
+          sc->best_samples = sc->samples;
+        } else if (fail_time > best_time) {
+          best_time = fail_time;
+          best = c;
+          best_cost = kInf;
+          sc->best_samples = sc->samples;
+        }
+      }
+    };
+    auto try_candidates = [&] {
+      for (int n = 0; n < n_valid && !found && with_opp; ++n) {
+        const int idx = sc->order[n];
+        double fail_time = kInf;
+        ++st.checked;
+        if (Check(candidate(idx), opp_boxes, sc->samples, &fail_time) == FrenetCheck::kOk) {
+          found = true;
+          best = candidate(idx);
+          best_cost = sc->cost[idx];
+          sc->best_samples = sc->samples;
+        } else if (fail_time > best_time) {
+          best_time = fail_time;
+          best = candidate(idx);
+          best_cost = sc->cost[idx];
+          sc->best_samples = sc->samples;
+        }
+      }
+    };
+    if (pred.present && pred.behind) {
+      try_candidates();
+      try_stops();
+    } else {
+      try_stops();
+      try_candidates();
+    }
+    GTOS_CHECK(best.T > 0.0, "frenet planner: no candidate");
+  }
   if (chosen >= 0) {
     Store(candidate(chosen), sc->samples, mem);
     st.chosen = chosen;
     st.chosen_cost = sc->cost[chosen];
   } else {
-    GTOS_CHECK(best >= 0, "frenet planner: no candidate");
-    Store(candidate(best), sc->best_samples, mem);
+    Store(best, sc->best_samples, mem);
     st.chosen = -1;
     st.fallback = true;
-    st.chosen_cost = sc->cost[best];
+    st.chosen_cost = best_cost;
   }
   if (stats != nullptr) *stats = st;
   return chosen >= 0;

@@ -31,18 +31,19 @@
 //     walls: the car footprint grown by wall_margin against the occupancy grid (the simulator's
 //     own footprint test, common/sim/collision.h);
 //     the other car: predicted at constant velocity in the Frenet frame (s' and d' estimated from
-//     its positions at the last two plans, the heading offset to the line kept), its box grown
-//     by the opponent margins (growing with t) when it is ahead or alongside, not grown when it
-//     is clearly behind.
+//     its positions at the last two plans, the heading offset to the line kept; laterally its box
+//     spans both d and d + d' t), grown by the opponent margins (growing with t) when it is ahead
+//     or alongside, not grown when it is clearly behind.
 //   the wall margin applies from wall_margin_after (0.25 s) on: a car already close to a wall
 //   still finds the paths that lead away from it.
 // Closed loop: the cheapest candidates that pass are then tracked in simulation (vehicle model,
 // tracker, the car's own steering delay line) for verify_steps (0.6 s); the first whose footprint
 // stays off the walls and the other car's predicted box is taken (at most verify_candidates
 // tried, then the next passing one unverified).
-// When no candidate passes, the one whose first failed sample comes latest is taken (ties: the
-// cheaper; one that failed only the closed-loop check first): the car brakes or swerves as long
-// as it can.
+// When no candidate passes, the candidates are checked again against the other car's bare box
+// (no margins: they may be violated already) and the cheapest that passes is taken, else the one
+// whose first failed sample comes latest (ties: the cheaper): the car brakes or swerves as long as
+// it can.
 // Start state (temporal consistency, Werling §III): when the car is within reuse_tolerance_d / _v
 // of the previous plan at the present time, the derivatives (s', s'', d', d'') come from that plan
 // and the position (s, d) from the car; otherwise all from the car, accelerations 0.
@@ -174,6 +175,7 @@ struct FrenetConfig {
   double opponent_margin_long = 0.25, opponent_margin_lat = 0.12;  // m on every side, at t = 0 ...
   double opponent_margin_growth = 0.15;                             // ... + this per second
   double opponent_max_lateral_speed = 1.0;  // m/s: cap of the other car's predicted d'
+  double emergency_brake_fraction = 0.8;    // of a_max: the emergency stops of the fallback
   // Start state.
   double reuse_tolerance_d = 0.15, reuse_tolerance_v = 0.6;
   // Closed-loop check: the cheapest candidates that pass the checks are then tracked in
@@ -196,7 +198,7 @@ struct FrenetMemory {
   // s' = s'(T).
   QuarticPolynomial lon{};
   QuinticPolynomial lat{};
-  double T = 0.0;
+  double T = 0.0, T_lat = 0.0;
   // Its path, for the tracker: samples every kTrackEvery check steps from the plan's time.
   std::array<double, FrenetConfig::kTrackSamples> px{}, py{}, pv{}, pa{};
   int hint = -1;                // projection hint of the car on the reference
@@ -226,9 +228,11 @@ const char* FrenetCheckName(FrenetCheck c);
 struct FrenetCandidate {
   QuarticPolynomial lon{};
   QuinticPolynomial lat{};
-  double T = 0.0;
+  double T = 0.0;       // the longitudinal maneuver's end (and the lateral one's unless T_lat > 0)
+  double T_lat = 0.0;   // > 0: the lateral maneuver ends here (<= T; the emergency stops)
 };
-// The candidate's Frenet state at time t (beyond T: constant d, constant s').
+// The candidate's Frenet state at time t (beyond T: constant s'; beyond the lateral end:
+// constant d).
 FrenetState EvaluateCandidate(const FrenetCandidate& c, double t);
 
 struct FrenetStats {
@@ -276,8 +280,9 @@ class FrenetPlanner {
   // samples (kSteps + 1) and, when rejected, the time of the first failed sample.
   FrenetCheck Check(const FrenetCandidate& c, std::span<const OrientedBox> opponent,
                     std::span<CartesianState> samples, double* fail_time = nullptr) const;
-  // The other car's boxes at the check samples (times k * horizon / kSteps), margins included.
-  void PredictOpponent(const FrenetPrediction& p, std::span<OrientedBox> boxes) const;
+  // The other car's boxes at the check samples (times k * horizon / kSteps), with the margins
+  // (unless it is clearly behind or `margins` is false).
+  void PredictOpponent(const FrenetPrediction& p, std::span<OrientedBox> boxes, bool margins = true) const;
 
   const FrenetConfig& config() const { return config_; }
   const FrenetFrame& frame() const { return frame_; }

@@ -3,6 +3,7 @@
 //   build/bin/planner_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 
+#include "common/planner/frenet_planner.h"
 #include "common/planner/race_setup.h"
 #include "common/planner/rollout.h"
 #include "tests/support/test_paths.h"
@@ -68,6 +69,37 @@ void BM_Plan(benchmark::State& state) {
 }
 BENCHMARK(BM_Plan)->Unit(benchmark::kMicrosecond);
 
+// One Frenet plan (common/planner/frenet_planner.h): 416 candidates' costs, the cost-ordered
+// checks until one passes, its closed-loop check; the other car 6 m ahead on the line.
+void BM_FrenetPlan(benchmark::State& state) {
+  Setup& s = S();
+  const FrenetPlanner planner(s.track, s.line, s.vp);
+  FrenetScratch sc;
+  std::vector<VehicleState> poses;
+  for (int i = 0; i < 64; ++i) {
+    const CarStart c = Race::OnLine(s.line, i * s.line.line.length() / 64, 0.0, 5.0);
+    VehicleState x{};
+    x[kX] = c.x;
+    x[kY] = c.y;
+    x[kPsi] = c.yaw;
+    x[kV] = c.v;
+    poses.push_back(x);
+  }
+  std::vector<OpponentObservation> others;
+  for (int i = 0; i < 64; ++i) {
+    const CarStart c = Race::OnLine(s.line, i * s.line.line.length() / 64 + 6.0, 0.0, 3.0);
+    others.push_back(OpponentObservation{true, c.x, c.y, c.yaw});
+  }
+  int i = 0;
+  for (auto _ : state) {
+    FrenetMemory mem;
+    benchmark::DoNotOptimize(planner.Plan(poses[i], others[i], &mem, &sc));
+    i = (i + 1) % 64;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_FrenetPlan)->Unit(benchmark::kMicrosecond);
+
 // One 8-s head-to-head segment: two planners at 10 Hz, physics at 100 Hz, f_res LiDAR at 40 Hz.
 void BM_Segment8s(benchmark::State& state) {
   Setup& s = S();
@@ -80,6 +112,21 @@ void BM_Segment8s(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Segment8s)->Unit(benchmark::kMillisecond);
+
+// The same segment with car 1 driven by the Frenet planner (20 Hz) on the same line.
+void BM_Segment8sFrenetOpponent(benchmark::State& state) {
+  Setup& s = S();
+  Race race(s.track, s.line, s.lut, s.vp);
+  const FrenetPlanner frenet(s.track, s.line, s.vp);
+  const CarStart starts[2] = {Race::OnLine(s.line, 20.0, 0.0, 5.0), Race::OnLine(s.line, 26.0, 0.0, 5.0)};
+  const RaceSnapshot s0 = race.Start(starts, 1);
+  const AgentParams agents[2] = {s.agent, s.agent};
+  RolloutConfig cfg;
+  cfg.frenet[1] = &frenet;
+  for (auto _ : state) benchmark::DoNotOptimize(race.Run(s0, agents, cfg).cars[0].f_agg);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Segment8sFrenetOpponent)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace gtos
