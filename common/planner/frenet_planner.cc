@@ -447,9 +447,7 @@ FrenetState FrenetPlanner::StartState(const VehicleState& ego, FrenetMemory* mem
   return m;
 }
 
-FrenetPrediction FrenetPlanner::Predict(const VehicleState& ego, double ego_s, const OpponentObservation& opp,
-                                        FrenetMemory* mem) const {
-  (void)ego;
+FrenetPrediction FrenetPlanner::Predict(double ego_s, const OpponentObservation& opp, FrenetMemory* mem) const {
   FrenetPrediction p;
   if (!opp.present) {
     mem->has_opp = false;
@@ -499,7 +497,7 @@ bool FrenetPlanner::Plan(const VehicleState& ego, const OpponentObservation& opp
   constexpr int NF = FrenetConfig::kFractions, NC = FrenetConfig::kCandidates;
   FrenetStats st;
   const FrenetState s0 = StartState(ego, mem, &st.reused_start);
-  const FrenetPrediction pred = Predict(ego, s0.s, opp, mem);
+  const FrenetPrediction pred = Predict(s0.s, opp, mem);
   const double H = horizon();
   // The other car matters when it can come within reach over the horizon.
   const double reach = (std::max(0.0, s0.s_d) + pred.s_d) * H + 2.0 * vehicle_.length + 2.0;
@@ -621,9 +619,9 @@ bool FrenetPlanner::Plan(const VehicleState& ego, const OpponentObservation& opp
     // the one that fails latest.
     if (with_opp) PredictOpponent(pred, sc->opp_boxes, false);
     const double a_e = config_.emergency_brake_fraction * vehicle_.a_max;
-    const double v0 = std::max(0.0, s0.s_d);
-    const double Te = std::max(2.0 * v0 / a_e, config_.times[0]);
-    const QuarticPolynomial stop = QuarticFromBoundary(s0.s, v0, -2.0 * v0 / Te, 0.0, 0.0, Te);
+    const double v_stop = std::max(0.0, s0.s_d);
+    const double Te = std::max(2.0 * v_stop / a_e, config_.times[0]);
+    const QuarticPolynomial stop = QuarticFromBoundary(s0.s, v_stop, -2.0 * v_stop / Te, 0.0, 0.0, Te);
     bool found = false;
     std::array<int, NO> by_distance{};  // offsets by distance to the present one (ties: by index)
     std::iota(by_distance.begin(), by_distance.end(), 0);

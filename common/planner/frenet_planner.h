@@ -173,7 +173,10 @@ struct FrenetConfig {
   double wall_margin = 0.06;       // m grown on every side of the footprint for the wall check ...
   double wall_margin_after = 0.25; // ... from this time on (s); before it the exact footprint
   double opponent_margin_long = 0.25, opponent_margin_lat = 0.12;  // m on every side, at t = 0 ...
-  double opponent_margin_growth = 0.15;                             // ... + this per second
+  // ... + this per second. Measured on Spielberg (160 paired races, tests/bench/h2h_opponents.sh):
+  // 0.15 m/s: 7.5 % of the races end in a collision, the Frenet car ahead at the end of 123;
+  // 0.22: 3.8 %, 113; 0.3: 0.6 %, 86 (it no longer passes the default agent from behind).
+  double opponent_margin_growth = 0.22;
   double opponent_max_lateral_speed = 1.0;  // m/s: cap of the other car's predicted d'
   double emergency_brake_fraction = 0.8;    // of a_max: the emergency stops of the fallback
   // Start state.
@@ -291,8 +294,7 @@ class FrenetPlanner {
 
  private:
   FrenetState StartState(const VehicleState& ego, FrenetMemory* mem, bool* reused) const;
-  FrenetPrediction Predict(const VehicleState& ego, double ego_s, const OpponentObservation& opp,
-                           FrenetMemory* mem) const;
+  FrenetPrediction Predict(double ego_s, const OpponentObservation& opp, FrenetMemory* mem) const;
   void Store(const FrenetCandidate& c, std::span<const CartesianState> samples, FrenetMemory* mem) const;
   bool Verify(const VehicleState& ego, const FrenetMemory& trial, std::span<const OrientedBox> opponent) const;
 

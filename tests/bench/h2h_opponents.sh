@@ -6,7 +6,8 @@
 # the corridor there is too narrow for two cars side by side); per line four starts: side by side
 # 0.7 m apart with the ego on the left and on the right, the opponent 4 m behind the ego, the
 # opponent 4 m ahead; per start four ego agents (default.yaml and three other theta). Prints a
-# summary (tests/bench/h2h_summary.py) and leaves one JSON line per race in OUT.
+# summary (tests/bench/h2h_summary.py) and leaves one JSON line per race in OUT. KINDS="frenet"
+# runs one kind only.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 gtos=${GTOS:-$root/build/bin/gtos}
@@ -43,7 +44,7 @@ for track in "${tracks[@]}"; do
       for agent in default aggressive restrained middle; do
         results=()
         ok=1
-        for kind in frenet pursuit; do
+        for kind in ${KINDS:-frenet pursuit}; do
           if r=$("$gtos" race --track "$dir" --ego "$agents/$agent.yaml" --opp-planner "$kind" "${start[@]}" \
                  --duration "$duration" --json 2>/dev/null); then
             results+=("$r")
@@ -53,7 +54,7 @@ for track in "${tracks[@]}"; do
         done
         if [ $ok = 1 ]; then
           i=0
-          for kind in frenet pursuit; do
+          for kind in ${KINDS:-frenet pursuit}; do
             printf '{"track":"%s","line":%d,"s":%s,"mode":"%s","agent":"%s","kind":"%s","race":%s}\n' \
               "$track" "$l" "$s" "$mode" "$agent" "$kind" "${results[$i]}" >> "$out"
             i=$((i + 1))

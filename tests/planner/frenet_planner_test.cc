@@ -210,7 +210,9 @@ VehicleState OnLineState(const RaceLine& line, double s, double d, double v) {
 
 TEST(FrenetPlannerTest, ACandidateThroughAWallIsRejected) {
   Oval& o = O();
-  const FrenetPlanner planner(o.track, o.line, o.vp);
+  FrenetConfig config;
+  config.opponent_margin_growth = 0.1;  // m/s (the margins around the other car below)
+  const FrenetPlanner planner(o.track, o.line, o.vp, config);
   std::array<CartesianState, FrenetConfig::kSteps + 1> samples{};
   // From the line at 3 m/s: staying on it passes; ending 2.5 m to the left or to the right (the
   // walls are drawn 1.4 m from the centre line) hits a wall.
@@ -240,11 +242,13 @@ TEST(FrenetPlannerTest, ACandidateThroughAWallIsRejected) {
   planner.PredictOpponent(p, boxes);
   EXPECT_EQ(planner.Check({lon, QuinticFromBoundary(0, 0, 0, 0.0, 0, 0, 1.6), 1.6}, boxes, samples, &t_fail),
             FrenetCheck::kCar);
-  // Contact when the centres are 0.58 m (the two half lengths) plus the margin 0.25 + 0.15 t apart.
-  const double t_contact = (6.0 - 0.58 - 0.25) / (3.0 + 0.15);
+  // Contact when the centres are 0.58 m (the two half lengths) plus the margin m0 + g t apart.
+  const double m0 = planner.config().opponent_margin_long, g = planner.config().opponent_margin_growth;
+  const double t_contact = (6.0 - 0.58 - m0) / (3.0 + g);
   EXPECT_GE(t_fail, t_contact);
   EXPECT_LE(t_fail, t_contact + planner.horizon() / FrenetConfig::kSteps);
-  // Passing it 0.8 m to the left clears it (and the wall).
+  // Passing it 0.8 m to the left clears it (and the wall): 0.31 m (the half widths) plus its
+  // lateral margin 0.12 + 0.1 t stay below 0.8 m over the 2-s horizon.
   EXPECT_EQ(planner.Check({lon, QuinticFromBoundary(0, 0, 0, 0.8, 0, 0, 1.2), 1.2}, boxes, samples, &t_fail),
             FrenetCheck::kOk) << t_fail;
 
@@ -306,6 +310,35 @@ TEST(FrenetPlannerTest, ASlowerCarAheadIsPassedOrFollowedWithoutCollision) {
   EXPECT_LT(follow.gap_m, -0.6);  // behind, not touching
   EXPECT_GT(follow.gap_m, -8.0);  // and close: it follows, it does not stop
   std::printf("follow: gap %.2f m at %.1f s\n", follow.gap_m, follow.time);
+}
+
+// Side by side, the other car (pure pursuit, blind) steers back to its line, through the Frenet
+// car's lane: two blind pursuit cars started so collide; the Frenet car in place of one sees the
+// other coming and gives way.
+TEST(FrenetPlannerTest, ACarCuttingAcrossFromAlongsideIsAvoided) {
+  Oval& o = O();
+  Race race(o.track, o.planner_line, Lut(), o.vp);
+  const CarStart starts[2] = {Race::OnLine(o.line, 10.0, 0.35, 3.0), Race::OnLine(o.line, 10.0, -0.35, 3.0)};
+  const RaceSnapshot s0 = race.Start(starts, 4);
+  PurePursuitConfig pc;
+  pc.model = true;
+  pc.vehicle = o.vp;
+  pc.delay = o.vp.steer_delay_steps * 0.01;
+  const PurePursuit blind(o.line, pc);
+  const AgentParams agents[2] = {DefaultAgent(), DefaultAgent()};
+  RolloutConfig cfg;
+  cfg.duration = 10.0;
+  cfg.pursuit = {&blind, &blind};
+  const RolloutResult both_blind = race.Run(s0, agents, cfg);
+  EXPECT_TRUE(both_blind.cars[0].collision && both_blind.cars[0].collision_kind == CollisionKind::kCar);
+  const FrenetPlanner planner(o.track, o.line, o.vp);
+  cfg.pursuit = {nullptr, &blind};
+  cfg.frenet[0] = &planner;
+  const RolloutResult r = race.Run(s0, agents, cfg);
+  EXPECT_FALSE(r.cars[0].collision || r.cars[1].collision) << r.cars[0].collision_time;
+  EXPECT_GT(r.cars[0].progress, 40.0);  // it drives on
+  std::printf("cut across: blind pair collide at %.2f s; Frenet gap %.2f m after %.1f s\n",
+              both_blind.cars[0].collision_time, r.gap_m, r.time);
 }
 
 // The Frenet car's memory is in the snapshot: a segment's end seeds the next exactly, and the
