@@ -55,6 +55,12 @@
 // Constant model apart from mutable state: FrenetPlanner is constant and shared read-only,
 // FrenetMemory is the per-car plain value (part of a RaceSnapshot), FrenetScratch holds the
 // per-plan buffers (reused; nothing is allocated per plan).
+//
+// In a race (common/planner/rollout.h): RolloutConfig::frenet[i] = &planner drives car i (its
+// agent theta is then ignored) and sees the other car; its memory is RaceSnapshot::frenet[i], so
+// snapshots branch and chain as for the lattice planners. E.g. an opponent variant per speed
+// scale: FrenetConfig c; c.speed_scale = 0.9; FrenetPlanner p(track, FrenetLine(track, vehicle),
+// vehicle, c); the planner's dt must be the world's (checked by Race::Run).
 #pragma once
 
 #include <array>
@@ -145,7 +151,7 @@ class FrenetFrame {
   int Locate(double s, int* hint) const;  // segment of wrapped s
 
   ClosedPolyline line_;
-  std::vector<double> theta_, kappa_;  // per vertex; theta continuous around the loop but one 2 pi jump at the closing segment
+  std::vector<double> theta_, kappa_;  // per vertex (theta from atan2; differences are wrapped)
 };
 
 struct FrenetConfig {
@@ -197,8 +203,8 @@ struct FrenetMemory {
   bool has_plan = false;
   std::int64_t steps = 0;       // Act calls since the start
   std::int64_t plan_step = 0;   // `steps` at the last plan
-  // The chosen trajectory: s(t) (unwrapped arc length) and d(t) up to T, then d = d(T) and
-  // s' = s'(T).
+  // The chosen trajectory: s(t) (unwrapped arc length) up to T, then s' = s'(T); d(t) up to
+  // T_lat (T when 0), then constant.
   QuarticPolynomial lon{};
   QuinticPolynomial lat{};
   double T = 0.0, T_lat = 0.0;
@@ -214,7 +220,8 @@ struct FrenetMemory {
   bool operator==(const FrenetMemory&) const = default;
 };
 
-// The other car's predicted motion (constant velocity in the Frenet frame).
+// The other car as the plan sees it: its Frenet state and velocity (PredictOpponent turns it into
+// boxes over the horizon).
 struct FrenetPrediction {
   bool present = false;
   double s = 0.0, d = 0.0;      // s unwrapped in the ego's frame (ego s + wrapped difference)
@@ -227,7 +234,7 @@ struct FrenetPrediction {
 enum class FrenetCheck : std::uint8_t { kOk = 0, kSpeed, kAccel, kCurvature, kWall, kCar, kTracking };
 const char* FrenetCheckName(FrenetCheck c);
 
-// One candidate: the two polynomials, T, and what the plan computed for it.
+// One candidate: the two polynomials and their end times.
 struct FrenetCandidate {
   QuarticPolynomial lon{};
   QuinticPolynomial lat{};
@@ -244,7 +251,7 @@ struct FrenetStats {
   int verified = 0;          // closed-loop checks run
   int chosen = -1;           // candidate index (offset, time, speed) or -1 when none passed
   double chosen_cost = 0.0;
-  bool fallback = false;     // no candidate passed: the longest-lived was taken
+  bool fallback = false;     // no candidate passed every check: the fallback's choice was taken
   bool reused_start = false; // the start state came from the previous plan
 };
 
