@@ -26,7 +26,8 @@ EnumerationSummary RunEnumeration(const config::RunConfig& config, const Enumera
 
   const fs::path track_dir = config::ResolveTrack(config.run.track, options.deploy_dir);
   const fs::path population_csv = options.run_dir / "population.csv";
-  const tasks::EnumerationModel model(config, population_csv, track_dir, options.lut_path);
+  const tasks::EnumerationModel model(config, population_csv, tasks::SpaceFileOf(population_csv), track_dir,
+                                      options.lut_path);
   const game::ObjectiveGameConfig& g = model.g;
   const auto& pairs = model.pairs;
   const int J = g.num_joint_actions();
@@ -50,7 +51,7 @@ EnumerationSummary RunEnumeration(const config::RunConfig& config, const Enumera
 
   // Merge, solve and collect, in pair order.
   EnumerationSummary sum;
-  game::RegretDataset dataset(g);
+  game::RegretDataset dataset(g, tasks::FeatureKindOf(config.enumerate));
   nlohmann::json trees = nlohmann::json::array();
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     const std::span<const game::SubtreeResult> parts(results.data() + p * J, static_cast<std::size_t>(J));

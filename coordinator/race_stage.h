@@ -4,20 +4,28 @@
 // and a paired t-test per opponent kind.
 //
 // Races: every start of common/tasks/race_task.h (opponent kinds × ego variants × opponent
-// variants × sides × start lines), one task each: the GT ego's race and the non-GT ego's race
-// from the same snapshot (LiDAR seeds included).
+// variants × sides × start lines) on every track of race.tracks, one task each: the GT ego's race
+// and the non-GT ego's race from the same snapshot (LiDAR seeds included). Each race plays
+// race.decisions + 1 segments; the outcome is also reported after the offline tree's m − 1.
 //
-// Inputs: population.csv, model/regret_mlp.gtosnn (the train stage's). Outputs:
-//   race/games.csv       one row per task: kind, i, j, side, line, both races' gap, win, collision
-//   race/report.json     per opponent kind: games, win rates, the paired t-test (GT − non-GT on
-//                        the win indicator; scipy.stats.ttest_rel semantics), mean gaps,
-//                        collision rates, the GT ego's action counts
-//   figures/race_win_rates.png, figures/race_decisions.png (GT decisions as paths in V)
+// Statistics (the paper's): per ego variant, its win rate over its starts; mean ± SD over the
+// variants; the paired t-test of GT against non-GT over the variants (n = variants) with Δμ and
+// its 95 % CI. Per start (secondary): the paired t-test over starts. And how often a decision
+// mattered at all: the share of starts where the GT ego drove another planner than the non-GT
+// ego, and where the outcome (win/loss) differs.
+//
+// Outputs per track (race/ for run.track, race_<track>/ for another):
+//   games.csv     one row per start: kind, i, j, side, line, both races' gap, win and collision
+//                 after race.decisions, the GT actions, the same after m − 1 decisions, θ differs
+//   report.json   the statistics per opponent kind (and by_decisions for both cuts)
+//   figures/<folder>_win_rates.png (mean ± SD over variants), figures/<folder>_decisions.png
+//   (Fig. 5 of the paper: GT ego V paths and the located opponents in the Objective Space)
 // Outputs are byte-identical for any number of threads or workers (tasks are pure functions).
 #pragma once
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -31,8 +39,8 @@ struct RaceStageOptions {
   std::filesystem::path deploy_dir;
   std::filesystem::path lut_path;     // empty: SpiralLut::DefaultPath()
   std::filesystem::path model;        // empty: run_dir/model/regret_mlp.gtosnn
-  std::string track;                  // empty: run.track; else races on this track (name or folder):
-                                      // an unseen-map experiment, outputs in race_<name>/
+  std::string track;                  // empty: race.tracks; else races on this track only (name or
+                                      // folder): a track other than run.track is an unseen map
   int workers = 2;                    // threads of the in-process executor (when `jobs` is null)
   jobs::JobExecutor* jobs = nullptr;  // not owned: runs the tasks as job "<run_id>/race/0"
   std::string run_id = "local";
@@ -41,9 +49,12 @@ struct RaceStageOptions {
 
 // "race", or "race_<track name>" for another track than the run's: the output folder, the figures'
 // prefix and the job's stage name.
-std::string RaceStageFolder(const config::RunConfig& config, const RaceStageOptions& options);
+std::string RaceStageFolder(const config::RunConfig& config, const std::string& track);
+// The tracks raced: options.track when given, else race.tracks (run.track when empty).
+std::vector<std::string> RaceStageTracks(const config::RunConfig& config, const RaceStageOptions& options);
 
-// Returns report.json's content. Throws gtos::Error when the population or model is missing.
+// Races on every track; returns {"tracks": [each track's report.json, with its "folder"]}.
+// Throws gtos::Error when the population or model is missing.
 nlohmann::json RunRaceStage(const config::RunConfig& config, const RaceStageOptions& options);
 
 }  // namespace gtos::coord

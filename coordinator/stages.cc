@@ -1,6 +1,7 @@
 #include "coordinator/stages.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -80,22 +81,29 @@ void Race(const StageContext& c) {
   RaceStageOptions o = WithTrack<RaceStageOptions>(c);
   o.model = c.model;
   o.track = c.race_track;
-  const nlohmann::json r = RunRaceStage(*c.config, o);
-  for (const auto& [kind, k] : r["per_opponent_kind"].items()) {
-    const nlohmann::json& t = k["win_ttest_paired"];
-    std::fprintf(stderr,
-                 "race vs %s: %d paired starts; win rate GT %.3f, non-GT %.3f (gain %+.3f, paired t-test p = %s); "
-                 "mean gap GT %+.2f m, non-GT %+.2f m; collisions GT %.3f, non-GT %.3f\n",
-                 kind.c_str(), k["games"].get<int>(), k["gt_win_rate"].get<double>(), k["non_gt_win_rate"].get<double>(),
-                 k["win_rate_gain"].get<double>(),
-                 t.is_object() && t["p_two_sided"].is_number() ? std::to_string(t["p_two_sided"].get<double>()).c_str()
-                                                                : "n/a",
-                 k["gt_mean_gap_m"].get<double>(), k["non_gt_mean_gap_m"].get<double>(),
-                 k["gt_collision_rate"].get<double>(), k["non_gt_collision_rate"].get<double>());
+  const nlohmann::json all = RunRaceStage(*c.config, o);
+  for (const nlohmann::json& r : all["tracks"]) {
+    for (const auto& [kind, k] : r["per_opponent_kind"].items()) {
+      const nlohmann::json& t = k["win_ttest_over_variants"];
+      const nlohmann::json& gt = k["gt_win_rate_by_variant"];
+      const nlohmann::json& ng = k["non_gt_win_rate_by_variant"];
+      auto num = [](const nlohmann::json& j, const char* key) {
+        return j.is_object() && j[key].is_number() ? j[key].get<double>() : std::nan("");
+      };
+      std::fprintf(stderr,
+                   "race %s vs %s: %d starts, %d ego variants; win rate GT %.3f ± %.3f, non-GT %.3f ± %.3f "
+                   "(Δ %+.3f, paired t-test over variants p = %.3g); θ differs in %.0f %% of starts, the outcome in "
+                   "%.0f %%; collisions GT %.3f, non-GT %.3f\n",
+                   r["track"].get<std::string>().c_str(), kind.c_str(), k["games"].get<int>(),
+                   k["ego_variants"].get<int>(), num(gt, "mean"), num(gt, "sd"), num(ng, "mean"), num(ng, "sd"),
+                   num(t, "mean_diff"), num(t, "p_two_sided"), 100 * k["theta_differs_rate"].get<double>(),
+                   100 * k["outcome_differs_rate"].get<double>(), k["gt_collision_rate"].get<double>(),
+                   k["non_gt_collision_rate"].get<double>());
+    }
+    std::fprintf(stderr, "race (%s): %d races in %.1f s; outputs in %s/%s and %s/figures\n",
+                 r["track"].get<std::string>().c_str(), r["races"].get<int>(), r["wall_s"].get<double>(),
+                 c.run_dir.c_str(), r["folder"].get<std::string>().c_str(), c.run_dir.c_str());
   }
-  std::fprintf(stderr, "race (%s): %d races in %.1f s; outputs in %s/%s and %s/figures\n",
-               r["track"].get<std::string>().c_str(), r["races"].get<int>(), r["wall_s"].get<double>(),
-               c.run_dir.c_str(), RaceStageFolder(*c.config, o).c_str(), c.run_dir.c_str());
 }
 
 }  // namespace

@@ -92,12 +92,19 @@ opt::Archive ArchiveFromJson(const json& recs, const std::string& where) {
   return a;
 }
 
+// The Objective Space's scale once generation 0 fixed it (common/objective/space.h).
+struct ScaleState {
+  bool known = false;
+  objective::ObjectiveScale scale;
+};
+
 void SaveState(const fs::path& path, const std::string& config_hash, const opt::MoCmaes& optimizer,
-               const opt::Archive& archive) {
+               const opt::Archive& archive, const ScaleState& scale) {
   json j = {{"version", kStateVersion},
             {"config_sha256", config_hash},
             {"optimizer", json::parse(optimizer.SaveState())},
             {"archive", ArchiveToJson(archive)}};
+  if (scale.known) j["objective_scale"] = {{"f_agg_m", ej::Double(scale.scale.agg)}, {"f_res_s", ej::Double(scale.scale.res)}};
   io::WriteFileAtomic(path, j.dump() + "\n");
 }
 
@@ -201,9 +208,15 @@ std::vector<GenerationStats> History(const opt::Archive& archive, const opt::MoC
   return out;
 }
 
+// The Objective Space figures are drawn in the run's units (normalized: V / scale, the scale
+// given in the axis label; raw: metres and seconds); the per-generation means stay raw.
 void WriteFigures(const fs::path& dir, const opt::Archive& archive, const opt::PopulationSets& sets,
-                  const std::vector<GenerationStats>& hist) {
+                  const std::vector<GenerationStats>& hist, const objective::SpaceSpec& space) {
   fs::create_directories(dir);
+  const bool raw = space.units == objective::Units::kRaw;
+  char label_agg[96], label_res[96];
+  std::snprintf(label_agg, sizeof label_agg, "f_agg / %.3g m (normalized)", space.scale.agg);
+  std::snprintf(label_res, sizeof label_res, "f_res / %.3g s (normalized)", space.scale.res);
   std::vector<double> g, ma, ba, mr, br, cr, ov, hv;
   for (const GenerationStats& s : hist) {
     g.push_back(s.generation);
@@ -231,18 +244,19 @@ void WriteFigures(const fs::path& dir, const opt::Archive& archive, const opt::P
   rates.Line("overtake rate", g, ov, green);
   rates.SetYRange(0.0, 1.0);
   panels.push_back(rates);
-  Plot hvp("Hypervolume of the front of P_all", "generation", "hypervolume (m*s)");
+  Plot hvp("Hypervolume of the front of P_all", "generation", raw ? "hypervolume (m*s)" : "hypervolume (normalized V)");
   hvp.Line("front of P_all", g, hv, purple);
   panels.push_back(hvp);
   SavePlots(dir / "cmaes_progress.png", panels, 2, 760, 520);
 
   auto xy = [&](const std::vector<int>& ids, std::vector<double>* x, std::vector<double>* y) {
     for (int i : ids) {
-      x->push_back(archive[i].v[0]);
-      y->push_back(archive[i].v[1]);
+      x->push_back(archive[i].v[0] / space.scale.agg);
+      y->push_back(archive[i].v[1] / space.scale.res);
     }
   };
-  Plot os("Objective Space: P_all, P_no, P_pf, DPP subsets", "f_agg (m)", "f_res (s)");
+  Plot os("Objective Space: P_all, P_no, P_pf, DPP subsets", raw ? "f_agg (m)" : label_agg,
+          raw ? "f_res (s)" : label_res);
   std::vector<int> all(static_cast<std::size_t>(archive.size()));
   for (int i = 0; i < archive.size(); ++i) all[static_cast<std::size_t>(i)] = i;
   std::vector<double> x, y;
@@ -256,8 +270,8 @@ void WriteFigures(const fs::path& dir, const opt::Archive& archive, const opt::P
   y.clear();
   xy(sets.pareto, &x, &y);
   os.Scatter("P_pf (" + std::to_string(sets.pareto.size()) + ")", x, y, red, 4);
-  const Rgb dpp_colors[2] = {green, orange};
-  for (std::size_t s = 0; s < sets.dpp.size() && s < 2; ++s) {
+  const Rgb dpp_colors[4] = {green, orange, purple, Rgb{140, 86, 75}};
+  for (std::size_t s = 0; s < sets.dpp.size() && s < 4; ++s) {
     x.clear();
     y.clear();
     xy(sets.dpp[s], &x, &y);
@@ -303,11 +317,13 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   const fs::path state_path = stage_dir / "state.json";
 
   const fs::path track_dir = config::ResolveTrack(config.run.track, options.deploy_dir);
-  const objective::BonusWeights bonus{sc.overtake_agg_bonus, sc.crash_agg_bonus, sc.crash_res_bonus};
+  const objective::Units units = objective::ParseUnits(config.objective.units, "objective.units");
 
   // Fresh start or resume.
   opt::MoCmaes optimizer(OptimizerOptions(config));
   opt::Archive archive;
+  ScaleState scale;
+  if (units == objective::Units::kRaw) scale.known = true;  // (1, 1)
   if (fs::exists(state_path)) {
     const std::string where = state_path.string();
     const json j = ej::Parse(ReadText(state_path), where);
@@ -317,6 +333,15 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
     }
     optimizer = opt::MoCmaes::RestoreState(ej::Field(j, "optimizer", where).dump());
     archive = ArchiveFromJson(ej::Field(j, "archive", where), where);
+    if (j.contains("objective_scale")) {
+      const json& o = ej::Field(j, "objective_scale", where);
+      scale.known = true;
+      scale.scale.agg = ej::ReadDouble(ej::Field(o, "f_agg_m", where), "objective_scale.f_agg_m");
+      scale.scale.res = ej::ReadDouble(ej::Field(o, "f_res_s", where), "objective_scale.f_res_s");
+    } else if (optimizer.generation() > 0 && units == objective::Units::kNormalized) {
+      throw Error(where + ": a state of generation " + std::to_string(optimizer.generation()) +
+                  " without its objective scale (written by another version); use a new --run-dir");
+    }
   }
 
   SynthesisSummary summary;
@@ -357,13 +382,31 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
     for (const objective::EvalTask& t : tasks) payloads.push_back(tasks::EncodeEvalTask(t));
     const std::vector<std::string> raw = executor->Run(tasks::SynthesizeJob(config, options.run_id, track_dir, g), payloads,
                                                        [&](int done, int total) { bar.Update(done, total); });
+    std::vector<objective::EvalResult> results;
     for (int i = 0; i < sc.population; ++i) {
-      const objective::EvalResult r = tasks::DecodeEvalResult(raw.at(static_cast<std::size_t>(i)));
+      results.push_back(tasks::DecodeEvalResult(raw.at(static_cast<std::size_t>(i))));
+      const objective::EvalResult& r = results.back();
       if (r.generation != g || r.genome != i || r.outcomes.size() != all_scenarios.size()) {
         throw Error("synthesize: executor returned a result for (generation " + std::to_string(r.generation) +
                     ", genome " + std::to_string(r.genome) + ") in place of (" + std::to_string(g) + ", " +
                     std::to_string(i) + ")");
       }
+    }
+    if (!scale.known) {
+      // Generation 0 fixes the units: the spread of its genomes' raw V (before the bonus).
+      std::vector<opt::Point2> raw_v;
+      for (const objective::EvalResult& r : results) {
+        const objective::GenomeScore s = objective::Score(r, objective::BonusWeights{0.0, 0.0, 0.0});
+        raw_v.push_back({s.v[0], s.v[1]});
+      }
+      scale.scale = objective::SpreadScale(raw_v);
+      scale.known = true;
+      optimizer.SetReferencePoint({-sc.ref_agg_m / scale.scale.agg, -sc.ref_res_s / scale.scale.res});
+    }
+    // The bonus in the space's units: "+1 restraint" is one scale of f_res (one second when raw).
+    const objective::BonusWeights bonus{sc.overtake_agg_bonus, sc.crash_agg_bonus, sc.crash_res_bonus * scale.scale.res};
+    for (int i = 0; i < sc.population; ++i) {
+      const objective::EvalResult& r = results[static_cast<std::size_t>(i)];
       const objective::GenomeScore s = objective::Score(r, bonus);
       opt::GenomeRecord rec;
       rec.generation = g;
@@ -374,9 +417,9 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
       rec.crash_rate = s.crash_rate;
       rec.overtake_rate = s.overtake_rate;
       archive.Add(std::move(rec));
-      optimizer.Tell(g, i, {-s.v[0], -s.v[1]});
+      optimizer.Tell(g, i, {-s.v[0] / scale.scale.agg, -s.v[1] / scale.scale.res});
     }
-    SaveState(state_path, hash, optimizer, archive);
+    SaveState(state_path, hash, optimizer, archive, scale);
     ++summary.generations_run;
     const std::vector<GenerationStats> hist = History(archive, optimizer);
     bar.Finish(sc.population, hist.back().archive_hypervolume, hist.back());
@@ -385,11 +428,18 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   summary.history = History(archive, optimizer);
   if (optimizer.generation() < sc.generations) return summary;
 
-  // Sets and outputs.
+  // Sets and outputs, in the space's units.
+  objective::SpaceSpec space;
+  space.units = units;
+  space.inverse_over = objective::ParseInverseOver(config.objective.inverse_over, "objective.inverse_over");
+  space.scale = scale.scale;
   opt::SetsOptions so;
   so.d_near = sc.d_near;
+  so.scaling = opt::VScaling::kGiven;
+  so.scale = {space.scale.agg, space.scale.res};
   so.dpp.k = sc.dpp_size;
   so.dpp.count = 2;
+  if (sc.eval_dpp_size > 0) so.dpp.extra_sizes = {sc.eval_dpp_size, sc.eval_dpp_size};
   so.seed = DeriveSeed(config::StageSeed(config.run.seed, config::StageStream::kSynthesize), 0xD99ULL);
   opt::PopulationSets sets;
   std::string sets_error;
@@ -397,13 +447,14 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
     sets = opt::ComputeSets(archive, so);
   } catch (const Error& e) {
     sets_error = e.what();
-    const Eigen::MatrixXd v = archive.ObjectiveSpace();
+    const Eigen::MatrixXd v = opt::ScaledObjectiveSpace(archive, so.scaling, so.scale);
     sets.pareto = opt::ParetoFront(-v);
     sets.near_optimal = opt::NearOptimal(v, sets.pareto, sc.d_near);
     sets.dpp.clear();
   }
+  objective::WriteSpaceSpec(options.run_dir / "objective_space.json", space);
   objective::WritePopulationCsv(options.run_dir / "population.csv", archive, sets);
-  WriteFigures(options.run_dir / "figures", archive, sets, summary.history);
+  WriteFigures(options.run_dir / "figures", archive, sets, summary.history, space);
   WriteSummary(stage_dir / "summary.json", summary.history, archive, sets, sets_error);
   summary.p_all = archive.size();
   summary.p_pf = static_cast<int>(sets.pareto.size());
@@ -411,9 +462,10 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   for (const auto& d : sets.dpp) summary.dpp_sizes.push_back(static_cast<int>(d.size()));
   if (!sets_error.empty()) {
     throw Error("synthesize: no DPP subsets (P_no has " + std::to_string(sets.near_optimal.size()) + " points, 2 x " +
-                "synthesize.dpp_size = " + std::to_string(2 * sc.dpp_size) + " needed; raise synthesize.d_near or " +
-                "synthesize.generations, or lower synthesize.dpp_size); population.csv and figures written " +
-                "without them [" + sets_error + "]");
+                "synthesize.dpp_size + 2 x synthesize.eval_dpp_size = " +
+                std::to_string(2 * sc.dpp_size + 2 * sc.eval_dpp_size) + " needed; raise synthesize.d_near or " +
+                "synthesize.generations, or lower synthesize.dpp_size / eval_dpp_size); population.csv and figures " +
+                "written without them [" + sets_error + "]");
   }
   summary.finished = true;
   return summary;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <vector>
 
 #include "common/core/error.h"
@@ -20,6 +21,12 @@ template <class V>
 void VisitRun(RunSection& s, V& v) {
   v.U64("seed", &s.seed);
   v.String("track", &s.track);
+}
+
+template <class V>
+void VisitObjective(ObjectiveSection& s, V& v) {
+  v.String("units", &s.units);
+  v.String("inverse_over", &s.inverse_over);
 }
 
 template <class V>
@@ -40,6 +47,7 @@ void VisitSynthesize(SynthesizeSection& s, V& v) {
   v.Double("ref_res_s", &s.ref_res_s, -1000.0, 1000.0);
   v.Double("d_near", &s.d_near, 0.0, 1000.0);
   v.Int("dpp_size", &s.dpp_size, 1, 10000);
+  v.Int("eval_dpp_size", &s.eval_dpp_size, 0, 10000);
 }
 
 template <class V>
@@ -56,19 +64,26 @@ void VisitEnumerate(EnumerateSection& s, V& v) {
   v.Int("max_iterations", &s.max_iterations, 1, 10000000);
   v.Double("target_nash_conv", &s.target_nash_conv, 0.0, 1000.0);
   v.Int("max_pairs", &s.max_pairs, 0, 1000000);
+  v.String("features", &s.features);
 }
 
 template <class V>
 void VisitRace(RaceSection& s, V& v) {
   v.Int("lines", &s.lines, 1, 100000);
   v.Int("sides", &s.sides, 1, 2);
+  v.String("start", &s.start);
+  v.Double("lateral_m", &s.lateral_m, 0.0, 5.0);
+  v.Int("decisions", &s.decisions, 0, 6);
   v.String("opponents", &s.opponents);
+  v.String("unseen", &s.unseen);
   v.Int("max_pairings", &s.max_pairings, 0, 1000000);
+  v.OptionalString("tracks", &s.tracks);
 }
 
 template <class V>
 void VisitSections(RunConfig& c, V& v) {
   v.Section("run", [&] { VisitRun(c.run, v); });
+  v.Section("objective", [&] { VisitObjective(c.objective, v); });
   v.Section("synthesize", [&] { VisitSynthesize(c.synthesize, v); });
   v.Section("enumerate", [&] { VisitEnumerate(c.enumerate, v); });
   v.Section("race", [&] { VisitRace(c.race, v); });
@@ -104,6 +119,7 @@ struct Checker {
   void String(const char* key, std::string* v) const {
     if (v->empty()) throw Error(Key(key) + " must not be empty");
   }
+  void OptionalString(const char*, std::string*) const {}
 };
 
 // Strict YAML reader: sections and keys must be known, values of the right type and in range.
@@ -183,6 +199,23 @@ struct Reader {
     *out = v.Scalar();
     checker.String(key, out);
   }
+  // A scalar (a comma-separated list) or a YAML sequence of scalars, kept as "a,b,c".
+  void OptionalString(const char* key, std::string* out) {
+    known_keys.emplace_back(key);
+    if (!node) return;
+    const YAML::Node v = (*node)[key];
+    if (!v || v.IsNull()) return;
+    if (v.IsScalar()) {
+      *out = v.Scalar();
+      return;
+    }
+    if (!v.IsSequence()) throw Error(Key(key) + ": expected a list of names");
+    out->clear();
+    for (const auto& item : v) {
+      if (!item.IsScalar()) throw Error(Key(key) + ": expected a list of names");
+      *out += (out->empty() ? "" : ",") + item.Scalar();
+    }
+  }
 };
 
 struct Writer {
@@ -203,9 +236,28 @@ struct Writer {
     }
     out += "  " + std::string(key) + ": \"" + q + "\"\n";
   }
+  void OptionalString(const char* key, std::string* v) { String(key, v); }
 };
 
+void OneOf(const std::string& where, const char* key, const std::string& v, std::initializer_list<const char*> known) {
+  std::string list;
+  for (const char* k : known) {
+    if (v == k) return;
+    list += (list.empty() ? "\"" : ", \"") + std::string(k) + "\"";
+  }
+  throw Error(where + ": " + key + " = \"" + v + "\": expected " + list);
+}
+
 void CrossChecks(const RunConfig& c, const std::string& where) {
+  OneOf(where, "objective.units", c.objective.units, {"normalized", "raw"});
+  OneOf(where, "objective.inverse_over", c.objective.inverse_over, {"p_no", "p_all"});
+  OneOf(where, "enumerate.features", c.enumerate.features, {"paper", "race_gap"});
+  OneOf(where, "race.start", c.race.start, {"side_by_side", "staggered"});
+  OneOf(where, "race.unseen", c.race.unseen, {"frenet", "pursuit"});
+  if (c.race.decisions > c.enumerate.segments) {
+    throw Error(where + ": race.decisions = " + std::to_string(c.race.decisions) + " exceeds enumerate.segments = " +
+                std::to_string(c.enumerate.segments) + " (the regret features hold m segments of history)");
+  }
   const SynthesizeSection& s = c.synthesize;
   if (s.gap_min_m > s.gap_max_m) {
     throw Error(where + ": synthesize.gap_min_m = " + Num(s.gap_min_m) + " exceeds synthesize.gap_max_m = " +
@@ -217,6 +269,7 @@ void CrossChecks(const RunConfig& c, const std::string& where) {
   }
   try {
     RaceOpponentKinds(c.race);
+    RaceTracks(c);
   } catch (const Error& err) {
     throw Error(where + ": " + err.what());
   }
@@ -245,6 +298,30 @@ std::vector<std::string> RaceOpponentKinds(const RaceSection& race) {
   return out;
 }
 
+std::vector<std::string> RaceTracks(const RunConfig& config) {
+  if (config.race.tracks.empty()) return {config.run.track};
+  std::vector<std::string> out;
+  std::string item;
+  const std::string& list = config.race.tracks;
+  for (std::size_t i = 0; i <= list.size(); ++i) {
+    if (i == list.size() || list[i] == ',') {
+      if (item.empty()) throw Error("race.tracks = \"" + list + "\": an empty track name");
+      if (std::find(out.begin(), out.end(), item) != out.end()) {
+        throw Error("race.tracks = \"" + list + "\": '" + item + "' is listed twice");
+      }
+      out.push_back(item);
+      item.clear();
+    } else if (list[i] != ' ') {
+      item += list[i];
+    }
+  }
+  return out;
+}
+
+int RaceDecisions(const RunConfig& config) {
+  return config.race.decisions > 0 ? config.race.decisions : config.enumerate.segments;
+}
+
 void RunConfig::Validate(const std::string& where) const {
   RunConfig copy = *this;
   Checker checker{where, ""};
@@ -260,7 +337,7 @@ RunConfig ParseConfig(const std::string& yaml_text, const std::string& where) {
     throw Error(where + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (r.root.IsNull()) r.root.reset(YAML::Node(YAML::NodeType::Map));
-  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, synthesize, enumerate)");
+  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, objective, synthesize, enumerate, train, race)");
   RunConfig c;
   VisitSections(c, r);
   r.known_sections.emplace_back("train");

@@ -30,6 +30,17 @@ struct RunSection {
   bool operator==(const RunSection&) const = default;
 };
 
+// The Objective Space's units and F⁻¹ (DESIGN §1, common/objective/space.h).
+struct ObjectiveSection {
+  // normalized: V = (f_agg, f_res) / a per-axis scale fixed once per run (the standard deviation
+  // of generation 0's genome V), in which d_near, the DPP kernel, F⁻¹, the opponent's location,
+  // the action step, the exploration bonus and the features are measured; raw: metres and
+  // seconds as measured (the behaviour before the normalized space, kept for comparison).
+  std::string units = "normalized";
+  std::string inverse_over = "p_no";  // p_no (the paper's) | p_all: the set F⁻¹ searches
+  bool operator==(const ObjectiveSection&) const = default;
+};
+
 // Population synthesis (DESIGN §1): MO-CMA-ES over θ against a fixed scenario set.
 struct SynthesizeSection {
   int generations = 50;    // optimizer generations, generation 0 = the initial population
@@ -44,18 +55,25 @@ struct SynthesizeSection {
   double start_speed_mps = 3.0;
   double tau_max_s = 10.0;  // cap of one LiDAR step's time to collision in f_res
   // Exploration bonus (DESIGN §1): per rollout, an overtake by the ego adds overtake_agg_bonus ·
-  // |f_agg|; a car–car collision of the ego adds crash_agg_bonus · |f_agg| and crash_res_bonus (s).
+  // |f_agg|; a car–car collision of the ego adds crash_agg_bonus · |f_agg| and crash_res_bonus
+  // units of restraint (in the objective section's units: one scale of f_res when normalized,
+  // one second when raw).
   double overtake_agg_bonus = 0.1;
   double crash_agg_bonus = 0.1;
   double crash_res_bonus = 1.0;
   double sigma0 = 0.2;  // initial MO-CMA-ES step size, in box widths
-  // Hypervolume reference in V = (f_agg m, f_res s): the worst values counted. The optimizer
-  // minimizes (−f_agg, −f_res) against (−ref_agg_m, −ref_res_s).
+  // Hypervolume reference in raw V = (f_agg m, f_res s): the worst values counted. The optimizer
+  // minimizes (−f_agg, −f_res) in the objective section's units against (−ref_agg_m, −ref_res_s)
+  // in the same units.
   double ref_agg_m = -20.0;
   double ref_res_s = 0.0;
-  // Sets (DESIGN §1): P_no radius (raw V), two disjoint k-DPP subsets of dpp_size each.
+  // Sets (DESIGN §1): P_no radius (in the objective section's units), two disjoint k-DPP subsets
+  // of dpp_size each for the game trees (P_DPP1, P_DPP2), then two more of eval_dpp_size for the
+  // head-to-head experiment (P_DPP3 egos, P_DPP4 non-GT opponents: agents the training trees did
+  // not use); eval_dpp_size 0: none (the race stage then takes P_DPP1 and P_DPP2).
   double d_near = 0.3;
   int dpp_size = 20;
+  int eval_dpp_size = 20;
   bool operator==(const SynthesizeSection&) const = default;
 };
 
@@ -76,27 +94,46 @@ struct EnumerateSection {
   int max_iterations = 10000; // CFR iterations per tree at most
   double target_nash_conv = 1e-3;  // m: stop CFR at this NashConv of the average policy
   int max_pairs = 0;          // 0: all |P_DPP1| x |P_DPP2| pairs; else the first max_pairs
+  // The regret model's input (common/game/features.h): paper (V histories of both players with
+  // masks, the candidate action and the opponent's previous action one-hot: 40 at m = 4, k = 2)
+  // or race_gap (the opponent's previous action replaced by the gap after each played segment).
+  std::string features = "paper";
   bool operator==(const EnumerateSection&) const = default;
 };
 
 // Head-to-head races of the online agents (DESIGN §2, Table 2): for every pairing of an ego
-// variant (a P_DPP1 point) with an opponent, `sides` starts (ego behind, ego ahead) x `lines`
-// start lines drawn on the planner line; each start is raced by the game-theoretic ego (argmax of
-// the model's predicted regret) and by the non-GT ego (its start θ kept), against the same
-// opponent from the same state. The race has the game's shape: enumerate.segments segments of
-// enumerate.horizon_s / segments seconds, the first observed, a decision before each other one.
+// variant (a P_DPP3 point, or P_DPP1 without evaluation subsets) with an opponent, `sides` x
+// `lines` starts; each start is raced by the game-theoretic ego (argmax of the model's predicted
+// regret) and by the non-GT ego (its start θ kept), against the same opponent from the same
+// state. Segments of enumerate.horizon_s / enumerate.segments seconds: the first observes, then
+// a decision at each segment boundary.
 struct RaceSection {
   int lines = 5;                         // start lines per pairing and side
-  int sides = 2;                         // 1: ego starts behind; 2: behind and ahead
-  // non_gt: a P_DPP2 point kept; random: a θ of P_all; unseen: a planner of another kind (pure
-  // pursuit of the demo's line, blind to the ego, speed scales 0.8..1.0 over the variants)
-  std::string opponents = "non_gt,random";
-  int max_pairings = 0;                  // 0: all |P_DPP1| x opponents; else the first ones
+  int sides = 2;                         // the two start positions of a line, alternated
+  // side_by_side (the paper's): both cars on the start line, lateral_m to the left and right of
+  // the planner line, the sides swapped between the two starts of a line; staggered: one car
+  // enumerate.gap_m behind the other on the line (side 0: the ego behind).
+  std::string start = "side_by_side";
+  double lateral_m = 0.35;
+  // Decisions per race (segments: decisions + 1). 0: enumerate.segments, the paper's 40-s race at
+  // m = 4; the outcome after enumerate.segments − 1 decisions (the offline tree's shape) is
+  // reported from the same races.
+  int decisions = 0;
+  // non_gt: a P_DPP4 (or P_DPP2) point kept; random: a θ of P_all; unseen: a planner of another
+  // kind — frenet: a Frenet-frame sampling planner that sees the ego (common/planner/
+  // frenet_planner.h), pursuit: pure pursuit of the demo's line, blind to the ego.
+  std::string opponents = "non_gt,random,unseen";
+  std::string unseen = "frenet";
+  int max_pairings = 0;                  // 0: all egos x opponents; else the first ones
+  // The tracks raced on (comma-separated names or folders): empty = run.track only; a track
+  // other than run.track is an unseen map (outputs in race_<name>/).
+  std::string tracks;
   bool operator==(const RaceSection&) const = default;
 };
 
 struct RunConfig {
   RunSection run;
+  ObjectiveSection objective;
   SynthesizeSection synthesize;
   EnumerateSection enumerate;
   RaceSection race;
@@ -110,6 +147,10 @@ struct RunConfig {
 
 // The opponent kinds of race.opponents in order; throws gtos::Error for an unknown or repeated one.
 std::vector<std::string> RaceOpponentKinds(const RaceSection& race);
+// The tracks of race.tracks in order (run.track when empty); throws for a repeated one.
+std::vector<std::string> RaceTracks(const RunConfig& config);
+// Decisions per race (race.decisions, or enumerate.segments when 0).
+int RaceDecisions(const RunConfig& config);
 
 // Strict load; errors name the file and the key.
 RunConfig LoadConfig(const std::filesystem::path& path);

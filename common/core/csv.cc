@@ -108,6 +108,13 @@ NumericTable ReadNumericCsv(const std::filesystem::path& path, const CsvOptions&
   return table;
 }
 
+bool NumericTable::HasColumn(std::string_view name) const {
+  for (const std::string& h : header) {
+    if (h == name) return true;
+  }
+  return false;
+}
+
 std::size_t NumericTable::Column(std::string_view name) const {
   for (std::size_t c = 0; c < header.size(); ++c) {
     if (header[c] == name) {

@@ -20,6 +20,7 @@ struct NumericTable {
   // The index of the named column; throws gtos::Error naming the file when the header has no
   // such column, or has it twice.
   std::size_t Column(std::string_view name) const;
+  bool HasColumn(std::string_view name) const;
 
   std::size_t rows() const { return columns == 0 ? 0 : values.size() / columns; }
   double at(std::size_t row, std::size_t col) const { return values[row * columns + col]; }

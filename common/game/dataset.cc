@@ -29,7 +29,8 @@ std::string GameStageConfigHash(const ObjectiveGameConfig& game, const SolveOpti
   return io::Sha256Hex(GameStageConfigJson(game, solve).dump());
 }
 
-RegretDataset::RegretDataset(const ObjectiveGameConfig& config) : config_(config), layout_(config) {
+RegretDataset::RegretDataset(const ObjectiveGameConfig& config, FeatureKind features)
+    : config_(config), layout_(config, features) {
   config.Validate();
 }
 
@@ -44,7 +45,7 @@ void RegretDataset::AddTree(int tree_id, const ObjectiveGame& g, const TreeSolut
     for (int a = 0; a < g.game.infoset_num_actions(inf); ++a) {
       const std::size_t row = targets_.size();
       features_.resize((row + 1) * f);
-      WriteFeatures(g, inf, a, std::span<float>(features_).subspan(row * f, f));
+      WriteFeatures(g, layout_, inf, a, std::span<float>(features_).subspan(row * f, f));
       const int k = g.game.infoset_offset(inf) + a;
       targets_.push_back(static_cast<float>(s.target[k]));
       aux_.push_back(s.target[k]);
@@ -101,7 +102,9 @@ nlohmann::json RegretDataset::Write(const std::filesystem::path& dir, const std:
         {"num_objectives", config_.num_objectives},
         {"step", config_.step},
         {"horizon_s", config_.horizon_s}}},
-      {"features", {{"size", layout_.size()}, {"names", layout_.Names()}, {"doc", "common/game/features.h"}}},
+      {"features",
+       {{"size", layout_.size()}, {"layout", FeatureKindName(layout_.kind)}, {"names", layout_.Names()},
+        {"doc", "common/game/features.h"}}},
       {"target",
        "sum_t r^t(I,a) / sum_t pi_-p^t(I): unclipped instantaneous counterfactual regret summed over the CFR run, "
        "divided by the summed counterfactual reach of I (utility units, metres); see common/game/objective_game.h"},

@@ -43,7 +43,7 @@ std::string GameStageConfigHash(const ObjectiveGameConfig& game, const SolveOpti
 class RegretDataset {
  public:
   static constexpr int kMetaColumns = 6;
-  explicit RegretDataset(const ObjectiveGameConfig& config);
+  RegretDataset(const ObjectiveGameConfig& config, FeatureKind features);
 
   void AddTree(int tree_id, const ObjectiveGame& game, const TreeSolution& solution, std::int64_t segments_simulated);
 

@@ -4,10 +4,10 @@
 # race on one track. No transport, no stage logic.
 add_library(gtos_objective STATIC
   evaluation.cc
-  inverse_map.cc
   online_racer.cc
   population_file.cc
   race_world.cc
   segment_simulator.cc
+  space.cc
 )
 target_link_libraries(gtos_objective PUBLIC gtos_planner gtos_opt gtos_game gtos_nn gtos_core PRIVATE gtos_io gtos_options)

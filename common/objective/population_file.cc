@@ -19,21 +19,24 @@ std::string Num(double x) {
   return buf;
 }
 
-constexpr const char* kFlagColumns[] = {"p_pf", "p_no", "p_dpp1", "p_dpp2"};
+constexpr const char* kFlagColumns[] = {"p_pf", "p_no", "p_dpp1", "p_dpp2", "p_dpp3", "p_dpp4"};
 
 }  // namespace
 
 void WritePopulationCsv(const fs::path& path, const opt::Archive& archive, const opt::PopulationSets& sets) {
   const int n = archive.size();
-  std::vector<char> pf(static_cast<std::size_t>(n)), no(pf), d1(pf), d2(pf);
-  for (int i : sets.pareto) pf[static_cast<std::size_t>(i)] = 1;
-  for (int i : sets.near_optimal) no[static_cast<std::size_t>(i)] = 1;
-  if (sets.dpp.size() > 0) for (int i : sets.dpp[0]) d1[static_cast<std::size_t>(i)] = 1;
-  if (sets.dpp.size() > 1) for (int i : sets.dpp[1]) d2[static_cast<std::size_t>(i)] = 1;
+  // p_dpp3 / p_dpp4 (the evaluation subsets) only when the sets have them.
+  const std::size_t flags = sets.dpp.size() > 2 ? 6 : 4;
+  std::vector<std::vector<char>> f(6, std::vector<char>(static_cast<std::size_t>(n), 0));
+  for (int i : sets.pareto) f[0][static_cast<std::size_t>(i)] = 1;
+  for (int i : sets.near_optimal) f[1][static_cast<std::size_t>(i)] = 1;
+  for (std::size_t s = 0; s < sets.dpp.size() && s < 4; ++s) {
+    for (int i : sets.dpp[s]) f[2 + s][static_cast<std::size_t>(i)] = 1;
+  }
   std::string out = "id,generation,index";
   for (const char* name : AgentParams::kNames) out += std::string(",") + name;
   out += ",f_agg_m,f_res_s,crash_rate,overtake_rate";
-  for (const char* f : kFlagColumns) out += std::string(",") + f;
+  for (std::size_t c = 0; c < flags; ++c) out += std::string(",") + kFlagColumns[c];
   out += "\n";
   for (int i = 0; i < n; ++i) {
     const opt::GenomeRecord& r = archive[i];
@@ -41,7 +44,7 @@ void WritePopulationCsv(const fs::path& path, const opt::Archive& archive, const
     for (double t : r.theta) out.append(",").append(Num(t));
     for (double x : {r.v[0], r.v[1], r.crash_rate, r.overtake_rate}) out.append(",").append(Num(x));
     const std::size_t k = static_cast<std::size_t>(i);
-    for (const std::vector<char>* f : {&pf, &no, &d1, &d2}) out += (*f)[k] ? ",1" : ",0";
+    for (std::size_t c = 0; c < flags; ++c) out += f[c][k] ? ",1" : ",0";
     out += "\n";
   }
   io::WriteFileAtomic(path, out);
@@ -60,8 +63,10 @@ Population ReadPopulation(const fs::path& csv) {
   for (int k = 0; k < AgentParams::kDim; ++k) c_theta[k] = t.Column(AgentParams::kNames[static_cast<std::size_t>(k)]);
   const std::size_t c_agg = t.Column("f_agg_m"), c_res = t.Column("f_res_s"), c_crash = t.Column("crash_rate"),
                     c_over = t.Column("overtake_rate");
-  std::size_t c_flag[4];
-  for (int f = 0; f < 4; ++f) c_flag[f] = t.Column(kFlagColumns[f]);
+  // p_dpp3 / p_dpp4 are optional (a run without evaluation subsets).
+  const bool eval_sets = t.HasColumn("p_dpp3") || t.HasColumn("p_dpp4");  // then both (Column throws)
+  std::vector<std::size_t> c_flag;
+  for (std::size_t f = 0; f < (eval_sets ? 6u : 4u); ++f) c_flag.push_back(t.Column(kFlagColumns[f]));
   auto bad = [&](std::size_t r, const std::string& why) {
     return Error(csv.string() + ":" + std::to_string(t.line_numbers[r]) + ": " + why);
   };
@@ -73,7 +78,7 @@ Population ReadPopulation(const fs::path& csv) {
     return static_cast<int>(x);
   };
   Population p;
-  std::vector<int>* sets[4] = {&p.pareto, &p.near_optimal, &p.dpp1, &p.dpp2};
+  std::vector<int>* sets[6] = {&p.pareto, &p.near_optimal, &p.dpp1, &p.dpp2, &p.dpp3, &p.dpp4};
   for (std::size_t r = 0; r < t.rows(); ++r) {
     if (integer(r, c_id, "id") != static_cast<int>(r)) throw bad(r, "ids must be 0, 1, 2, ... in row order");
     opt::GenomeRecord g;
@@ -92,7 +97,7 @@ Population ReadPopulation(const fs::path& csv) {
     g.crash_rate = t.at(r, c_crash);
     g.overtake_rate = t.at(r, c_over);
     const int id = static_cast<int>(p.archive.Add(g));
-    for (int f = 0; f < 4; ++f) {
+    for (std::size_t f = 0; f < c_flag.size(); ++f) {
       const double flag = t.at(r, c_flag[f]);
       if (flag != 0.0 && flag != 1.0) throw bad(r, std::string(kFlagColumns[f]) + " must be 0 or 1");
       if (flag == 1.0) sets[f]->push_back(id);

@@ -4,18 +4,15 @@
 
 namespace gtos::objective {
 
-RaceSegmentSimulator::RaceSegmentSimulator(Race* race, const opt::Archive* population, const RolloutConfig& rollout)
-    : race_(race), population_(population), rollout_(rollout) {
-  GTOS_CHECK(race_ && population_, "race and population are required");
-  if (population_->size() == 0) throw Error("enumerate: the population is empty (run the synthesize stage first)");
-  if (population_->records().front().theta.size() != static_cast<std::size_t>(AgentParams::kDim)) {
-    throw Error("enumerate: population genomes have " + std::to_string(population_->records().front().theta.size()) +
+RaceSegmentSimulator::RaceSegmentSimulator(Race* race, const ObjectiveSpace* space, const RolloutConfig& rollout)
+    : race_(race), space_(space), rollout_(rollout) {
+  GTOS_CHECK(race_ && space_, "race and objective space are required");
+  const opt::Archive& population = space_->population().archive;
+  if (population.size() == 0) throw Error("enumerate: the population is empty (run the synthesize stage first)");
+  if (population.records().front().theta.size() != static_cast<std::size_t>(AgentParams::kDim)) {
+    throw Error("enumerate: population genomes have " + std::to_string(population.records().front().theta.size()) +
                 " parameters, the planner needs " + std::to_string(AgentParams::kDim));
   }
-}
-
-AgentParams RaceSegmentSimulator::InverseMap(const game::ObjectivePoint& v) const {
-  return objective::InverseMap(*population_, v);
 }
 
 game::SegmentOutcome<RaceSnapshot> RaceSegmentSimulator::Simulate(const RaceSnapshot& from,

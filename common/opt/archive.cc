@@ -84,11 +84,17 @@ int Archive::Nearest(const Point2& v, std::span<const int> candidates) const {
 void SetsOptions::Validate() const {
   if (!(d_near >= 0.0) || !std::isfinite(d_near))
     throw Error("sets.d_near = " + std::to_string(d_near) + ": must be finite and >= 0");
+  for (const double s : scale) {
+    if (!(s > 0.0) || !std::isfinite(s)) throw Error("sets.scale: per-axis scales must be finite and > 0");
+  }
   dpp.Validate();
 }
 
-Eigen::MatrixXd ScaledObjectiveSpace(const Archive& archive, VScaling scaling) {
+Eigen::MatrixXd ScaledObjectiveSpace(const Archive& archive, VScaling scaling, const Point2& scale) {
   Eigen::MatrixXd v = archive.ObjectiveSpace();
+  if (scaling == VScaling::kGiven) {
+    for (Eigen::Index c = 0; c < 2; ++c) v.col(c) /= scale[static_cast<std::size_t>(c)];
+  }
   if (scaling == VScaling::kMinMax && v.rows() > 0) {
     for (Eigen::Index c = 0; c < 2; ++c) {
       const double range = MaxOf(v.col(c)) - MinOf(v.col(c));
@@ -101,7 +107,7 @@ Eigen::MatrixXd ScaledObjectiveSpace(const Archive& archive, VScaling scaling) {
 PopulationSets ComputeSets(const Archive& archive, const SetsOptions& options) {
   options.Validate();
   if (archive.size() == 0) throw Error("sets: the archive (P_all) is empty");
-  const Eigen::MatrixXd v = ScaledObjectiveSpace(archive, options.scaling);
+  const Eigen::MatrixXd v = ScaledObjectiveSpace(archive, options.scaling, options.scale);
   PopulationSets sets;
   sets.pareto = ParetoFront(-v);  // both basis functions are maximized
   sets.near_optimal = NearOptimal(v, sets.pareto, options.d_near);

@@ -6,12 +6,12 @@
 // Both basis functions are maximized (DESIGN §1: the optimizer minimizes (−f_agg, −f_res)), so
 // P_pf is the non-dominated set of −V.
 //
-// Distance in V (used by P_no, the DPP kernel and F⁻¹): Euclidean, by default on the raw V
-// (metres of progress difference and seconds of time-to-collision), because the game's actions
-// move V by ±d_move = 1.0 in those same raw units (DESIGN §1), so d_near = 0.3 and the action
-// step share one metric. VScaling::kMinMax instead divides each axis by its range over P_all
-// (for populations whose axes differ in scale by orders of magnitude); the choice is recorded
-// in SetsOptions.
+// Distance in V (used by P_no and the DPP kernel): Euclidean on V scaled as SetsOptions says:
+// raw (metres of progress difference and seconds of time-to-collision), divided by given
+// per-axis scales (the run's normalized Objective Space, common/objective/space.h, in which the
+// game's actions move V by ±ε too, so d_near and the action step share one metric), or divided
+// by each axis's range over P_all (kMinMax). Archive::Nearest is on raw V; the runs' F⁻¹ is
+// common/objective/space.h's.
 #pragma once
 
 #include <cstdint>
@@ -63,11 +63,13 @@ class Archive {
 enum class VScaling {
   kRaw,     // Euclidean on V as is (default)
   kMinMax,  // each axis divided by its range over P_all (a zero range counts as 1)
+  kGiven,   // each axis divided by SetsOptions::scale (the run's normalized Objective Space)
 };
 
 struct SetsOptions {
-  double d_near = 0.3;            // P_no radius around P_pf points (DESIGN §1)
+  double d_near = 0.3;            // P_no radius around P_pf points (DESIGN §1), in scaled V
   VScaling scaling = VScaling::kRaw;
+  Point2 scale{1.0, 1.0};         // kGiven: V / scale per axis (finite, > 0)
   DppSubsetOptions dpp;           // k = 20 points, count = 2 subsets, σ (0 = median heuristic)
   std::uint64_t seed = 0;         // the DPP draws: Rng(seed)
   void Validate() const;
@@ -82,7 +84,7 @@ struct PopulationSets {
 // Throws gtos::Error when the archive is empty or P_no is too small for the DPP subsets.
 PopulationSets ComputeSets(const Archive& archive, const SetsOptions& options);
 
-// V scaled as SetsOptions.scaling says (N x 2).
-Eigen::MatrixXd ScaledObjectiveSpace(const Archive& archive, VScaling scaling);
+// V scaled as SetsOptions.scaling (and .scale) say (N x 2).
+Eigen::MatrixXd ScaledObjectiveSpace(const Archive& archive, VScaling scaling, const Point2& scale = {1.0, 1.0});
 
 }  // namespace gtos::opt

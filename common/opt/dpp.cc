@@ -160,17 +160,32 @@ void DppSubsetOptions::Validate() const {
   if (count < 1) throw Error("dpp.count = " + std::to_string(count) + ": must be >= 1");
   if (!(sigma >= 0.0) || !std::isfinite(sigma))
     throw Error("dpp.sigma = " + std::to_string(sigma) + ": must be >= 0 (0 = median heuristic)");
+  for (int e : extra_sizes) {
+    if (e < 1) throw Error("dpp.extra_sizes: a subset size " + std::to_string(e) + " must be >= 1");
+  }
+}
+
+std::vector<int> DppSubsetOptions::Sizes() const {
+  std::vector<int> out(static_cast<std::size_t>(count), k);
+  out.insert(out.end(), extra_sizes.begin(), extra_sizes.end());
+  return out;
 }
 
 std::vector<std::vector<int>> DisjointKDppSubsets(const Eigen::MatrixXd& points,
                                                   const DppSubsetOptions& options, Rng* rng) {
   options.Validate();
   const auto n = static_cast<int>(points.rows());
-  if (static_cast<long long>(options.count) * options.k > n)
-    throw Error("dpp: " + std::to_string(options.count) + " disjoint subsets of k = " +
-                std::to_string(options.k) + " need " + std::to_string(options.count * options.k) +
+  const std::vector<int> sizes = options.Sizes();
+  long long need = 0;
+  std::string list;
+  for (int k : sizes) {
+    need += k;
+    list += (list.empty() ? "" : " + ") + std::to_string(k);
+  }
+  if (need > n)
+    throw Error("dpp: " + std::to_string(sizes.size()) + " disjoint subsets of " + list + " = " + std::to_string(need) +
                 " points but the set has " + std::to_string(n) +
-                "; lower dpp.k or enlarge the near-optimal set (d_near)");
+                "; lower the subset sizes or enlarge the near-optimal set (d_near)");
   double sigma = options.sigma;
   if (sigma == 0.0) sigma = MedianPairwiseDistance(points);
   if (!(sigma > 0.0))
@@ -178,11 +193,11 @@ std::vector<std::vector<int>> DisjointKDppSubsets(const Eigen::MatrixXd& points,
   std::vector<int> remaining(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) remaining[static_cast<std::size_t>(i)] = i;
   std::vector<std::vector<int>> subsets;
-  for (int s = 0; s < options.count; ++s) {
+  for (const int k : sizes) {
     Eigen::MatrixXd sub(static_cast<Eigen::Index>(remaining.size()), points.cols());
     for (std::size_t r = 0; r < remaining.size(); ++r)
       sub.row(static_cast<Eigen::Index>(r)) = points.row(remaining[r]);
-    const KDpp dpp(RbfKernel(sub, sigma), options.k);
+    const KDpp dpp(RbfKernel(sub, sigma), k);
     std::vector<int> picked = dpp.Sample(rng);
     std::vector<int> subset;
     for (int p : picked) subset.push_back(remaining[static_cast<std::size_t>(p)]);

@@ -58,14 +58,19 @@ class KDpp {
 struct DppSubsetOptions {
   int k = 20;            // points per subset (N = 20 in the paper)
   int count = 2;         // disjoint subsets (P_DPP1, P_DPP2)
+  // Further disjoint subsets after the `count` of size k, of these sizes (the head-to-head
+  // experiment's P_DPP3, P_DPP4): the first `count` subsets do not depend on them.
+  std::vector<int> extra_sizes;
   double sigma = 0.0;    // RBF bandwidth in the points' units; 0 → median pairwise distance
   void Validate() const;  // throws gtos::Error naming the field
+  std::vector<int> Sizes() const;  // count times k, then extra_sizes
 };
 
-// `count` disjoint k-DPP subsets of the rows of points (N x d): subset s is an exact k-DPP
-// sample on the points not taken by subsets 0..s−1, with one σ for all (median heuristic over all
-// the points unless given). Each subset's indices (into points) ascend. Throws gtos::Error when
-// count·k > N or a subset's kernel has rank < k (e.g. many identical points).
+// Disjoint k-DPP subsets of the rows of points (N x d), of the sizes options.Sizes(): subset s
+// is an exact k-DPP sample on the points not taken by subsets 0..s−1, with one σ for all (median
+// heuristic over all the points unless given). Each subset's indices (into points) ascend.
+// Throws gtos::Error when the sizes add up to more than N or a subset's kernel has rank below its
+// size (e.g. many identical points).
 std::vector<std::vector<int>> DisjointKDppSubsets(const Eigen::MatrixXd& points,
                                                   const DppSubsetOptions& options, Rng* rng);
 

@@ -291,6 +291,14 @@ std::vector<double> MoCmaes::PopulationSigmas() const {
   return s;
 }
 
+void MoCmaes::SetReferencePoint(const Point2& reference) {
+  if (!history_.empty()) throw Error("mo_cmaes: the reference point is fixed once generation 0 is complete");
+  MoCmaesOptions o = options_;
+  o.reference_point = reference;
+  o.Validate();
+  options_ = o;
+}
+
 std::string MoCmaes::SaveState() const {
   nlohmann::json j;
   j["format"] = "gtos.mo_cmaes.v1";

@@ -104,6 +104,10 @@ class MoCmaes {
   // gtos::Error for another generation, an index outside [0, μ), a second result, or a
   // non-finite objective (report a failure as a finite penalty).
   bool Tell(int generation, int index, const Point2& f);
+  // Replaces the reference point before the first generation completes (when the objectives'
+  // units are fixed by generation 0's own results, as the normalized Objective Space's are).
+  // Throws gtos::Error after that, or for a non-finite point.
+  void SetReferencePoint(const Point2& reference);
 
   // The current population (after the last completed generation; empty before it): physical
   // points (μ x n), objectives (μ x 2), step sizes (μ).

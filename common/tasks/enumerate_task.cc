@@ -26,9 +26,34 @@ game::ObjectiveGameConfig GameConfigOf(const config::EnumerateSection& e) {
   return g;
 }
 
+game::FeatureKind FeatureKindOf(const config::EnumerateSection& e) {
+  return game::ParseFeatureKind(e.features, "enumerate.features");
+}
+
+fs::path SpaceFileOf(const fs::path& population_csv) { return population_csv.parent_path() / "objective_space.json"; }
+
+objective::SpaceSpec SpaceSpecOf(const config::RunConfig& config, const fs::path& space_json) {
+  std::error_code ec;
+  if (!fs::is_regular_file(space_json, ec)) {
+    throw Error(space_json.string() + ": not found (the synthesize stage writes it with population.csv; run it first)");
+  }
+  objective::SpaceSpec s = objective::ReadSpaceSpec(space_json);
+  const objective::Units units = objective::ParseUnits(config.objective.units, "objective.units");
+  const objective::InverseOver over = objective::ParseInverseOver(config.objective.inverse_over, "objective.inverse_over");
+  if (s.units != units || s.inverse_over != over) {
+    throw Error(space_json.string() + ": records units " + objective::UnitsName(s.units) + " over " +
+                objective::InverseOverName(s.inverse_over) + ", the config asks for " + config.objective.units +
+                " over " + config.objective.inverse_over + " (the run directory is of another config)");
+  }
+  return s;
+}
+
 EnumerationModel::EnumerationModel(const config::RunConfig& config, const fs::path& population_csv,
-                                   const fs::path& track_dir, const fs::path& lut_path)
-    : g(GameConfigOf(config.enumerate)), pop(objective::ReadPopulation(population_csv)), world(track_dir, lut_path) {
+                                   const fs::path& space_json, const fs::path& track_dir, const fs::path& lut_path)
+    : g(GameConfigOf(config.enumerate)),
+      pop(objective::ReadPopulation(population_csv)),
+      space(&pop, SpaceSpecOf(config, space_json)),
+      world(track_dir, lut_path) {
   const config::EnumerateSection& e = config.enumerate;
   const RaceLine& line = world.line;
   rollout.lidar_hz = e.lidar_hz;
@@ -55,7 +80,11 @@ jobs::JobSpec EnumerateJob(const config::RunConfig& config, const std::string& r
                            const fs::path& population_csv) {
   std::string track_name;
   jobs::JobSpec job = jobs::TrackPopulationJob(run_id, "enumerate", kKindEnumerate, track_dir, population_csv, &track_name);
-  job.spec = nlohmann::json{{"config", config::ToYaml(config)}, {"track_dir", track_name}, {"population", "population.csv"}}
+  job.assets.push_back(jobs::FileAsset("objective_space.json", SpaceFileOf(population_csv)));
+  job.spec = nlohmann::json{{"config", config::ToYaml(config)},
+                            {"track_dir", track_name},
+                            {"population", "population.csv"},
+                            {"space", "objective_space.json"}}
                  .dump();
   return job;
 }
@@ -72,7 +101,7 @@ void ExpectTag(io::ByteReader& r, std::uint32_t tag, const char* what) {
 class EnumerateRunner : public jobs::TaskRunner {
  public:
   explicit EnumerateRunner(const EnumerationModel& m)
-      : m_(m), race_(m.world.NewRace()), sim_(&race_, &m.pop.archive, m.rollout) {}
+      : m_(m), race_(m.world.NewRace()), sim_(&race_, &m.space, m.rollout) {}
   std::string Run(std::string_view payload) override {
     const int t = static_cast<int>(jobs::DecodeTaskIndex(payload));
     if (t >= m_.num_tasks()) {
@@ -92,9 +121,9 @@ class EnumerateRunner : public jobs::TaskRunner {
 
 class EnumerateContext : public jobs::JobContext {
  public:
-  EnumerateContext(const config::RunConfig& config, const fs::path& population, const fs::path& track_dir,
-                   const fs::path& lut)
-      : model_(config, population, track_dir, lut) {}
+  EnumerateContext(const config::RunConfig& config, const fs::path& population, const fs::path& space,
+                   const fs::path& track_dir, const fs::path& lut)
+      : model_(config, population, space, track_dir, lut) {}
   std::unique_ptr<jobs::TaskRunner> NewRunner() const override { return std::make_unique<EnumerateRunner>(model_); }
 
  private:
@@ -105,13 +134,14 @@ class EnumerateContext : public jobs::JobContext {
 std::unique_ptr<jobs::JobContext> MakeContext(const std::string& spec, const jobs::AssetLocator& assets,
                                               const jobs::JobEnvironment& env) {
   const nlohmann::json j = nlohmann::json::parse(spec, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("config") || !j.contains("track_dir") ||
-      !j.contains("population") || !j["config"].is_string() || !j["track_dir"].is_string() ||
-      !j["population"].is_string()) {
-    throw Error("enumerate job spec: expected {\"config\": yaml, \"track_dir\": name, \"population\": name}");
+  for (const char* k : {"config", "track_dir", "population", "space"}) {
+    if (j.is_discarded() || !j.is_object() || !j.contains(k) || !j[k].is_string()) {
+      throw Error("enumerate job spec: expected {\"config\", \"track_dir\", \"population\", \"space\"} strings");
+    }
   }
   const config::RunConfig config = config::ParseConfig(j["config"].get<std::string>(), "enumerate job spec");
   return std::make_unique<EnumerateContext>(config, assets.File(j["population"].get<std::string>()),
+                                            assets.File(j["space"].get<std::string>()),
                                             assets.Dir(j["track_dir"].get<std::string>()), env.lut_path);
 }
 

@@ -1,15 +1,20 @@
 // Task kind "race.h2h" (the head-to-head experiment, DESIGN §2, Table 2): one start = the
 // game-theoretic ego's race and the non-GT ego's race from one snapshot (LiDAR seeds included),
-// against the same opponent.
-//   job spec   {"config", "track_dir", "population", "model"}: the canonical YAML and asset names
-//   payload    start index (jobs::EncodeTaskIndex)  →  result RaceOutcome (tag "RCE1")
+// against the same opponent, on one track.
+//   job spec   {"config", "track_dir", "population", "space", "model"}: the canonical YAML and
+//              asset names
+//   payload    start index (jobs::EncodeTaskIndex)  →  result RaceOutcome (tag "RCE2")
 //
-// Starts: for each opponent kind in race.opponents (non_gt: the P_DPP2 points, random: as many
-// θ's drawn from P_all, one per opponent variant, unseen: as many pure-pursuit drivers of the
-// demo's line — a planner of another kind, blind to the ego — at speed scales 0.8..1.0), every
-// (ego variant i ∈ P_DPP1, opponent j) pairing × race.sides × race.lines starts. Start line L:
-// an arc length drawn from Rng(DeriveSeed(StageSeed(run.seed, race), L)), the same for every
-// pairing; side 0: the ego starts enumerate.gap_m behind, side 1: ahead.
+// Agents. Egos: P_DPP3 (fresh DPP points of P_no that no training tree used), or P_DPP1 when the
+// run drew no evaluation subsets. Opponent kinds (race.opponents): non_gt — a P_DPP4 (or
+// P_DPP2) point, kept; random — a θ drawn from P_all, one per opponent variant; unseen — a
+// planner of another kind (race.unseen: the Frenet-frame sampling planner, or pure pursuit of
+// the demo's line, blind to the ego), at speed scales 0.85..1.0 over the variants.
+// Starts: every (ego variant, opponent variant) pairing × race.lines start lines × race.sides.
+// Start line L is an arc length drawn from Rng(DeriveSeed(StageSeed(run.seed, race), L)), the
+// same for every pairing; side_by_side (the paper's): both cars on the line at lateral ±lateral_m
+// (side 0: the ego on the left), redrawn from the same stream until both footprints, grown by
+// 0.1 m, are clear of the walls; staggered: side 0 the ego enumerate.gap_m behind, side 1 ahead.
 #pragma once
 
 #include <filesystem>
@@ -25,6 +30,8 @@
 #include "common/objective/online_racer.h"
 #include "common/objective/population_file.h"
 #include "common/objective/race_world.h"
+#include "common/objective/space.h"
+#include "common/planner/frenet_planner.h"
 
 namespace gtos::tasks {
 
@@ -32,39 +39,43 @@ inline constexpr const char* kKindRace = "race.h2h";
 
 struct RaceStart {
   int kind;  // index into the opponent kinds
-  int ego;   // index into P_DPP1
+  int ego;   // ego variant index
   int opp;   // opponent variant index
-  int side;  // 0: ego behind, 1: ego ahead
+  int side;  // side_by_side: 0 the ego left, 1 right; staggered: 0 the ego behind, 1 ahead
   int line;  // start line
 };
 
-// The stage's constant model, built the same way by the coordinator and by every worker.
+// The stage's constant model on one track, built the same way by the coordinator and by every
+// worker.
 struct RaceModel {
   RaceModel(const config::RunConfig& config, const std::filesystem::path& population_csv,
-            const std::filesystem::path& track_dir, const std::filesystem::path& lut_path,
-            const std::filesystem::path& model_path);
+            const std::filesystem::path& space_json, const std::filesystem::path& track_dir,
+            const std::filesystem::path& lut_path, const std::filesystem::path& model_path);
   RaceModel(const RaceModel&) = delete;
   RaceModel& operator=(const RaceModel&) = delete;
 
-  game::ObjectivePoint V(int id) const { return {{pop.archive[id].v[0], pop.archive[id].v[1], 0, 0}}; }
   const std::string& Kind(const RaceStart& t) const { return kinds[static_cast<std::size_t>(t.kind)]; }
+  int EgoId(const RaceStart& t) const { return egos[static_cast<std::size_t>(t.ego)]; }
   // The opponent's population id; -1 for an unseen one (not in the population).
   int OpponentId(const RaceStart& t) const;
-  const PurePursuit* OpponentPursuit(const RaceStart& t) const;
-  AgentParams Theta(int id) const;
+  objective::OpponentSpec Opponent(const RaceStart& t) const;
+  // The two cars' starts (car 0 the ego) of a start.
+  void Starts(const RaceStart& t, CarStart out[2]) const;
 
+  config::RunConfig config;
   game::ObjectiveGameConfig g;
   std::vector<std::string> kinds;
   objective::Population pop;
+  objective::ObjectiveSpace space;
   objective::RaceWorld world;
   RaceLine unseen_line;  // what the unseen opponents follow
   nn::MlpModel model;
-  std::uint64_t seed;
-  double gap_m, start_speed;
   objective::OnlineRaceConfig online;
-  std::vector<double> line_s;
-  std::vector<int> random_opp;
-  std::vector<PurePursuit> unseen;
+  std::vector<int> egos, non_gt;   // population ids
+  std::vector<double> line_s;      // start line arc lengths
+  std::vector<int> random_opp;     // population ids
+  std::vector<PurePursuit> pursuit;
+  std::vector<FrenetPlanner> frenet;
   std::vector<RaceStart> starts;
 };
 
@@ -75,7 +86,7 @@ struct RaceOutcome {
 std::string EncodeRaceOutcome(const RaceOutcome& o);
 RaceOutcome DecodeRaceOutcome(std::string_view bytes);
 
-// The race job "<run_id>/<stage>/0": track, population.csv and the model as assets.
+// The race job "<run_id>/<stage>/0": track, population.csv, objective_space.json and the model.
 jobs::JobSpec RaceJob(const config::RunConfig& config, const std::string& run_id, const std::string& stage,
                       const std::filesystem::path& track_dir, const std::filesystem::path& population_csv,
                       const std::filesystem::path& model_path);
@@ -97,6 +108,9 @@ RaceReplay ReplayRaceStart(const config::RunConfig& config, const std::filesyste
                            const std::filesystem::path& track_dir, const std::filesystem::path& lut_path,
                            const std::filesystem::path& model_path, int start, int record_every,
                            const StepObserver& gt_observer = {});
+
+// The layout hash a run's regret model must carry.
+std::string ModelLayoutHash(const config::RunConfig& config);
 
 void RegisterRaceTask();
 
