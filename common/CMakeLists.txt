@@ -10,7 +10,7 @@ add_subdirectory(viz)
 # jobs (the task runtime), objective (the Objective Space on the simulator), regret (the model's
 # fit), tasks (the worker side of every task kind) are what the role programs share; rl is PPO
 # (the single-agent comparison).
-foreach(area io stats planner opt game nn rl dds config jobs objective regret tasks)
+foreach(area io stats planner opt game nn rl dds config jobs objective regret tasks report)
   if(NOT area IN_LIST GTOS_SKIP_AREAS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/report/tables.h"
 #include "coordinator/enumerate.h"
 #include "coordinator/race_stage.h"
 #include "coordinator/synthesize.h"
@@ -104,6 +105,8 @@ void Race(const StageContext& c) {
                  r["track"].get<std::string>().c_str(), r["races"].get<int>(), r["wall_s"].get<double>(),
                  c.run_dir.c_str(), r["folder"].get<std::string>().c_str(), c.run_dir.c_str());
   }
+  report::WriteRunReport(c.run_dir);
+  std::fprintf(stderr, "report: %s/report.md and report.json (Table 2 laid out as the paper's)\n", c.run_dir.c_str());
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include "common/config/seeds.h"
 #include "common/jobs/runtime.h"
 #include "common/objective/population_file.h"
+#include "common/objective/space.h"
 #include "common/tasks/synthesize_task.h"
 #include "common/viz/plot.h"
 

@@ -11,7 +11,7 @@ namespace gtos::coord {
 namespace fs = std::filesystem;
 
 nlohmann::json RunTrainStage(const config::RunConfig& config, const TrainStageOptions& options) {
-  const jobs::JobSpec job = tasks::TrainJob(config.train, options.run_id, options.run_dir / "dataset", options.threads);
+  const jobs::JobSpec job = tasks::TrainJob(config, options.run_id, options.run_dir, options.threads);
   jobs::LocalJobExecutor local(1, jobs::JobEnvironment{{}, options.progress});
   jobs::JobExecutor* executor = options.jobs != nullptr ? options.jobs : &local;
   const std::vector<std::string> out = executor->Run(job, {jobs::EncodeTaskIndex(0)}, {});

@@ -8,7 +8,7 @@ target_link_libraries(gtos_task_enumerate PUBLIC gtos_jobs gtos_objective gtos_c
 add_library(gtos_task_race STATIC race_task.cc)
 target_link_libraries(gtos_task_race PUBLIC gtos_jobs gtos_objective gtos_config gtos_task_enumerate gtos_control PRIVATE gtos_io nlohmann_json::nlohmann_json gtos_options)
 add_library(gtos_task_train STATIC train_task.cc)
-target_link_libraries(gtos_task_train PUBLIC gtos_jobs gtos_config PRIVATE gtos_regret gtos_io nlohmann_json::nlohmann_json gtos_options)
+target_link_libraries(gtos_task_train PUBLIC gtos_jobs gtos_config PRIVATE gtos_regret gtos_space gtos_io nlohmann_json::nlohmann_json gtos_options)
 # RegisterWorkerTasks (gtos-worker) and RegisterAllTasks (the coordinator).
 add_library(gtos_tasks_worker STATIC register_worker.cc)
 target_link_libraries(gtos_tasks_worker PUBLIC gtos_task_synthesize gtos_task_enumerate gtos_task_race PRIVATE gtos_options)

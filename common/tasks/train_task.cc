@@ -14,7 +14,9 @@
 #include "common/io/atomic_file.h"
 #include "common/io/bytes.h"
 #include "common/io/safe_path.h"
+#include "common/game/features.h"
 #include "common/jobs/runtime.h"
+#include "common/objective/racer_bundle.h"
 #include "common/regret/fit.h"
 
 namespace gtos::tasks {
@@ -32,14 +34,43 @@ std::string ReadAll(const fs::path& p) {
 }
 
 // The files a train task returns, in write order (the sidecar last: a model directory is
-// complete exactly when its sidecar exists).
+// complete exactly when its sidecar exists); the racer bundle goes in before the sidecar.
 const char* const kBundleFiles[] = {"model/train_config.yaml", "model/history.csv", "figures/training_curve.png",
-                                    "model/regret_mlp.gtosnn", "model/regret_mlp.json"};
+                                    "model/regret_mlp.gtosnn"};
+constexpr const char* kSidecarFile = "model/regret_mlp.json";
+
+// What the racer bundle needs besides the model: the population, its space and the race shape.
+struct RacerInputs {
+  objective::RacerBundle base;  // everything but the model file
+};
+
+RacerInputs ReadRacerInputs(const nlohmann::json& r, const fs::path& population, const fs::path& space) {
+  RacerInputs in;
+  objective::RacerBundle& b = in.base;
+  b.run_id = r.at("run_id").get<std::string>();
+  b.race.game.num_segments = r.at("num_segments").get<int>();
+  b.race.game.num_objectives = r.at("num_objectives").get<int>();
+  b.race.game.step = r.at("step").get<double>();
+  b.race.game.horizon_s = r.at("horizon_s").get<double>();
+  b.race.game.Validate();
+  b.race.features = game::ParseFeatureKind(r.at("features").get<std::string>(), "train job spec");
+  b.race.decisions = r.at("decisions").get<int>();
+  b.race.population_segment_s = r.at("population_segment_s").get<double>();
+  b.race.rollout.lidar_hz = r.at("lidar_hz").get<double>();
+  b.race.rollout.tau_max = r.at("tau_max_s").get<double>();
+  b.population = objective::ReadPopulation(population);
+  b.space = objective::ReadSpaceSpec(space);
+  if (objective::UnitsName(b.space.units) != r.at("units").get<std::string>() ||
+      objective::InverseOverName(b.space.inverse_over) != r.at("inverse_over").get<std::string>()) {
+    throw Error(space.string() + ": records other units or another inverse set than the run config");
+  }
+  return in;
+}
 
 class TrainRunner : public jobs::TaskRunner {
  public:
-  TrainRunner(fs::path dataset, std::string train_yaml, int threads, bool progress)
-      : dataset_(std::move(dataset)), yaml_(std::move(train_yaml)), threads_(threads), progress_(progress) {}
+  TrainRunner(fs::path dataset, std::string train_yaml, int threads, bool progress, const RacerInputs* racer)
+      : dataset_(std::move(dataset)), yaml_(std::move(train_yaml)), threads_(threads), progress_(progress), racer_(racer) {}
   std::string Run(std::string_view payload) override {
     if (jobs::DecodeTaskIndex(payload) != 0) throw Error("a train job has one task (0)");
     static std::atomic<int> counter{0};
@@ -64,6 +95,10 @@ class TrainRunner : public jobs::TaskRunner {
     regret::FitRegretModel(o);
     FileBundle files;
     for (const char* f : kBundleFiles) files.emplace_back(f, ReadAll(o.out / f));
+    objective::RacerBundle racer = racer_->base;
+    racer.model_file = files.back().second;  // model/regret_mlp.gtosnn
+    files.emplace_back(std::string("model/") + kRacerFile, objective::EncodeRacerBundle(racer));
+    files.emplace_back(kSidecarFile, ReadAll(o.out / kSidecarFile));
     return EncodeBundle(files);
   }
 
@@ -72,14 +107,16 @@ class TrainRunner : public jobs::TaskRunner {
   std::string yaml_;
   int threads_;
   bool progress_;
+  const RacerInputs* racer_;
 };
 
 class TrainContext : public jobs::JobContext {
  public:
-  TrainContext(fs::path dataset, std::string yaml, int threads, bool progress)
-      : dataset_(std::move(dataset)), yaml_(std::move(yaml)), threads_(threads), progress_(progress) {}
+  TrainContext(fs::path dataset, std::string yaml, int threads, bool progress, RacerInputs racer)
+      : dataset_(std::move(dataset)), yaml_(std::move(yaml)), threads_(threads), progress_(progress),
+        racer_(std::move(racer)) {}
   std::unique_ptr<jobs::TaskRunner> NewRunner() const override {
-    return std::make_unique<TrainRunner>(dataset_, yaml_, threads_, progress_);
+    return std::make_unique<TrainRunner>(dataset_, yaml_, threads_, progress_, &racer_);
   }
 
  private:
@@ -87,6 +124,7 @@ class TrainContext : public jobs::JobContext {
   std::string yaml_;
   int threads_;
   bool progress_;
+  RacerInputs racer_;
 };
 
 }  // namespace
@@ -124,18 +162,26 @@ std::unique_ptr<jobs::JobContext> MakeContext(const std::string& spec, const job
                                               const jobs::JobEnvironment& env) {
   const nlohmann::json j = nlohmann::json::parse(spec, nullptr, false);
   if (j.is_discarded() || !j.is_object() || !j.contains("train") || !j["train"].is_string() || !j.contains("threads") ||
-      !j["threads"].is_number_integer()) {
-    throw Error("train job spec: expected {\"train\": yaml, \"threads\": n}");
+      !j["threads"].is_number_integer() || j["threads"].get<long long>() < 1 || j["threads"].get<long long>() > 64 ||
+      !j.contains("racer") || !j["racer"].is_object()) {
+    throw Error("train job spec: expected {\"train\": yaml, \"threads\": 1..64, \"racer\": {...}}");
   }
   (void)config::ParseTrainConfig(j["train"].get<std::string>(), "train job spec");  // fail early
+  RacerInputs racer;
+  try {
+    racer = ReadRacerInputs(j["racer"], assets.File("population.csv"), assets.File("objective_space.json"));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("train job spec: the racer section has a missing or mistyped field (") + e.what() + ")");
+  }
   return std::make_unique<TrainContext>(assets.Dir("dataset"), j["train"].get<std::string>(), j["threads"].get<int>(),
-                                        env.progress);
+                                        env.progress, std::move(racer));
 }
 
 }  // namespace
 
-jobs::JobSpec TrainJob(const config::TrainConfig& train, const std::string& run_id, const fs::path& dataset_dir,
+jobs::JobSpec TrainJob(const config::RunConfig& config, const std::string& run_id, const fs::path& run_dir,
                        int threads) {
+  const fs::path dataset_dir = run_dir / "dataset";
   std::error_code ec;
   if (!fs::is_regular_file(dataset_dir / "regret_dataset.json", ec)) {
     throw Error((dataset_dir / "regret_dataset.json").string() + ": not found (run the enumerate stage first)");
@@ -150,7 +196,21 @@ jobs::JobSpec TrainJob(const config::TrainConfig& train, const std::string& run_
   }
   std::sort(job.assets.begin(), job.assets.end(),
             [](const jobs::AssetFile& a, const jobs::AssetFile& b) { return a.name < b.name; });
-  job.spec = nlohmann::json{{"train", config::ToYaml(train)}, {"threads", threads}}.dump();
+  job.assets.push_back(jobs::FileAsset("population.csv", run_dir / "population.csv"));
+  job.assets.push_back(jobs::FileAsset("objective_space.json", run_dir / "objective_space.json"));
+  const nlohmann::json racer = {{"run_id", run_id},
+                                {"num_segments", config.enumerate.segments},
+                                {"num_objectives", 2},
+                                {"step", config.enumerate.step},
+                                {"horizon_s", config.enumerate.horizon_s},
+                                {"features", config.enumerate.features},
+                                {"decisions", config::RaceDecisions(config)},
+                                {"population_segment_s", config.synthesize.segment_s},
+                                {"lidar_hz", config.enumerate.lidar_hz},
+                                {"tau_max_s", config.synthesize.tau_max_s},
+                                {"units", config.objective.units},
+                                {"inverse_over", config.objective.inverse_over}};
+  job.spec = nlohmann::json{{"train", config::ToYaml(config.train)}, {"threads", threads}, {"racer", racer}}.dump();
   return job;
 }
 

@@ -4,6 +4,9 @@
 run:
   seed: 1
   track: Spielberg
+objective:
+  units: normalized     # V / the spread of generation 0 (common/objective/space.h)
+  inverse_over: p_no    # F^-1 over the near-optimal set, as the paper
 synthesize:
   generations: 8        # optimizer generations (0 = the initial population)
   population: 16        # genomes per generation (MO-CMA-ES mu)
@@ -19,8 +22,9 @@ synthesize:
   sigma0: 0.2           # initial step size, in box widths
   ref_agg_m: -20.0      # hypervolume reference in V (worst f_agg counted, m)
   ref_res_s: 0.0        # (worst f_res counted, s)
-  d_near: 0.3           # P_no radius in raw V
+  d_near: 0.3           # P_no radius in normalized V
   dpp_size: 10          # points per DPP subset (two disjoint subsets): 10 x 10 = 100 trees
+  eval_dpp_size: 5      # two more, fresh for the head-to-head races: 5 egos, 5 non-GT opponents
 enumerate:
   segments: 3           # m: 2 simultaneous decisions, 1 + 16 + 256 = 273 segments per tree
   step: 1.0             # epsilon: an action moves V by +-1 on one axis
@@ -34,10 +38,16 @@ enumerate:
   start: fixed          # every tree at the race start (the leader drawn per pair): at this size
   start_s_m: 0.0        # the regret's argmax is learnable only then (trainer/README.md)
   max_pairs: 0          # all 10 x 10 pairs
+  features: paper       # V histories with masks, the candidate and the opponent's last action
 train:                  # the paper's network and optimizer (defaults), a smaller budget: on ~13,600
   epochs: 300           # rows the validation loss bottoms out within ~50 epochs (trainer/README.md)
   early_stop_patience: 50
 race:                   # head-to-head online races, GT ego vs non-GT ego from the same starts
-  lines: 2              # start lines per pairing and side: 3 opponent kinds x 10 x 10 x 2 sides x 2 = 1,200 starts
+  lines: 2              # start lines per pairing and side: 3 opponent kinds x 5 x 5 x 2 sides x 2 = 300 starts a map
   sides: 2
+  start: side_by_side
+  lateral_m: 0.35
+  decisions: 0          # enumerate.segments (the paper's race length for m); m - 1 reported too
   opponents: non_gt,random,unseen
+  unseen: frenet
+  tracks: [Spielberg, Oschersleben]

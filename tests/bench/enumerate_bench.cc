@@ -16,17 +16,21 @@ void RunTree(benchmark::State& state, int m) {
   const VehicleParams vp;
   const RaceLine line = PlannerLine(track, vp);
   Race race(track, line, SharedSpiralLut(), vp);
-  opt::Archive pop;
+  objective::Population pop;
   for (int i = 0; i < 9; ++i) {
     opt::GenomeRecord r;
     r.index = i;
     r.theta = {0.6 + 0.05 * i, 5, 5, 5, 5, 10.0 - i, 1.0 + i, 3};
     r.v = {-4.0 + i, 0.3 - 0.01 * i};
-    pop.Add(r);
+    pop.archive.Add(r);
+    pop.near_optimal.push_back(i);
   }
+  objective::SpaceSpec raw;
+  raw.units = objective::Units::kRaw;
+  const objective::ObjectiveSpace space(&pop, raw);
   const CarStart s[2] = {Race::OnLine(line, 30.0, 0.0, 3.0), Race::OnLine(line, 35.0, 0.0, 3.0)};
   const RaceSnapshot start = race.Start(s, 1);
-  objective::RaceSegmentSimulator sim(&race, &pop, RolloutConfig{});
+  objective::RaceSegmentSimulator sim(&race, &space, RolloutConfig{});
   game::ObjectiveGameConfig g;
   g.num_segments = m;
   g.horizon_s = 8.0 * m;

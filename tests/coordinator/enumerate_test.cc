@@ -24,7 +24,7 @@ using config::RunConfig;
 RunConfig Tiny(const std::string& enumerate_extra = "") {
   return ParseConfig(
       "run: {seed: 3, track: Spielberg}\n"
-      "synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}\n"
+      "synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2, eval_dpp_size: 0}\n"
       "enumerate: {segments: 2, horizon_s: 2.0, lidar_hz: 10.0" + enumerate_extra + "}\n",
       "tiny");
 }

@@ -1,22 +1,31 @@
-// The race stage end to end on a tiny run: synthesize, enumerate, train (a few epochs), then the
-// head-to-head online races of the GT and the non-GT ego from the same starts.
+// The race stage end to end on a tiny run: synthesize (with fresh evaluation subsets), enumerate,
+// train (a few epochs), then the head-to-head online races of the GT and the non-GT ego from the
+// same side-by-side starts: statistics per ego variant recomputed by hand from games.csv, thread
+// independence, the replay, mirrored starts, fresh agents, the unseen Frenet opponent, and the
+// seen and unseen maps of one run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "common/core/error.h"
+#include "common/objective/population_file.h"
+#include "common/stats/ttest.h"
+#include "common/tasks/enumerate_task.h"
+#include "common/tasks/race_task.h"
 #include "coordinator/enumerate.h"
-#include "coordinator/run_dir.h"
 #include "coordinator/race_stage.h"
+#include "coordinator/run_dir.h"
 #include "coordinator/synthesize.h"
 #include "coordinator/train_stage.h"
-#include "common/tasks/race_task.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos::coord {
@@ -32,9 +41,10 @@ namespace fs = std::filesystem;
 RunConfig Tiny() {
   return ParseConfig(
       "run: {seed: 3, track: Spielberg}\n"
-      "synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}\n"
+      "synthesize: {generations: 2, population: 12, scenarios: 3, segment_s: 3.0, dpp_size: 2, eval_dpp_size: 2,"
+      " d_near: 3.0}\n"
       "enumerate: {segments: 3, horizon_s: 3.0, lidar_hz: 10.0, start: fixed}\n"
-      "race: {lines: 1, sides: 2}\n"
+      "race: {lines: 1, sides: 2, opponents: 'non_gt,random'}\n"
       "train: {epochs: 5, hidden: [16], batch_size: 32}\n",
       "tiny");
 }
@@ -80,10 +90,12 @@ RaceStageOptions Options(const fs::path& run) {
   return o;
 }
 
-nlohmann::json RunRaces(const fs::path& run, int workers) {
+nlohmann::json RunRaces(const RunConfig& c, const fs::path& run, int workers) {
   RaceStageOptions o = Options(run);
   o.workers = workers;
-  return RunRaceStage(Tiny(), o);
+  const nlohmann::json all = RunRaceStage(c, o);
+  EXPECT_EQ(all["tracks"].size(), 1u);
+  return all["tracks"][0];
 }
 
 std::vector<std::vector<std::string>> CsvRows(const std::string& text) {
@@ -108,65 +120,138 @@ tasks::RaceReplay Replay(const RunConfig& c, const RaceStageOptions& o, int star
   return tasks::ReplayRaceStart(c, o.run_dir / "population.csv", track, o.lut_path, model, start, every, observer);
 }
 
-TEST(RaceStageTest, PairedRacesAreCountedTestedAndIndependentOfTheThreadCount) {
+TEST(RaceStageTest, PerVariantStatisticsByHandAndIndependentOfTheThreadCount) {
   const fs::path run = TinyRun();
-  nlohmann::json a = RunRaces(run, 1);
+  nlohmann::json a = RunRaces(Tiny(), run, 1);
   const std::string games1 = Bytes(run / "race" / "games.csv");
-  nlohmann::json b = RunRaces(run, 2);
+  nlohmann::json b = RunRaces(Tiny(), run, 2);
   EXPECT_EQ(Bytes(run / "race" / "games.csv"), games1);
   a.erase("wall_s");
   b.erase("wall_s");
   EXPECT_EQ(a, b);
-  // 2 opponent kinds x 2 ego variants x 2 opponent variants x 2 sides x 1 line.
+  // 2 opponent kinds x 2 ego variants x 2 opponent variants x 2 sides x 1 line; 3 decisions
+  // (enumerate.segments), the tree's 2 reported too.
   EXPECT_EQ(a["starts"], 16);
   EXPECT_EQ(a["races"], 32);
-  EXPECT_EQ(a["decisions_per_race"], 2);
+  EXPECT_EQ(a["decisions_per_race"], 3);
+  EXPECT_EQ(a["segments_per_race"], 4);
+  EXPECT_EQ(a["decisions_reported"], (nlohmann::json{3, 2}));
+  EXPECT_EQ(a["start"], "side_by_side");
   const auto rows = CsvRows(games1);
   ASSERT_EQ(rows.size(), 17u);
-  ASSERT_EQ(rows[0].size(), 15u);
+  ASSERT_EQ(rows[0].size(), 20u);
   EXPECT_EQ(rows[0][8], "gt_gap_m");
+  EXPECT_EQ(rows[0][15], "gt_gap_tree_m");
   for (const char* kind : {"non_gt", "random"}) {
     const nlohmann::json& k = a["per_opponent_kind"][kind];
-    int games = 0, gt_wins = 0, ng_wins = 0, actions = 0;
+    std::map<int, std::pair<double, double>> wins;  // ego index -> (GT wins, non-GT wins)
+    std::map<int, int> starts;
+    int games = 0, actions = 0, differs = 0;
     for (std::size_t r = 1; r < rows.size(); ++r) {
       if (rows[r][0] != kind) continue;
       ++games;
       // The win column is the sign of the gap; a race that ended early made fewer decisions.
       EXPECT_EQ(rows[r][9] == "1", std::stod(rows[r][8]) > 0.0);
       EXPECT_EQ(rows[r][12] == "1", std::stod(rows[r][11]) > 0.0);
-      gt_wins += rows[r][9] == "1";
-      ng_wins += rows[r][12] == "1";
-      std::istringstream acts(rows[r].size() > 14 ? rows[r][14] : "");
+      const int ego = std::stoi(rows[r][1]);
+      wins[ego].first += rows[r][9] == "1";
+      wins[ego].second += rows[r][12] == "1";
+      ++starts[ego];
+      differs += rows[r][9] != rows[r][12];
+      std::istringstream acts(rows[r][14]);
       int x, n = 0;
       while (acts >> x) {
         EXPECT_GE(x, 0);
         EXPECT_LT(x, 4);
         ++n;
       }
-      if (rows[r][10] == "0") EXPECT_EQ(n, 2) << "a race without a collision makes every decision";
+      if (rows[r][10] == "0") EXPECT_EQ(n, 3) << "a race without a collision makes every decision";
       actions += n;
     }
     EXPECT_EQ(k["games"], games);
     EXPECT_EQ(games, 8);
-    EXPECT_DOUBLE_EQ(k["gt_win_rate"].get<double>(), gt_wins / 8.0);
-    EXPECT_DOUBLE_EQ(k["non_gt_win_rate"].get<double>(), ng_wins / 8.0);
+    std::vector<double> gt, ng;
+    for (const auto& [ego, w] : wins) {
+      gt.push_back(w.first / starts[ego]);
+      ng.push_back(w.second / starts[ego]);
+    }
+    ASSERT_EQ(gt.size(), 2u);
+    EXPECT_EQ(k["ego_variants"], 2);
+    EXPECT_DOUBLE_EQ(k["gt_win_rate_by_variant"]["mean"].get<double>(), stats::Mean(gt));
+    EXPECT_DOUBLE_EQ(k["non_gt_win_rate_by_variant"]["sd"].get<double>(), stats::SampleStdDev(ng));
+    EXPECT_EQ(k["variant_win_rates"]["gt"].get<std::vector<double>>(), gt);
+    const nlohmann::json& t = k["win_ttest_over_variants"];
+    EXPECT_EQ(t["n"], 2);  // paired over variants, not over the 8 starts
+    const stats::PairedTTestResult want = stats::PairedTTest(gt, ng);
+    if (t["mean_diff"].is_number()) EXPECT_DOUBLE_EQ(t["mean_diff"].get<double>(), want.mean_diff);
+    EXPECT_EQ(k["win_ttest_paired"]["n"], 8);  // the per-start test, secondary
+    EXPECT_DOUBLE_EQ(k["outcome_differs_rate"].get<double>(), differs / 8.0);
     int counted = 0;
     for (int c : k["gt_action_counts"]) counted += c;
     EXPECT_EQ(counted, actions);
-    EXPECT_EQ(k["win_ttest_paired"]["n"], 8);
+    EXPECT_TRUE(k["by_decisions"].contains("2"));
+    EXPECT_TRUE(k["by_decisions"].contains("3"));
   }
   EXPECT_TRUE(fs::is_regular_file(run / "figures" / "race_win_rates.png"));
   EXPECT_TRUE(fs::is_regular_file(run / "figures" / "race_decisions.png"));
 }
 
+TEST(RaceStageTest, EgosAndNonGtOpponentsAreFreshAgentsOfTheNearOptimalSet) {
+  const fs::path run = TinyRun();
+  const objective::Population p = objective::ReadPopulation(run / "population.csv");
+  ASSERT_EQ(p.dpp3.size(), 2u);
+  ASSERT_EQ(p.dpp4.size(), 2u);
+  std::set<int> training(p.dpp1.begin(), p.dpp1.end());
+  training.insert(p.dpp2.begin(), p.dpp2.end());
+  const std::set<int> no(p.near_optimal.begin(), p.near_optimal.end());
+  for (int id : p.dpp3) {
+    EXPECT_FALSE(training.count(id)) << id;
+    EXPECT_TRUE(no.count(id)) << id;
+  }
+  for (int id : p.dpp4) EXPECT_FALSE(training.count(id)) << id;
+  RunRaces(Tiny(), run, 2);
+  const auto rows = CsvRows(Bytes(run / "race" / "games.csv"));
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    EXPECT_TRUE(std::count(p.dpp3.begin(), p.dpp3.end(), std::stoi(rows[r][2])));
+    if (rows[r][0] == "non_gt") EXPECT_TRUE(std::count(p.dpp4.begin(), p.dpp4.end(), std::stoi(rows[r][4])));
+  }
+}
+
+TEST(RaceStageTest, SideBySideStartsAreMirrorImages) {
+  const fs::path run = TinyRun();
+  const RunConfig c = Tiny();
+  const tasks::RaceModel m(c, run / "population.csv", run / "objective_space.json",
+                           testing::TrackDir("Spielberg"), testing::TestLutPath(), run / "model" / "regret_mlp.gtosnn");
+  CarStart s0[2], s1[2];
+  m.Starts(tasks::RaceStart{0, 0, 0, 0, 0}, s0);
+  m.Starts(tasks::RaceStart{0, 0, 0, 1, 0}, s1);
+  // Side 1 swaps the cars of side 0: the ego where the opponent was, and back.
+  for (int car = 0; car < 2; ++car) {
+    EXPECT_EQ(s1[car].x, s0[1 - car].x);
+    EXPECT_EQ(s1[car].y, s0[1 - car].y);
+    EXPECT_EQ(s1[car].yaw, s0[1 - car].yaw);
+    EXPECT_EQ(s1[car].v, s0[1 - car].v);
+  }
+  // Both on one start line, across the planner line from each other at ±lateral_m, one heading.
+  double x = 0, y = 0;
+  m.world.line.line.PointAt(m.line_s[0], &x, &y);
+  EXPECT_NEAR(0.5 * (s0[0].x + s0[1].x), x, 1e-12);
+  EXPECT_NEAR(0.5 * (s0[0].y + s0[1].y), y, 1e-12);
+  EXPECT_NEAR(std::hypot(s0[0].x - s0[1].x, s0[0].y - s0[1].y), 2 * c.race.lateral_m, 1e-12);
+  EXPECT_EQ(s0[0].yaw, s0[1].yaw);
+  // Side 0 puts the ego on the left of the line's heading.
+  EXPECT_GT(-std::sin(s0[0].yaw) * (s0[0].x - x) + std::cos(s0[0].yaw) * (s0[0].y - y), 0.0);
+}
+
 TEST(RaceStageTest, AReplayedStartIsTheStagesRaceWithItsPoses) {
   const fs::path run = TinyRun();
-  RunRaces(run, 2);
+  RunRaces(Tiny(), run, 2);
   const auto rows = CsvRows(Bytes(run / "race" / "games.csv"));
   const RaceStageOptions o = Options(run);
   int steps = 0;
   for (int start : {0, 5, 15}) {
-    const tasks::RaceReplay r = Replay(Tiny(), o, start, 10, [&](const World&, const RaceSnapshot&, const PlannerScratch&) { ++steps; });
+    const tasks::RaceReplay r =
+        Replay(Tiny(), o, start, 10, [&](const World&, const RaceSnapshot&, const PlannerScratch&) { ++steps; });
     char gap[64];
     std::snprintf(gap, sizeof(gap), "%.17g", r.gt.gap_m);
     EXPECT_EQ(gap, rows[static_cast<std::size_t>(start) + 1][8]) << start;
@@ -177,18 +262,20 @@ TEST(RaceStageTest, AReplayedStartIsTheStagesRaceWithItsPoses) {
     EXPECT_EQ(r.gt.trajectories[0].size(), r.gt.trajectories[1].size());
     EXPECT_LE(r.gt.trajectories[0].back().t, r.gt.segment_end_s.back() + 1e-9);
     // The non-GT ego keeps its V; the GT ego's V moves by its actions.
-    for (const auto& v : r.non_gt.ego_v) EXPECT_EQ(v, r.non_gt.ego_v.front());
-    for (std::size_t a = 0; a < r.gt.actions.size(); ++a) {
-      EXPECT_EQ(r.gt.ego_v[a + 1], game::ApplyAction(r.gt.ego_v[a], r.gt.actions[a], game::ObjectiveGameConfig{3, 2, 1.0, 3.0}));
+    for (const auto& v : r.non_gt.ego.v) EXPECT_EQ(v, r.non_gt.ego.v.front());
+    for (std::size_t a = 0; a < r.gt.ego.actions.size(); ++a) {
+      EXPECT_EQ(r.gt.ego.v[a + 1],
+                game::ApplyAction(r.gt.ego.v[a], r.gt.ego.actions[a], game::ObjectiveGameConfig{3, 2, 1.0, 3.0}));
     }
   }
-  EXPECT_GT(steps, 3 * 100);  // every 10-ms step of the GT races (3 s each unless a collision)
+  EXPECT_GT(steps, 3 * 100);  // every 10-ms step of the GT races (4 s each unless a collision)
   EXPECT_THROW(Replay(Tiny(), o, 16, 0), Error);
 }
 
 TEST(RaceStageTest, WithoutAModelItSaysWhichStageToRun) {
   const fs::path dir = testing::MakeTempDir("race-no-model");
   fs::copy_file(TinyRun() / "population.csv", dir / "population.csv");
+  fs::copy_file(TinyRun() / "objective_space.json", dir / "objective_space.json");
   const RaceStageOptions o = Options(dir);
   try {
     RunRaceStage(Tiny(), o);
@@ -199,58 +286,55 @@ TEST(RaceStageTest, WithoutAModelItSaysWhichStageToRun) {
   EXPECT_FALSE(fs::exists(dir / "race"));
 }
 
-TEST(RaceStageTest, UnseenOpponentsArePursuitDriversOutsideThePopulation) {
+TEST(RaceStageTest, UnseenOpponentsArePlannersOfAnotherKindOutsideThePopulation) {
   const fs::path run = TinyRun();
-  RunConfig c = Tiny();
-  c.race.opponents = "unseen";
-  RaceStageOptions o = Options(run);
-  const nlohmann::json r = RunRaceStage(c, o);
-  EXPECT_EQ(r["starts"], 8);  // 2 egos x 2 unseen variants x 2 sides
-  const auto rows = CsvRows(Bytes(run / "race" / "games.csv"));
-  ASSERT_EQ(rows.size(), 9u);
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    EXPECT_EQ(rows[i][0], "unseen");
-    EXPECT_EQ(rows[i][4], "-1");  // not a population id
+  for (const char* unseen : {"frenet", "pursuit"}) {
+    RunConfig c = Tiny();
+    c.race.opponents = "unseen";
+    c.race.unseen = unseen;
+    const nlohmann::json r = RunRaces(c, run, 2);
+    EXPECT_EQ(r["starts"], 8);  // 2 egos x 2 unseen variants x 2 sides
+    EXPECT_EQ(r["unseen_opponent"], unseen);
+    const auto rows = CsvRows(Bytes(run / "race" / "games.csv"));
+    ASSERT_EQ(rows.size(), 9u);
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      EXPECT_EQ(rows[i][0], "unseen");
+      EXPECT_EQ(rows[i][4], "-1");  // not a population id
+    }
+    const tasks::RaceReplay rep = Replay(c, Options(run), 3, 10);
+    EXPECT_EQ(rep.opp_id, -1);
+    ASSERT_FALSE(rep.gt.trajectories[1].empty());
+    EXPECT_GT(std::hypot(rep.gt.trajectories[1].back().x - rep.gt.trajectories[1].front().x,
+                         rep.gt.trajectories[1].back().y - rep.gt.trajectories[1].front().y),
+              1.0)
+        << unseen;  // the unseen opponent drives
   }
-  EXPECT_EQ(r["per_opponent_kind"]["unseen"]["games"], 8);
-  const tasks::RaceReplay rep = Replay(c, o, 3, 10);
-  EXPECT_EQ(rep.opponent_kind, "unseen");
-  EXPECT_EQ(rep.opp_id, -1);
-  ASSERT_FALSE(rep.gt.trajectories[1].empty());
-  EXPECT_GT(std::hypot(rep.gt.trajectories[1].back().x - rep.gt.trajectories[1].front().x,
-                       rep.gt.trajectories[1].back().y - rep.gt.trajectories[1].front().y),
-            1.0);  // the unseen opponent drives
 }
 
-// An unseen-map experiment: the run's population and model race on another track; the outputs
-// go to race_<track>/ and figures/race_<track>_*.png, the run's own race/ is left alone.
-TEST(RaceStageTest, AnotherTrackIsAnUnseenMapExperimentWithItsOwnOutputs) {
+// Seen and unseen maps in one run: race.tracks; the unseen map's outputs go to race_<track>/ and
+// figures/race_<track>_*.png.
+TEST(RaceStageTest, SeenAndUnseenMapsInOneRun) {
   const fs::path run = TinyRun();
   RunConfig c = Tiny();
   c.race.opponents = "non_gt";
-  RaceStageOptions o = Options(run);
-  EXPECT_EQ(RaceStageFolder(c, o), "race");
-  o.track = "Spielberg";
-  EXPECT_EQ(RaceStageFolder(c, o), "race");
-  o.track = "Oschersleben";
-  EXPECT_EQ(RaceStageFolder(c, o), "race_Oschersleben");
-  const nlohmann::json r = RunRaceStage(c, o);
-  EXPECT_EQ(r["track"], "Oschersleben");
-  EXPECT_EQ(r["seen_track"], false);
-  EXPECT_EQ(r["starts"], 8);
+  c.race.tracks = "Spielberg,Oschersleben";
+  EXPECT_EQ(RaceStageFolder(c, "Spielberg"), "race");
+  EXPECT_EQ(RaceStageFolder(c, "Oschersleben"), "race_Oschersleben");
+  const nlohmann::json all = RunRaceStage(c, Options(run));
+  ASSERT_EQ(all["tracks"].size(), 2u);
+  EXPECT_EQ(all["tracks"][0]["seen_track"], true);
+  EXPECT_EQ(all["tracks"][1]["track"], "Oschersleben");
+  EXPECT_EQ(all["tracks"][1]["seen_track"], false);
+  EXPECT_EQ(all["tracks"][1]["starts"], 8);
   EXPECT_EQ(CsvRows(Bytes(run / "race_Oschersleben" / "games.csv")).size(), 9u);
   EXPECT_TRUE(fs::is_regular_file(run / "figures" / "race_Oschersleben_win_rates.png"));
+  RaceStageOptions o = Options(run);
   o.track = "NoSuchTrack";
   EXPECT_THROW(RunRaceStage(c, o), Error);
 }
 
-TEST(RaceStageTest, OpponentKindsAreChecked) {
-  EXPECT_EQ(RaceOpponentKinds(RaceSection{}), (std::vector<std::string>{"non_gt", "random"}));
-  {
-    RaceSection all;
-    all.opponents = "non_gt, random, unseen";
-    EXPECT_EQ(RaceOpponentKinds(all), (std::vector<std::string>{"non_gt", "random", "unseen"}));
-  }
+TEST(RaceStageTest, OpponentKindsAndTracksAreChecked) {
+  EXPECT_EQ(RaceOpponentKinds(RaceSection{}), (std::vector<std::string>{"non_gt", "random", "unseen"}));
   RaceSection r;
   r.opponents = "random";
   EXPECT_EQ(RaceOpponentKinds(r), std::vector<std::string>{"random"});
@@ -259,6 +343,12 @@ TEST(RaceStageTest, OpponentKindsAreChecked) {
     EXPECT_THROW(RaceOpponentKinds(r), Error) << bad;
   }
   EXPECT_THROW(ParseConfig("race: {opponents: 'gt'}\n", "cfg.yaml"), Error);
+  EXPECT_THROW(ParseConfig("race: {tracks: [Spielberg, Spielberg]}\n", "cfg.yaml"), Error);
+  EXPECT_THROW(ParseConfig("race: {start: grid}\n", "cfg.yaml"), Error);
+  EXPECT_THROW(ParseConfig("race: {decisions: 5}\n", "cfg.yaml"), Error);  // > enumerate.segments
+  const RunConfig two = ParseConfig("race: {tracks: [Spielberg, Monza]}\n", "cfg.yaml");
+  EXPECT_EQ(config::RaceTracks(two), (std::vector<std::string>{"Spielberg", "Monza"}));
+  EXPECT_EQ(ParseConfig(config::ToYaml(two), "canonical"), two);
 }
 
 }  // namespace

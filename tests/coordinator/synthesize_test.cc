@@ -16,6 +16,9 @@
 #include "common/core/error.h"
 #include "common/jobs/runtime.h"
 #include "common/planner/race_setup.h"
+#include "common/objective/population_file.h"
+#include "common/objective/space.h"
+#include "common/stats/ttest.h"
 #include "common/tasks/synthesize_task.h"
 #include "coordinator/run_dir.h"
 #include "coordinator/synthesize.h"
@@ -36,7 +39,8 @@ RunConfig Tiny() {
   c.synthesize.scenarios = 3;
   c.synthesize.segment_s = 2.0;
   c.synthesize.dpp_size = 2;
-  c.synthesize.d_near = 5.0;  // short segments: a wide P_no so that 2 x 2 DPP points fit
+  c.synthesize.eval_dpp_size = 0;  // the race stage's subsets: tested in race_stage_test
+  c.synthesize.d_near = 1.5;  // normalized: a wide P_no so that 2 x 2 DPP points fit
   return c;
 }
 
@@ -195,6 +199,10 @@ TEST(SynthesizeTest, PopulationCsvHoldsTheSetsAsDefined) {
             "overtake_rate,p_pf,p_no,p_dpp1,p_dpp2");
   ASSERT_EQ(rows.size(), 12u);  // P_all: 2 generations x 6 genomes
   const RunConfig c = Tiny();
+  // Distances in the normalized Objective Space: V / the run's scale (objective_space.json).
+  const objective::SpaceSpec space = objective::ReadSpaceSpec(ref.dir / "objective_space.json");
+  EXPECT_EQ(space.units, objective::Units::kNormalized);
+  EXPECT_EQ(space.inverse_over, objective::InverseOver::kNearOptimal);
   int d1 = 0, d2 = 0;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
@@ -217,7 +225,9 @@ TEST(SynthesizeTest, PopulationCsvHoldsTheSetsAsDefined) {
     // P_no: within d_near of a P_pf point.
     double nearest = 1e300;
     for (const Row& o : rows) {
-      if (o.pf) nearest = std::min(nearest, std::hypot(o.f_agg - r.f_agg, o.f_res - r.f_res));
+      if (o.pf) {
+        nearest = std::min(nearest, std::hypot((o.f_agg - r.f_agg) / space.scale.agg, (o.f_res - r.f_res) / space.scale.res));
+      }
     }
     EXPECT_EQ(r.no, nearest <= c.synthesize.d_near) << i;
     EXPECT_FALSE(r.d1 && r.d2) << i;  // disjoint
@@ -230,6 +240,35 @@ TEST(SynthesizeTest, PopulationCsvHoldsTheSetsAsDefined) {
   EXPECT_EQ(d1, c.synthesize.dpp_size);
   EXPECT_EQ(d2, c.synthesize.dpp_size);
   EXPECT_EQ(ref.summary.dpp_sizes, (std::vector<int>{2, 2}));
+}
+
+// Without exploration bonuses a genome's archived V is its raw V, so the scale must be the sample
+// standard deviation of generation 0's archived V on each axis; raw units keep V as measured.
+TEST(SynthesizeTest, TheScaleIsTheSpreadOfGenerationZero) {
+  RunConfig c = Tiny();
+  c.synthesize.generations = 1;
+  c.synthesize.overtake_agg_bonus = c.synthesize.crash_agg_bonus = c.synthesize.crash_res_bonus = 0.0;
+  const fs::path dir = testing::MakeTempDir("coord-scale");
+  PrepareRunDir(c, dir);
+  EXPECT_TRUE(RunSynthesis(c, Options(dir, 2)).finished);
+  const objective::Population p = objective::ReadPopulation(dir / "population.csv");
+  std::vector<double> agg, res;
+  for (const opt::GenomeRecord& r : p.archive.records()) {
+    agg.push_back(r.v[0]);
+    res.push_back(r.v[1]);
+  }
+  const objective::SpaceSpec s = objective::ReadSpaceSpec(dir / "objective_space.json");
+  EXPECT_NEAR(s.scale.agg, stats::SampleStdDev(agg), 1e-12 * s.scale.agg);
+  EXPECT_NEAR(s.scale.res, stats::SampleStdDev(res), 1e-12 * s.scale.res);
+  c.objective.units = "raw";
+  const fs::path raw_dir = testing::MakeTempDir("coord-raw");
+  PrepareRunDir(c, raw_dir);
+  EXPECT_TRUE(RunSynthesis(c, Options(raw_dir, 2)).finished);
+  const objective::SpaceSpec raw = objective::ReadSpaceSpec(raw_dir / "objective_space.json");
+  EXPECT_EQ(raw.units, objective::Units::kRaw);
+  EXPECT_EQ(raw.scale, objective::ObjectiveScale{});
+  // Generation 0 is the same genomes either way (the optimizer's units act from its selection).
+  EXPECT_EQ(Read(raw_dir / "population.csv").substr(0, 200), Read(dir / "population.csv").substr(0, 200));
 }
 
 TEST(SynthesizeTest, FrontHypervolumeNeverDecreasesAndFiguresExist) {

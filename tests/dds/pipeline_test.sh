@@ -5,8 +5,10 @@
 # (population, dataset and model; the model comes from a gtos-trainer --watch process):
 #   identical            2 workers, then 1 worker, vs the local executor
 #   model                gtos monitor shows the running job (with stage metrics) and the workers; a
-#                        race client started after the run pulls the model from the bus: it
-#                        verifies and equals the run's model file
+#                        client started after the run pulls the model from the bus: it verifies
+#                        and equals the run's model file; a race client pulls the racer bundle and
+#                        races it on a track the run never saw, with a video; a corrupt or foreign
+#                        bundle is refused with one line
 #   kill-worker          kill -9 one of two workers in the middle of enumeration
 #   restart-coordinator  kill -9 the coordinator in the middle of enumeration, start it again:
 #                        it resumes from its job store (no finished task recomputed, none stored twice)
@@ -56,7 +58,7 @@ fail() { echo "FAIL [$scenario]: $*"; keep=1; for f in "$work"/*.log; do echo "-
 
 cat > "$work/config.yaml" <<'YAML'
 run: {seed: 5, track: Spielberg}
-synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}
+synthesize: {generations: 2, population: 12, scenarios: 3, segment_s: 3.0, dpp_size: 2, eval_dpp_size: 2, d_near: 3.0}
 enumerate: {segments: 3, horizon_s: 4.5, lidar_hz: 10.0}
 train: {epochs: 20, hidden: [64]}
 race: {lines: 1}
@@ -188,6 +190,26 @@ case $scenario in
       fail "pulling a model nobody published succeeded"
     grep -q "no model named 'no_such_model'" "$work/none.log" || fail "no clear error for a missing model"
     [[ -e $work/none.gtosnn ]] && fail "a file was written for a missing model"
+    # The racer bundle: a race client pulls it from the bus and races it on a track the run never
+    # saw (Monza; the run raced Spielberg), against the Frenet planner, with a video.
+    "$bin/gtos" pull-model --name racer --out "$work/racer.gtosracer" --timeout 20 >"$work/pull-racer.log" 2>&1 ||
+      fail "pulling the racer bundle failed"
+    cmp -s "$work/racer.gtosracer" "$work/run/model/racer.gtosracer" || fail "the pulled racer bundle differs from the run's"
+    timeout 200 "$bin/gtos" race --pull racer --pull-timeout 20 --track "$deploy/tracks/Monza" --opp-planner frenet \
+      --ego-s 20 --video "$work/racer.avi" --json >"$work/racer.json" 2>"$work/racer.log" || fail "the race client failed"
+    grep -q '"track":"Monza"' "$work/racer.json" || fail "the race client did not race on Monza"
+    grep -q '"decisions":\[{' "$work/racer.json" || fail "the race client printed no decision"
+    [[ -s $work/racer.avi ]] || fail "the race client wrote no video"
+    # A corrupt or foreign bundle is refused with one line, and no video is written.
+    cp "$work/racer.gtosracer" "$work/corrupt.gtosracer"
+    printf '\x01' | dd of="$work/corrupt.gtosracer" bs=1 seek=100 conv=notrunc 2>/dev/null
+    for bad in "$work/corrupt.gtosracer" "$work/run/model/regret_mlp.gtosnn"; do
+      "$bin/gtos" race --ego-racer "$bad" --track "$deploy/tracks/Monza" --opp-planner frenet --video "$work/bad.avi" \
+        >"$work/bad-racer.log" 2>&1 && fail "a bad racer bundle ($bad) was raced"
+      [[ $(grep -c . "$work/bad-racer.log") == 1 ]] || fail "the refusal of $bad is not one line: $(cat "$work/bad-racer.log")"
+      grep -q "gtos: error: $bad" "$work/bad-racer.log" || fail "the refusal does not name $bad"
+      [[ -e $work/bad.avi ]] && fail "a video was written for a bad bundle"
+    done
     ;;
   multihost)
     ns="$deploy/netns/netns.sh"

@@ -30,7 +30,7 @@ ObjectiveGame Game(int m, int k, const ObjectivePoint& e0, const ObjectivePoint&
 }
 
 TEST(FeaturesTest, LayoutIsFortyForMFourKTwo) {
-  const FeatureLayout l{ObjectiveGameConfig{}};
+  const FeatureLayout l{ObjectiveGameConfig{}, FeatureKind::kRaceGap};
   EXPECT_EQ(l.size(), 40);
   EXPECT_EQ(l.opp_values(), 8);
   EXPECT_EQ(l.masks(), 16);
@@ -48,7 +48,20 @@ TEST(FeaturesTest, LayoutIsFortyForMFourKTwo) {
   // 4mk + 2k + m in general (m = 3, k = 2: 31).
   ObjectiveGameConfig c;
   c.num_segments = 3;
-  EXPECT_EQ(FeatureLayout{c}.size(), 31);
+  EXPECT_EQ((FeatureLayout{c, FeatureKind::kRaceGap}.size()), 31);
+  // The paper's layout: the same V histories and masks, the candidate action, then the
+  // opponent's previous action one-hot: 4mk + 4k (40 at m = 4, k = 2; 32 at m = 3).
+  const FeatureLayout p{ObjectiveGameConfig{}, FeatureKind::kPaper};
+  EXPECT_EQ(p.size(), 40);
+  EXPECT_EQ(p.opp_action_one_hot(), 36);
+  EXPECT_EQ(p.gap_history(), -1);
+  EXPECT_EQ(l.opp_action_one_hot(), -1);
+  const auto pn = p.Names();
+  ASSERT_EQ(pn.size(), 40u);
+  EXPECT_EQ(pn[35], "action[3]");
+  EXPECT_EQ(pn[36], "opp_action[0]");
+  EXPECT_EQ(pn[39], "opp_action[3]");
+  EXPECT_EQ((FeatureLayout{c, FeatureKind::kPaper}.size()), 32);
 }
 
 TEST(FeaturesTest, SegmentGapsAreTheTreesProgressDifferences) {
@@ -78,7 +91,8 @@ TEST(FeaturesTest, ValuesMasksOneHotAndGapsByHand) {
   const int inf = g.game.FindInfoset("p1/2/210");
   ASSERT_GE(inf, 0);
   std::vector<float> f(40);
-  WriteFeatures(g, inf, 3, f);
+  const FeatureLayout race_gap(g.config, FeatureKind::kRaceGap), paper(g.config, FeatureKind::kPaper);
+  WriteFeatures(g, race_gap, inf, 3, f);
   // Gaps from the acting player's side: player 1 sees s_opp − s_ego.
   const auto gap = [&](int node) { return static_cast<float>(-g.segment_gap[static_cast<std::size_t>(node)]); };
   // self = the opponent: (−1, 3) → (−2, 3) → (−2, 4); other = the ego: (1, 2) → (1, 1) → (2, 1).
@@ -92,12 +106,23 @@ TEST(FeaturesTest, ValuesMasksOneHotAndGapsByHand) {
   };
   EXPECT_EQ(f, want);
   EXPECT_NE(gap(14), gap(227));
+  // The paper's layout: the same first 36, then the opponent's (here: the ego's) action at the
+  // last decision, j2 = 0·4+2: the ego played 0 (f_agg+ε).
+  WriteFeatures(g, paper, inf, 3, f);
+  std::vector<float> want_paper(want.begin(), want.begin() + 36);
+  want_paper.insert(want_paper.end(), {1, 0, 0, 0});
+  EXPECT_EQ(f, want_paper);
+  // Player 0's infoset at the same place sees the opponent's action 2 (f_res+ε).
+  WriteFeatures(g, paper, g.game.FindInfoset("p0/2/210"), 1, f);
+  EXPECT_EQ(std::vector<float>(f.begin() + 36, f.end()), (std::vector<float>{0, 0, 1, 0}));
   // The ego's root infoset: only slot 0, the gap after segment 0 from the ego's side.
-  WriteFeatures(g, g.game.FindInfoset("p0/0/0"), 0, f);
+  WriteFeatures(g, race_gap, g.game.FindInfoset("p0/0/0"), 0, f);
   const std::vector<float> root = {1, 2, 0, 0, 0, 0, 0, 0, -1, 3, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0,
                                    0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0,
                                    static_cast<float>(g.segment_gap[0]), 0, 0, 0};
   EXPECT_EQ(f, root);
+  WriteFeatures(g, paper, g.game.FindInfoset("p0/0/0"), 0, f);
+  EXPECT_EQ(std::vector<float>(f.begin() + 36, f.end()), (std::vector<float>{0, 0, 0, 0}));  // no action yet
 }
 
 // The online racer writes its rows from explicit histories (WriteFeatureRow); for the same
@@ -107,39 +132,51 @@ TEST(FeaturesTest, OnlineRowsFromHistoriesEqualTheOfflineRows) {
   e0.v = {0.5, 1.5, 0, 0};
   o0.v = {-0.5, 2.5, 0, 0};
   const ObjectiveGame g = Game(4, 2, e0, o0);
-  const FeatureLayout layout(g.config);
-  std::vector<float> offline(static_cast<std::size_t>(layout.size())), online(offline.size());
   int checked = 0;
-  for (int inf = 0; inf < g.game.num_infosets(); ++inf) {
-    const int level = g.infoset_level[static_cast<std::size_t>(inf)];
-    const std::int64_t code = g.infoset_code[static_cast<std::size_t>(inf)];
-    const int player = g.game.infoset_player(inf);
-    std::vector<ObjectivePoint> ego(8), opp(8);
-    VHistory(g.config, e0, o0, level, code, ego, opp);
-    std::vector<int> joint(static_cast<std::size_t>(std::max(level, 1)));
-    DecodeJointActions(g.config, level, code, joint);
-    std::vector<double> gap;
-    std::int64_t c = 0;
-    for (int s = 0; s <= level; ++s) {  // the path's segment nodes, from the root
-      if (s > 0) c = c * g.config.num_joint_actions() + joint[static_cast<std::size_t>(s - 1)];
-      const double d = g.segment_gap[static_cast<std::size_t>(g.config.LevelOffset(s) + c)];
-      gap.push_back(player == 0 ? d : -d);
+  for (const FeatureKind kind : {FeatureKind::kPaper, FeatureKind::kRaceGap}) {
+    const FeatureLayout layout(g.config, kind);
+    std::vector<float> offline(static_cast<std::size_t>(layout.size())), online(offline.size());
+    for (int inf = 0; inf < g.game.num_infosets(); ++inf) {
+      const int level = g.infoset_level[static_cast<std::size_t>(inf)];
+      const std::int64_t code = g.infoset_code[static_cast<std::size_t>(inf)];
+      const int player = g.game.infoset_player(inf);
+      std::vector<ObjectivePoint> ego(8), opp(8);
+      VHistory(g.config, e0, o0, level, code, ego, opp);
+      std::vector<int> joint(static_cast<std::size_t>(std::max(level, 1)));
+      DecodeJointActions(g.config, level, code, joint);
+      std::vector<double> gap;
+      std::int64_t c = 0;
+      for (int s = 0; s <= level; ++s) {  // the path's segment nodes, from the root
+        if (s > 0) c = c * g.config.num_joint_actions() + joint[static_cast<std::size_t>(s - 1)];
+        const double d = g.segment_gap[static_cast<std::size_t>(g.config.LevelOffset(s) + c)];
+        gap.push_back(player == 0 ? d : -d);
+      }
+      const auto& self = player == 0 ? ego : opp;
+      const auto& other = player == 0 ? opp : ego;
+      FeatureHistory h;
+      h.self_v = std::span<const ObjectivePoint>(self).first(static_cast<std::size_t>(level + 1));
+      h.opp_v = std::span<const ObjectivePoint>(other).first(static_cast<std::size_t>(level + 1));
+      h.gap = gap;
+      // The opponent's previous move is what its V history shows (the online racer infers it).
+      const int na = g.config.num_actions();
+      if (level > 0) {
+        const int last = joint[static_cast<std::size_t>(level - 1)];
+        h.opp_prev_action = player == 0 ? last % na : last / na;
+      }
+      for (int a = 0; a < na; ++a) {
+        WriteFeatures(g, layout, inf, a, offline);
+        WriteFeatureRow(layout, level, h, a, online);
+        ASSERT_EQ(online, offline) << g.game.infoset_name(inf) << " action " << a;
+        ++checked;
+      }
     }
-    const auto& self = player == 0 ? ego : opp;
-    const auto& other = player == 0 ? opp : ego;
-    for (int a = 0; a < g.config.num_actions(); ++a) {
-      WriteFeatures(g, inf, a, offline);
-      WriteFeatureRow(layout, level, std::span<const ObjectivePoint>(self).first(static_cast<std::size_t>(level + 1)),
-                      std::span<const ObjectivePoint>(other).first(static_cast<std::size_t>(level + 1)), gap, a, online);
-      ASSERT_EQ(online, offline) << g.game.infoset_name(inf) << " action " << a;
-      ++checked;
-    }
+    // A level the histories do not reach is refused.
+    std::vector<ObjectivePoint> one(1);
+    std::vector<double> g1(1, 0.0);
+    FeatureHistory short_h{one, one, g1, -1};
+    EXPECT_ANY_THROW(WriteFeatureRow(layout, 1, short_h, 0, online));
   }
-  EXPECT_GT(checked, 4 * 2 * 17);
-  // A level the histories do not reach is refused.
-  std::vector<ObjectivePoint> one(1);
-  std::vector<double> g1(1, 0.0);
-  EXPECT_ANY_THROW(WriteFeatureRow(layout, 1, one, one, g1, 0, online));
+  EXPECT_GT(checked, 2 * 4 * 2 * 17);
 }
 
 TEST(DatasetTest, ConfigHashOfTheCanonicalJson) {
@@ -166,7 +203,7 @@ TEST(DatasetTest, WritesNpyFilesAndSidecarWithHashes) {
   SolveOptions o;
   o.target_nash_conv = 1e-2;
   const TreeSolution s = SolveObjectiveGame(g, o);
-  RegretDataset d(g.config);
+  RegretDataset d(g.config, FeatureKind::kRaceGap);
   d.AddTree(7, g, s, 5);
   d.AddTree(8, g, s, 5);
   ASSERT_EQ(d.rows(), 8);  // 2 trees × 2 infosets × 2 actions

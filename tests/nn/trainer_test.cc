@@ -191,7 +191,7 @@ fs::path WriteSyntheticRun(const std::string& tag, int trees) {
   game::SolveOptions so;
   so.cfr = game::CfrOptions::Plus();
   so.target_nash_conv = 1e-3;
-  game::RegretDataset d(c);
+  game::RegretDataset d(c, game::FeatureKind::kRaceGap);
   Rng rng(42);
   for (int t = 0; t < trees; ++t) {
     game::SyntheticSimulatorParams p;

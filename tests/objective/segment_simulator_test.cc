@@ -9,8 +9,9 @@
 namespace gtos::objective {
 namespace {
 
-opt::Archive Population() {
-  opt::Archive a;
+Population Pop() {
+  Population p;
+  opt::Archive& a = p.archive;
   // Five planners spread over V; θ differ so that F⁻¹ visibly switches policies.
   const double vs[5][2] = {{-4.0, 0.30}, {-1.0, 0.25}, {0.0, 0.22}, {1.0, 0.21}, {4.0, 0.18}};
   const double gammas[5] = {0.6, 0.7, 0.8, 0.9, 1.0};
@@ -21,8 +22,17 @@ opt::Archive Population() {
     r.theta = {gammas[i], 5, 5, 5, 5, 10.0 - 2 * i, 2.0 + 2 * i, 3};
     r.v = {vs[i][0], vs[i][1]};
     a.Add(r);
+    p.near_optimal.push_back(i);
   }
-  return a;
+  return p;
+}
+
+// Raw units, F⁻¹ over all five points.
+SpaceSpec Raw() {
+  SpaceSpec s;
+  s.units = Units::kRaw;
+  s.inverse_over = InverseOver::kAll;
+  return s;
 }
 
 struct RaceFixture {
@@ -30,7 +40,8 @@ struct RaceFixture {
   VehicleParams vp;
   RaceLine line = PlannerLine(track, vp);
   Race race{track, line, SharedSpiralLut(testing::TestLutPath()), vp};
-  opt::Archive population = Population();
+  Population population = Pop();
+  ObjectiveSpace space{&population, Raw()};
   RaceSnapshot start = [&] {
     const CarStart s[2] = {Race::OnLine(line, 30.0, 0.0, 3.0), Race::OnLine(line, 34.0, 0.0, 3.0)};
     return race.Start(s, 7);
@@ -39,7 +50,7 @@ struct RaceFixture {
 
 TEST(RaceSegmentTest, InverseMapPicksTheNearestPopulationPoint) {
   RaceFixture s;
-  RaceSegmentSimulator sim(&s.race, &s.population, RolloutConfig{});
+  RaceSegmentSimulator sim(&s.race, &s.space, RolloutConfig{});
   game::ObjectivePoint v;
   v.v = {0.9, 0.2, 0, 0};
   EXPECT_EQ(sim.InverseMap(v).gamma(), 0.9);
@@ -53,7 +64,7 @@ TEST(RaceSegmentTest, PrefixSharedEnumerationEqualsNaiveReplayOnTheRealSimulator
   RaceFixture s;
   RolloutConfig rc;
   rc.lidar_hz = 10.0;
-  RaceSegmentSimulator sim(&s.race, &s.population, rc);
+  RaceSegmentSimulator sim(&s.race, &s.space, rc);
   game::ObjectiveGameConfig g;
   g.num_segments = 2;  // one decision point: 1 + 16 segments shared, 2 x 16 replayed
   g.num_objectives = 2;

@@ -26,6 +26,8 @@ std::function<int()> RegisterPullModel(CLI::App* app);
 std::function<int()> RegisterRun(CLI::App* app);
 // Registers `gtos monitor` (live progress of running jobs and the worker list).
 std::function<int()> RegisterMonitor(CLI::App* app);
+// Registers `gtos report` (the paper's tables of one or more runs, as Markdown or JSON).
+std::function<int()> RegisterReport(CLI::App* app);
 
 // Solo laps driven by the lattice planner (`gtos sim --agent`).
 struct SoloAgentResult {

@@ -37,6 +37,10 @@ int main(int argc, char** argv) {
     commands.emplace_back(pull, gtos::cli::RegisterPullModel(pull));
   }
   {
+    CLI::App* rep = app.add_subcommand("report", "The paper's Table 2 (and Table 1) of one or more runs, from their report files");
+    commands.emplace_back(rep, gtos::cli::RegisterReport(rep));
+  }
+  {
     CLI::App* mon = app.add_subcommand("monitor", "Live progress of the jobs on the DDS bus and the worker list");
     commands.emplace_back(mon, gtos::cli::RegisterMonitor(mon));
   }

@@ -16,6 +16,7 @@
 #include "common/viz/map_canvas.h"
 #include "worker/cli/commands.h"
 #include "worker/cli/race_video.h"
+#include "worker/cli/racer_race.h"
 
 namespace gtos::cli {
 namespace {
@@ -23,6 +24,7 @@ namespace {
 void LogToStderr(const std::string& msg) { std::fprintf(stderr, "gtos: %s\n", msg.c_str()); }
 
 struct RaceArgs {
+  RacerRaceArgs racer;  // --ego-racer / --pull: the online racer of a run (racer_race.cc)
   std::string track, ego, opp, render, video;
   std::string opp_planner = "lattice";  // lattice | frenet | pursuit
   double opp_speed_scale = 1.0;         // frenet / pursuit: scale of their line's speed profile
@@ -55,6 +57,24 @@ nlohmann::json CarJson(const CarOutcome& c) {
 }
 
 int RunRace(const RaceArgs& a) {
+  if (!a.racer.ego_racer.empty() || !a.racer.pull.empty()) {
+    if (!a.ego.empty()) throw Error("race: give --ego AGENT.yaml or --ego-racer/--pull, not both");
+    RacerRaceArgs r = a.racer;
+    r.track = a.track;
+    r.opp = a.opp;
+    r.opp_planner = a.opp_planner;
+    r.opp_speed_scale = a.opp_speed_scale;
+    r.render = a.render;
+    r.video = a.video;
+    r.json = a.json;
+    r.start_s = a.ego_s;
+    r.ego_right = a.ego_right;
+    r.v0 = a.v0;
+    r.seed = a.seed;
+    if (a.side_by_side > 0.0) r.lateral_m = 0.5 * a.side_by_side;
+    return RunRacerRace(r);
+  }
+  if (a.ego.empty()) throw Error("race: give --ego AGENT.yaml, or --ego-racer BUNDLE / --pull NAME for a run's racer");
   const TrackModel track = TrackModel::Load(a.track);
   if (a.opp_planner == "lattice" && a.opp.empty()) throw Error("race: --opp AGENT.yaml is needed with --opp-planner lattice");
   const AgentParams ego = LoadAgentParams(a.ego), opp = a.opp.empty() ? AgentParams{} : LoadAgentParams(a.opp);
@@ -166,7 +186,21 @@ int RunRace(const RaceArgs& a) {
 std::function<int()> RegisterRace(CLI::App* app) {
   auto a = std::make_shared<RaceArgs>();
   app->add_option("--track", a->track, "Track folder in the F1TENTH format")->required();
-  app->add_option("--ego", a->ego, "Agent YAML of the ego car (gamma, w_mc, w_al, w_hys, w_do, w_co, w_v1, w_v2)")->required();
+  app->add_option("--ego", a->ego, "Agent YAML of the ego car (gamma, w_mc, w_al, w_hys, w_do, w_co, w_v1, w_v2)");
+  app->add_option("--ego-racer", a->racer.ego_racer, "The ego is a run's online game-theoretic racer: its racer bundle "
+                  "(RUN/model/racer.gtosracer); it starts side by side at --ego-s and decides every segment");
+  app->add_option("--pull", a->racer.pull, "As --ego-racer, the bundle pulled from the DDS bus under this name "
+                  "(gtos-trainer --watch publishes 'racer')");
+  app->add_option("--run", a->racer.run, "--pull: from this run id's partition (default: any run)");
+  app->add_option("--pull-timeout", a->racer.timeout_s, "--pull: seconds to wait for the bundle")->capture_default_str();
+  app->add_option("--opp-racer", a->racer.opp_racer, "With --ego-racer/--pull: the opponent is another run's racer (its bundle)");
+  app->add_option("--decisions", a->racer.decisions, "Racer: decisions per race (0: the bundle's)")->capture_default_str()
+      ->check(CLI::Range(0, 6));
+  app->add_option("--ego-start", a->racer.ego_start, "Racer: start at this Pareto point of its population (index)")
+      ->capture_default_str();
+  app->add_option("--opp-start", a->racer.opp_start, "--opp-racer: its start Pareto point (index)")->capture_default_str();
+  app->add_option("--lateral", a->racer.lateral_m, "Racer: each car this far left/right of the planner line at the start (m)")
+      ->capture_default_str()->check(CLI::Range(0.0, 3.0));
   app->add_option("--opp", a->opp, "Agent YAML of the opponent (with --opp-planner lattice)");
   app->add_option("--opp-planner", a->opp_planner, "The opponent's planner: lattice (an agent YAML, --opp), "
                   "frenet (the Frenet-frame sampling planner on the planner line, which sees the ego) or pursuit "

@@ -41,13 +41,14 @@ nlohmann::json RaceJson(const objective::OnlineRaceResult& r) {
   j["segments_played"] = r.segments_played;
   j["segment_end_s"] = r.segment_end_s;
   nlohmann::json actions = nlohmann::json::array(), ego = nlohmann::json::array(), opp = nlohmann::json::array();
-  for (int a : r.actions) actions.push_back(ActionName(a));
-  for (const auto& v : r.ego_v) ego.push_back({v.v[0], v.v[1]});
-  for (const auto& v : r.opp_located) opp.push_back({v.v[0], v.v[1]});
+  for (int a : r.ego.actions) actions.push_back(ActionName(a));
+  for (const auto& v : r.ego.v) ego.push_back({v.v[0], v.v[1]});
+  for (const auto& v : r.ego.opp_located) opp.push_back({v.v[0], v.v[1]});
   j["actions"] = actions;
   j["ego_v"] = ego;
   j["opp_located_v"] = opp;
-  j["predicted_regret"] = r.predicted;
+  j["predicted_regret"] = r.ego.predicted;
+  j["segment_gap_m"] = r.segment_gap;
   return j;
 }
 
@@ -87,7 +88,7 @@ void Render(const tasks::RaceReplay& r, const TrackModel& track, const std::stri
   draw(r.gt.trajectories[0], gt, 3);
   // The GT ego's decision points: its pose at the end of each segment before a decision.
   const auto& poses = r.gt.trajectories[0];
-  for (std::size_t d = 0; d < r.gt.actions.size() && d < r.gt.segment_end_s.size(); ++d) {
+  for (std::size_t d = 0; d < r.gt.ego.actions.size() && d < r.gt.segment_end_s.size(); ++d) {
     const double t = r.gt.segment_end_s[d];
     const PoseSample* best = nullptr;
     for (const PoseSample& p : poses) {
@@ -105,9 +106,9 @@ void Render(const tasks::RaceReplay& r, const TrackModel& track, const std::stri
                 r.gt.collision ? " (collision)" : "", r.non_gt.gap_m, r.non_gt.collision ? " (collision)" : "");
   canvas.DrawText(buf, 0);
   std::string acts = "GT decisions:";
-  for (std::size_t d = 0; d < r.gt.actions.size(); ++d) {
+  for (std::size_t d = 0; d < r.gt.ego.actions.size(); ++d) {
     acts += " ";
-    acts += std::to_string(d + 1) + ". " + ActionName(r.gt.actions[d]);
+    acts += std::to_string(d + 1) + ". " + ActionName(r.gt.ego.actions[d]);
   }
   canvas.DrawText(acts, 1);
   canvas.Save(path);

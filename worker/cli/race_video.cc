@@ -39,6 +39,7 @@ void RaceVideoWriter::Frame(const World& world, const RaceSnapshot& snap, const 
   std::snprintf(buf, sizeof(buf), "t = %.2f s   ego (red) %.1f m/s   opp (blue) %.1f m/s", world.state().time,
                 world.state().cars[0].x[kV], world.state().num_cars > 1 ? world.state().cars[1].x[kV] : 0.0);
   canvas.DrawText(buf, 0);
+  if (!caption_.empty()) canvas.DrawText(caption_, 1);
   cv::Mat frame(canvas.height(), canvas.width(), CV_8UC3, const_cast<unsigned char*>(canvas.data()));
   if (!writer_.isOpened()) {
     writer_.open(path_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, frame.size());

@@ -16,8 +16,11 @@ class RaceVideoWriter {
   RaceVideoWriter(const TrackModel& track, const std::string& path) : track_(track), path_(path) {}
   // A StepObserver's body. Throws gtos::Error naming the file when it cannot be written.
   void Frame(const World& world, const RaceSnapshot& snap, const PlannerScratch& scratch);
+  // A second text line under the clock, from this frame on (e.g. the racer's last decision).
+  void SetCaption(std::string caption) { caption_ = std::move(caption); }
 
  private:
+  std::string caption_;
   const TrackModel& track_;
   std::string path_;
   cv::VideoWriter writer_;

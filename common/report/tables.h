@@ -1,0 +1,35 @@
+// A run's report (DESIGN §7): report.json and report.md, laid out as the paper's tables, built
+// from the stages' own JSON (race*/report.json for Table 2; single*/report.json for Table 1 when
+// that stage ran), never typed by hand. One run, or several runs of one config with different
+// run seeds: then every row shows each seed's Δ and whether its sign holds across the seeds
+// (a row counts only if it does).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace gtos::report {
+
+// The paper's Table 2 (Zheng et al. 2024): the GT ego's win-rate gain over the non-GT ego, seen
+// and unseen map, per opponent kind.
+nlohmann::json PaperTable2();
+
+// The report of one run directory: its race stage's tracks (seen first) and, when present, its
+// single-agent table. Throws gtos::Error naming the file when a stage report is malformed;
+// a run without race reports has an empty Table 2.
+nlohmann::json RunReport(const std::filesystem::path& run_dir);
+
+// Table 2 (and Table 1) of one or more runs as Markdown: per opponent kind and map, GT and non-GT
+// win rates as mean ± SD over ego variants, Δμ with its 95 % CI, the paired t-test over variants,
+// how often θ and the outcome differ, and the paper's Δ beside; with several runs, each run's Δ (p)
+// and whether the sign holds across them. `decisions`: which cut of the races (0: the race's own).
+std::string Markdown(const std::vector<nlohmann::json>& runs, int decisions = 0);
+nlohmann::json Summary(const std::vector<nlohmann::json>& runs, int decisions = 0);
+
+// Writes run_dir/report.json and run_dir/report.md (atomically) for one run.
+void WriteRunReport(const std::filesystem::path& run_dir);
+
+}  // namespace gtos::report
