@@ -122,6 +122,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       const double gx = gx0 + off * nx, gy = gy0 + off * ny;
       const Pose2 goal{cp * (gx - ex) + sp * (gy - ey), -sp * (gx - ex) + cp * (gy - ey), WrapToPi(h - epsi)};
       sc->feasible[k] = false;
+      sc->sampled[k] = false;
       sc->v_goal[k] = v_goal;
       const SpiralSolveResult res = lut_->Solve(goal, kappa0);
       if (res.status != SpiralStatus::kOk) {
@@ -129,26 +130,25 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
         continue;
       }
       SampleSpiral(res.spiral, sc->pts);
+      sc->sampled[k] = true;
       double kmax = 0.0;
-      bool hit = false, close = false;
       for (int j = 0; j < N; ++j) {
         const SpiralPoint& q = sc->pts[j];
-        const double wx = ex + cp * q.x - sp * q.y, wy = ey + sp * q.x + cp * q.y;
-        sc->x[k][j] = wx;
-        sc->y[k][j] = wy;
+        sc->x[k][j] = ex + cp * q.x - sp * q.y;
+        sc->y[k][j] = ey + sp * q.x + cp * q.y;
         sc->th[k][j] = epsi + q.theta;
         kmax = std::max(kmax, std::fabs(q.kappa));
-        if (j > 0 && !hit) {
-          const OrientedBox box{wx, wy, epsi + q.theta, vehicle_.length, vehicle_.width};
-          hit = BoxHitsMap(map, box);
-          // The margin applies beyond the first third of the path, so that a car already close to a
-          // wall still prefers the paths that lead away from it.
-          if (!hit && !close && config_.map_margin > 0.0 && 3 * j >= N) {
-            close = BoxHitsMap(map, OrientedBox{wx, wy, box.yaw, box.length + 2.0 * config_.map_margin,
-                                                box.width + 2.0 * config_.map_margin});
-          }
-        }
       }
+      const double* px = sc->x[k].data();
+      const double* py = sc->y[k].data();
+      const double* pth = sc->th[k].data();
+      const bool hit = PathHitsMap(map, px, py, pth, 1, N, vehicle_.length, vehicle_.width);
+      // The margin applies beyond the first third of the path, so that a car already close to a
+      // wall still prefers the paths that lead away from it.
+      const bool close = !hit && config_.map_margin > 0.0 &&
+                         PathHitsMap(map, px, py, pth, std::max(1, (N + 2) / 3), N,
+                                     vehicle_.length + 2.0 * config_.map_margin,
+                                     vehicle_.width + 2.0 * config_.map_margin);
       if (hit) {
         ++st.map_collisions;
         continue;

@@ -102,6 +102,7 @@ struct PlannerScratch {
   std::array<std::array<double, PlannerConfig::kSamples>, PlannerConfig::kSpatial> x{}, y{}, th{};
   std::array<double, PlannerConfig::kSpatial> shape_cost{}, max_kappa{}, length{}, v_goal{};
   std::array<bool, PlannerConfig::kSpatial> feasible{};
+  std::array<bool, PlannerConfig::kSpatial> sampled{};  // has a spiral (x, y, th hold its samples)
   std::array<double, PlannerConfig::kCandidates> cost{};
 };
 

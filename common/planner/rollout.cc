@@ -19,6 +19,10 @@ double StepTimeToCollision(const Lidar& lidar, std::span<const float> ranges, do
   return tmin;
 }
 
+double LidarTimeToCollision(World* world, int car, double tau_max) {
+  return StepTimeToCollision(world->lidar(), world->Scan(car), world->state().cars[car].x[kV], tau_max);
+}
+
 void RolloutConfig::Validate() const {
   if (!(duration > 0.0 && duration <= 3600.0)) throw Error("rollout: 'duration' must be in (0, 3600] s");
   if (!(tau_max > 0.0)) throw Error("rollout: 'tau_max' must be > 0");
@@ -79,7 +83,6 @@ RolloutResult Race::Run(const RaceSnapshot& from, std::span<const AgentParams> a
     return n < 2 ? 0.0 : (snap.start_offset[0] + w.cars[0].progress) - (snap.start_offset[1] + w.cars[1].progress);
   };
   double last_gap = gap(snap.world);
-  const Lidar& lidar = world_.lidar();
   std::array<CarCommand, kMaxCars> cmds{};
   const std::int64_t step0 = snap.world.step;
   std::int64_t k = 0;
@@ -126,7 +129,7 @@ RolloutResult Race::Run(const RaceSnapshot& from, std::span<const AgentParams> a
     }
     if (lidar_now) {
       for (int i = 0; i < n; ++i) {
-        res_sum[i] += StepTimeToCollision(lidar, world_.Scan(i), w2.cars[i].x[kV], config.tau_max);
+        res_sum[i] += LidarTimeToCollision(&world_, i, config.tau_max);
         ++res.cars[i].lidar_steps;
       }
     }

@@ -24,6 +24,9 @@ namespace gtos {
 // One LiDAR step's contribution to f_res: min(tau_max, min over beams of r / (v cos(angle))),
 // beams with v cos(angle) <= 0 counting as +inf (so a stopped or reversing car gives tau_max).
 double StepTimeToCollision(const Lidar& lidar, std::span<const float> ranges, double v, double tau_max);
+// The same for car `car` of the world at its current step: its LiDAR scan (static map, the other
+// cars, noise) and its longitudinal speed. What a rollout adds to f_res at each LiDAR step.
+double LidarTimeToCollision(World* world, int car, double tau_max);
 
 struct RolloutConfig {
   double duration = 8.0;        // s

@@ -74,4 +74,12 @@ bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box) {
   return false;
 }
 
+bool PathHitsMap(const OccupancyMap& map, const double* x, const double* y, const double* yaw, int first,
+                 int n, double length, double width) {
+  for (int j = first; j < n; ++j) {
+    if (BoxHitsMap(map, OrientedBox{x[j], y[j], yaw[j], length, width})) return true;
+  }
+  return false;
+}
+
 }  // namespace gtos

@@ -19,4 +19,10 @@ bool BoxesOverlap(const OrientedBox& a, const OrientedBox& b);
 // Fast path: when the EDT at the centre exceeds the half diagonal, there is no contact.
 bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box);
 
+// The planner's footprint test of a sampled path: true when the box (length x width) at any of
+// the poses j in [first, n) (centre x[j], y[j], heading yaw[j]) touches a wall, i.e. when
+// BoxHitsMap is true at one of them.
+bool PathHitsMap(const OccupancyMap& map, const double* x, const double* y, const double* yaw, int first,
+                 int n, double length, double width);
+
 }  // namespace gtos

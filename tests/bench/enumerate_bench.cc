@@ -38,6 +38,7 @@ void RunTree(benchmark::State& state, int m) {
     const game::EnumeratedTree t = game::EnumerateTree(sim, start, ego, opp, g);
     segments += t.segments_simulated;
   }
+  state.SetItemsProcessed(segments);  // items: 8-s segments simulated
   state.counters["segments_per_tree"] = static_cast<double>(segments) / static_cast<double>(state.iterations());
   state.counters["segments_per_s"] = benchmark::Counter(static_cast<double>(segments), benchmark::Counter::kIsRate);
 }

@@ -1,10 +1,12 @@
-// Lattice planner and rollout throughput. Targets (issue 4): <= 1 ms per plan and <= 25 ms per
-// 8-s head-to-head segment on one core.
+// Lattice planner and rollout throughput, items/s each. Targets (issue 14, on a day on which
+// f1tenth_gym's Simulator.step does 2,065 steps/s): <= 40 us per plan and <= 12 ms per 8-s
+// head-to-head segment on one core.
 //   build/bin/planner_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 
 #include "common/planner/race_setup.h"
 #include "common/planner/rollout.h"
+#include "common/sim/collision.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos {
@@ -41,14 +43,10 @@ void BM_SpiralLutSolve(benchmark::State& state) {
 }
 BENCHMARK(BM_SpiralLutSolve);
 
-// One plan: 33 spirals, 165 candidates, costs, map and opponent checks, closed-loop check.
-void BM_Plan(benchmark::State& state) {
-  Setup& s = S();
-  const LatticePlanner planner(s.track, s.line, s.lut, s.vp);
-  PlannerScratch sc;
+std::vector<VehicleState> LinePoses(const RaceLine& line, int n, double d, double v) {
   std::vector<VehicleState> poses;
-  for (int i = 0; i < 64; ++i) {
-    const CarStart c = Race::OnLine(s.line, i * s.line.line.length() / 64, 0.0, 5.0);
+  for (int i = 0; i < n; ++i) {
+    const CarStart c = Race::OnLine(line, i * line.line.length() / n, d, v);
     VehicleState x{};
     x[kX] = c.x;
     x[kY] = c.y;
@@ -56,6 +54,15 @@ void BM_Plan(benchmark::State& state) {
     x[kV] = c.v;
     poses.push_back(x);
   }
+  return poses;
+}
+
+// One plan: 33 spirals, 165 candidates, costs, map and opponent checks, closed-loop check.
+void BM_Plan(benchmark::State& state) {
+  Setup& s = S();
+  const LatticePlanner planner(s.track, s.line, s.lut, s.vp);
+  PlannerScratch sc;
+  const std::vector<VehicleState> poses = LinePoses(s.line, 64, 0.0, 5.0);
   int i = 0;
   for (auto _ : state) {
     PlannerMemory mem;
@@ -67,6 +74,67 @@ void BM_Plan(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Plan)->Unit(benchmark::kMicrosecond);
+
+// The footprint check of one whole plan, as Plan makes it: every sampled candidate path (up to 33
+// x 19 poses) against the walls, and the candidates that pass with the footprint grown by the
+// wall margin beyond the first third. The paths are those of plans at 64 poses around Spielberg,
+// 0.5 m left of the line (so that some candidates reach the walls).
+void BM_PlanFootprint(benchmark::State& state) {
+  Setup& s = S();
+  const LatticePlanner planner(s.track, s.line, s.lut, s.vp);
+  const PlannerConfig& cfg = planner.config();
+  constexpr int N = PlannerConfig::kSamples;
+  const std::vector<VehicleState> poses = LinePoses(s.line, 64, 0.5, 5.0);
+  std::vector<PlannerScratch> plans(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    PlannerMemory mem;
+    planner.Plan(s.agent, poses[i], OpponentObservation{}, &mem, &plans[i]);
+  }
+  const OccupancyMap& map = s.track.map();
+  std::size_t i = 0;
+  std::int64_t hits = 0;
+  for (auto _ : state) {
+    const PlannerScratch& sc = plans[i];
+    for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
+      if (!sc.sampled[k]) continue;
+      const double *x = sc.x[k].data(), *y = sc.y[k].data(), *th = sc.th[k].data();
+      const bool hit = PathHitsMap(map, x, y, th, 1, N, s.vp.length, s.vp.width);
+      const bool close = !hit && PathHitsMap(map, x, y, th, (N + 2) / 3, N, s.vp.length + 2.0 * cfg.map_margin,
+                                             s.vp.width + 2.0 * cfg.map_margin);
+      hits += hit + close;
+    }
+    i = (i + 1) % plans.size();
+  }
+  benchmark::DoNotOptimize(hits);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PlanFootprint)->Unit(benchmark::kMicrosecond);
+
+// One f_res LiDAR step of one car: its scan (map, the other car, noise) and the smallest time to
+// collision over the beams, at the states of a recorded 8-s head-to-head segment.
+void BM_FResLidarStep(benchmark::State& state) {
+  Setup& s = S();
+  Race race(s.track, s.line, s.lut, s.vp);
+  const CarStart starts[2] = {Race::OnLine(s.line, 20.0, 0.0, 5.0), Race::OnLine(s.line, 26.0, 0.0, 5.0)};
+  const RaceSnapshot s0 = race.Start(starts, 1);
+  const AgentParams agents[2] = {s.agent, s.agent};
+  std::vector<WorldState> states;
+  RolloutConfig cfg;
+  race.Run(s0, agents, cfg, [&](const World& w, const RaceSnapshot&, const PlannerScratch&) {
+    if (w.state().step % 4 == 0) states.push_back(w.state());
+  });
+  World world(s.track, s.vp);
+  std::size_t i = 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    world.Restore(states[i]);
+    sum += LidarTimeToCollision(&world, 0, cfg.tau_max) + LidarTimeToCollision(&world, 1, cfg.tau_max);
+    i = (i + 1) % states.size();
+  }
+  benchmark::DoNotOptimize(sum);
+  state.SetItemsProcessed(2 * state.iterations());
+}
+BENCHMARK(BM_FResLidarStep)->Unit(benchmark::kMicrosecond);
 
 // One 8-s head-to-head segment: two planners at 10 Hz, physics at 100 Hz, f_res LiDAR at 40 Hz.
 void BM_Segment8s(benchmark::State& state) {
