@@ -188,6 +188,13 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   }
   int best = -1;
   double best_cost = kInf;
+  // Loop invariants of the opponent term. Sample poses whose box centre is farther from the
+  // opponent's predicted centre than both half diagonals (loosened by 1e-9) cannot overlap it:
+  // BoxesOverlap's own bounding-circle test would say so; the others go to BoxesOverlap.
+  const double opp_speed = std::hypot(ovx, ovy);
+  const double opp_dist = std::hypot(opp.x - ex, opp.y - ey);
+  const double half_diag = 0.5 * std::sqrt(vehicle_.length * vehicle_.length + vehicle_.width * vehicle_.width);
+  const double near2 = 4.0 * half_diag * half_diag * (1.0 + 1e-9);
   for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
     for (int q = 0; q < K; ++q) {
       const int idx = k * K + q;
@@ -199,13 +206,16 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       double cost = sc->shape_cost[k] + agent.w_v1() * (vmax + 1.0 - vc) +
                     agent.w_v2() * (sc->max_kappa[k] - min_kappa) * vc;
       if (opp.present) {
-        const double reach = sc->length[k] + std::hypot(ovx, ovy) * sc->length[k] / std::max(vc, 0.1) + 1.0;
-        if (std::hypot(opp.x - ex, opp.y - ey) <= reach) {
+        const double reach = sc->length[k] + opp_speed * sc->length[k] / std::max(vc, 0.1) + 1.0;
+        if (opp_dist <= reach) {
           bool conflict = false;
           for (int j = 1; j < N && !conflict; ++j) {
             const double t = (sc->length[k] * j / (N - 1)) / std::max(vc, 0.1);
+            const double oxt = opp.x + ovx * t, oyt = opp.y + ovy * t;
+            const double dx = sc->x[k][j] - oxt, dy = sc->y[k][j] - oyt;
+            if (dx * dx + dy * dy > near2) continue;
             conflict = BoxesOverlap(OrientedBox{sc->x[k][j], sc->y[k][j], sc->th[k][j], vehicle_.length, vehicle_.width},
-                                    OrientedBox{opp.x + ovx * t, opp.y + ovy * t, opp.yaw, vehicle_.length, vehicle_.width});
+                                    OrientedBox{oxt, oyt, opp.yaw, vehicle_.length, vehicle_.width});
           }
           if (conflict) {
             const double th_end = sc->th[k][N - 1];

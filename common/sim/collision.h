@@ -16,12 +16,19 @@ namespace gtos {
 bool BoxesOverlap(const OrientedBox& a, const OrientedBox& b);
 
 // True when an obstacle cell centre lies inside the box or part of the box is off the map.
-// Fast path: when the EDT at the centre exceeds the half diagonal, there is no contact.
+// Fast paths on the distance transform (the clearance at the centre above the half diagonal; at
+// the centres of circles covering the box above their radii) decide most boxes; the rest are
+// decided cell by cell, skipping cells the distance transform proves free. Always the same answer
+// as BoxHitsMapExact (tested).
 bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box);
+
+// The reference: every cell of the box's bounding rectangle in grid axes, no shortcuts.
+bool BoxHitsMapExact(const OccupancyMap& map, const OrientedBox& box);
 
 // The planner's footprint test of a sampled path: true when the box (length x width) at any of
 // the poses j in [first, n) (centre x[j], y[j], heading yaw[j]) touches a wall, i.e. when
-// BoxHitsMap is true at one of them.
+// BoxHitsMap is true at one of them. A pretest on the clearance at each pose's centre cell (above
+// the half diagonal: free; below the half width: contact) leaves few poses to BoxHitsMap.
 bool PathHitsMap(const OccupancyMap& map, const double* x, const double* y, const double* yaw, int first,
                  int n, double length, double width);
 

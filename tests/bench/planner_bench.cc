@@ -43,10 +43,12 @@ void BM_SpiralLutSolve(benchmark::State& state) {
 }
 BENCHMARK(BM_SpiralLutSolve);
 
-std::vector<VehicleState> LinePoses(const RaceLine& line, int n, double d, double v) {
+// n poses on the line (d m to its left, speed v) every `spacing` m, or spread evenly over the lap
+// when spacing is 0.
+std::vector<VehicleState> LinePoses(const RaceLine& line, int n, double d, double v, double spacing = 0.0) {
   std::vector<VehicleState> poses;
   for (int i = 0; i < n; ++i) {
-    const CarStart c = Race::OnLine(line, i * line.line.length() / n, d, v);
+    const CarStart c = Race::OnLine(line, spacing > 0.0 ? i * spacing : i * line.line.length() / n, d, v);
     VehicleState x{};
     x[kX] = c.x;
     x[kY] = c.y;
@@ -58,33 +60,44 @@ std::vector<VehicleState> LinePoses(const RaceLine& line, int n, double d, doubl
 }
 
 // One plan: 33 spirals, 165 candidates, costs, map and opponent checks, closed-loop check.
-void BM_Plan(benchmark::State& state) {
+// BM_Plan: at poses 0.8 m apart around the lap (a car at 8 m/s planning at 10 Hz: the map near
+// the car is in cache, as in a race), the opponent 5.6 m ahead. BM_PlanSpreadPoses: at 64 poses
+// spread over the lap, the opponent at the next one (every plan starts with a cold cache).
+void PlanAt(benchmark::State& state, const std::vector<VehicleState>& poses, int opp_ahead) {
   Setup& s = S();
   const LatticePlanner planner(s.track, s.line, s.lut, s.vp);
   PlannerScratch sc;
-  const std::vector<VehicleState> poses = LinePoses(s.line, 64, 0.0, 5.0);
-  int i = 0;
+  const std::size_t n = poses.size();
+  std::size_t i = 0;
   for (auto _ : state) {
     PlannerMemory mem;
     const VehicleState& x = poses[i];
-    const VehicleState& o = poses[(i + 1) % 64];
+    const VehicleState& o = poses[(i + opp_ahead) % n];
     benchmark::DoNotOptimize(planner.Plan(s.agent, x, OpponentObservation{true, o[kX], o[kY], o[kPsi]}, &mem, &sc));
-    i = (i + 1) % 64;
+    i = (i + 1) % n;
   }
   state.SetItemsProcessed(state.iterations());
 }
+void BM_Plan(benchmark::State& state) {
+  const RaceLine& line = S().line;
+  const int n = static_cast<int>(line.line.length() / 0.8);
+  PlanAt(state, LinePoses(line, n, 0.0, 5.0, 0.8), 7);
+}
 BENCHMARK(BM_Plan)->Unit(benchmark::kMicrosecond);
+void BM_PlanSpreadPoses(benchmark::State& state) { PlanAt(state, LinePoses(S().line, 64, 0.0, 5.0), 1); }
+BENCHMARK(BM_PlanSpreadPoses)->Unit(benchmark::kMicrosecond);
 
 // The footprint check of one whole plan, as Plan makes it: every sampled candidate path (up to 33
 // x 19 poses) against the walls, and the candidates that pass with the footprint grown by the
-// wall margin beyond the first third. The paths are those of plans at 64 poses around Spielberg,
-// 0.5 m left of the line (so that some candidates reach the walls).
+// wall margin beyond the first third. The paths are those of plans at poses 0.8 m apart around
+// Spielberg, 0.5 m left of the line (so that more candidates reach the walls).
 void BM_PlanFootprint(benchmark::State& state) {
   Setup& s = S();
   const LatticePlanner planner(s.track, s.line, s.lut, s.vp);
   const PlannerConfig& cfg = planner.config();
   constexpr int N = PlannerConfig::kSamples;
-  const std::vector<VehicleState> poses = LinePoses(s.line, 64, 0.5, 5.0);
+  const std::vector<VehicleState> poses =
+      LinePoses(s.line, static_cast<int>(s.line.line.length() / 0.8), 0.5, 5.0, 0.8);
   std::vector<PlannerScratch> plans(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
     PlannerMemory mem;

@@ -3,7 +3,10 @@
 #include <cmath>
 
 #include "common/core/angles.h"
+#include "common/core/random.h"
 #include "common/sim/collision.h"
+#include "common/track/track.h"
+#include "tests/support/test_paths.h"
 
 namespace gtos {
 namespace {
@@ -39,6 +42,68 @@ TEST(CollisionTest, FootprintAgainstAWall) {
   EXPECT_FALSE(BoxHitsMap(m, OrientedBox{2.0, 2.5, 0.3, 0.58, 0.31}));
   // Partly off the map.
   EXPECT_TRUE(BoxHitsMap(m, OrientedBox{0.1, 2.5, 0.0, 0.58, 0.31}));
+}
+
+// The shortcuts of BoxHitsMap (clearance at the centre, covering circles, cells skipped by their
+// clearance) and the pretest of PathHitsMap never change an answer: on every shipped track, at
+// random poses around the corridor and across its walls, with the car's footprint and the
+// planner's grown one, they agree with the cell-by-cell reference at every pose.
+TEST(CollisionTest, FastFootprintTestsAgreeWithTheExactOneOnRandomPoses) {
+  for (const char* name : {"Spielberg", "MoscowRaceway", "Monza", "Oschersleben"}) {
+    const TrackModel track = TrackModel::Load(testing::TrackDir(name));
+    const OccupancyMap& map = track.map();
+    const ClosedPolyline& line = track.centerline().line;
+    Rng rng(42);
+    int hits = 0, misses = 0, path_hits = 0, path_misses = 0;
+    for (int i = 0; i < 6000; ++i) {
+      const double s = rng.Uniform(0.0, line.length());
+      double cx, cy;
+      line.PointAt(s, &cx, &cy);
+      const double h = line.HeadingAt(s);
+      const double d = rng.Uniform(-2.5, 2.5);
+      const double yaw = rng.Uniform(-kPi, kPi);
+      const double grow = i % 2 ? 0.4 : 0.0;
+      const OrientedBox box{cx - std::sin(h) * d, cy + std::cos(h) * d, yaw, 0.58 + grow, 0.31 + grow};
+      const bool exact = BoxHitsMapExact(map, box);
+      ASSERT_EQ(BoxHitsMap(map, box), exact) << name << " pose " << i;
+      (exact ? hits : misses) += 1;
+      // A path of 20 poses along an arc from this pose, as the planner samples them.
+      double px[20], py[20], pyaw[20];
+      const double kappa = rng.Uniform(-0.8, 0.8), step = rng.Uniform(0.05, 0.2);
+      for (int j = 0; j < 20; ++j) {
+        pyaw[j] = yaw + kappa * step * j;
+        px[j] = j == 0 ? box.x : px[j - 1] + step * std::cos(pyaw[j - 1]);
+        py[j] = j == 0 ? box.y : py[j - 1] + step * std::sin(pyaw[j - 1]);
+      }
+      const int first = i % 3 == 0 ? 7 : 1;
+      bool any = false;
+      for (int j = first; j < 20 && !any; ++j) {
+        any = BoxHitsMapExact(map, OrientedBox{px[j], py[j], pyaw[j], box.length, box.width});
+      }
+      ASSERT_EQ(PathHitsMap(map, px, py, pyaw, first, 20, box.length, box.width), any) << name << " path " << i;
+      (any ? path_hits : path_misses) += 1;
+    }
+    // Both answers occur often: the test exercises contact and clearance.
+    EXPECT_GT(hits, 600) << name;
+    EXPECT_GT(misses, 600) << name;
+    EXPECT_GT(path_hits, 600) << name;
+    EXPECT_GT(path_misses, 600) << name;
+  }
+  // At and beyond the map's edge (which the distance transform does not see): a map without walls.
+  const std::vector<std::uint8_t> none(100 * 80, 0);
+  const OccupancyMap open = OccupancyMap::FromGrid(100, 80, 0.05, 0.0, 0.0, 0.3, none);
+  Rng rng(3);
+  int edge_hits = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const OrientedBox box{rng.Uniform(-1.0, 5.0), rng.Uniform(-1.0, 5.0), rng.Uniform(-kPi, kPi), 0.58, 0.31};
+    const bool exact = BoxHitsMapExact(open, box);
+    ASSERT_EQ(BoxHitsMap(open, box), exact) << i;
+    const double px[2] = {box.x, box.x}, py[2] = {box.y, box.y}, pyaw[2] = {box.yaw, box.yaw};
+    ASSERT_EQ(PathHitsMap(open, px, py, pyaw, 1, 2, box.length, box.width), exact) << i;
+    edge_hits += exact;
+  }
+  EXPECT_GT(edge_hits, 1000);
+  EXPECT_LT(edge_hits, 3900);
 }
 
 }  // namespace
