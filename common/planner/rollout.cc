@@ -9,19 +9,32 @@
 namespace gtos {
 
 double StepTimeToCollision(const Lidar& lidar, std::span<const float> ranges, double v, double tau_max) {
-  double tmin = tau_max;
-  if (v > 0.0) {
-    for (int b = 0; b < lidar.beams(); ++b) {
-      const double rdot = v * lidar.BeamCos(b);
-      if (rdot > 0.0) tmin = std::min(tmin, ranges[b] / rdot);
+  if (!(v > 0.0)) return tau_max;
+  // Only the forward beams (cos > 0) can have rdot > 0. Eight independent running minima (a
+  // minimum does not depend on the order of its terms), so the loop vectorizes.
+  constexpr int L = 8;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const int b0 = lidar.forward_begin(), b1 = lidar.forward_end();
+  double m[L];
+  for (double& x : m) x = tau_max;
+  int b = b0;
+  for (; b + L <= b1; b += L) {
+    for (int l = 0; l < L; ++l) {
+      const double rdot = v * lidar.BeamCos(b + l);
+      const double t = rdot > 0.0 ? static_cast<double>(ranges[static_cast<std::size_t>(b + l)]) / rdot : kInf;
+      m[l] = t < m[l] ? t : m[l];
     }
   }
+  double tmin = tau_max;
+  for (; b < b1; ++b) {
+    const double rdot = v * lidar.BeamCos(b);
+    if (rdot > 0.0) tmin = std::min(tmin, ranges[static_cast<std::size_t>(b)] / rdot);
+  }
+  for (double x : m) tmin = std::min(tmin, x);
   return tmin;
 }
 
-double LidarTimeToCollision(World* world, int car, double tau_max) {
-  return StepTimeToCollision(world->lidar(), world->Scan(car), world->state().cars[car].x[kV], tau_max);
-}
+double LidarTimeToCollision(World* world, int car, double tau_max) { return world->TimeToCollision(car, tau_max); }
 
 void RolloutConfig::Validate() const {
   if (!(duration > 0.0 && duration <= 3600.0)) throw Error("rollout: 'duration' must be in (0, 3600] s");

@@ -26,6 +26,8 @@ namespace gtos {
 double StepTimeToCollision(const Lidar& lidar, std::span<const float> ranges, double v, double tau_max);
 // The same for car `car` of the world at its current step: its LiDAR scan (static map, the other
 // cars, noise) and its longitudinal speed. What a rollout adds to f_res at each LiDAR step.
+// World::TimeToCollision: bitwise StepTimeToCollision(lidar, world->Scan(car), v, tau_max),
+// without computing the whole scan.
 double LidarTimeToCollision(World* world, int car, double tau_max);
 
 struct RolloutConfig {

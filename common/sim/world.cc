@@ -29,6 +29,7 @@ World::World(const TrackModel& track, const VehicleParams& params, const WorldOp
   params_.Validate();
   options_.Validate();
   scans_.assign(static_cast<std::size_t>(kMaxCars) * lidar_.beams(), 0.0f);
+  ttc_scratch_.assign(static_cast<std::size_t>(lidar_.beams()), 0.0f);
   scan_step_.fill(-1);
 }
 
@@ -166,22 +167,40 @@ void World::DetectCollisions(StepEvents* events) {
   }
 }
 
-std::span<const float> World::Scan(int car) {
+std::span<const float> World::ScanBeams(int car, int first, int last) {
   GTOS_CHECK(car >= 0 && car < state_.num_cars, "car index");
+  GTOS_CHECK(0 <= first && first <= last && last <= lidar_.beams(), "beam range");
   const std::size_t nb = static_cast<std::size_t>(lidar_.beams());
   std::span<float> out(scans_.data() + static_cast<std::size_t>(car) * nb, nb);
-  if (scan_step_[car] == state_.step) return out;
+  if (scan_step_[car] == state_.step && scan_first_[car] <= first && last <= scan_last_[car]) return out;
   const VehicleState& x = state_.cars[car].x;
-  lidar_.ScanMap(track_->map(), x[kX], x[kY], x[kPsi], out);
+  lidar_.ScanMapBeams(track_->map(), x[kX], x[kY], x[kPsi], first, last, out);
   std::array<OrientedBox, kMaxCars> others;
   int k = 0;
   for (int j = 0; j < state_.num_cars; ++j) {
     if (j != car) others[k++] = Footprint(j);
   }
-  lidar_.CastBoxes(x[kX], x[kY], x[kPsi], std::span<const OrientedBox>(others.data(), k), out);
-  lidar_.AddNoise(DeriveSeed(state_.cars[car].noise_seed, static_cast<std::uint64_t>(state_.step)), out);
+  lidar_.CastBoxesBeams(x[kX], x[kY], x[kPsi], std::span<const OrientedBox>(others.data(), k), first, last, out);
+  lidar_.AddNoiseBeams(DeriveSeed(state_.cars[car].noise_seed, static_cast<std::uint64_t>(state_.step)), first,
+                       last, out);
   scan_step_[car] = state_.step;
+  scan_first_[car] = first;
+  scan_last_[car] = last;
   return out;
+}
+
+double World::TimeToCollision(int car, double tau_max) {
+  GTOS_CHECK(car >= 0 && car < state_.num_cars, "car index");
+  const VehicleState& x = state_.cars[car].x;
+  std::array<OrientedBox, kMaxCars> others;
+  int k = 0;
+  for (int j = 0; j < state_.num_cars; ++j) {
+    if (j != car) others[k++] = Footprint(j);
+  }
+  return lidar_.MinTimeToCollision(track_->map(), x[kX], x[kY], x[kPsi], x[kV],
+                                   std::span<const OrientedBox>(others.data(), k),
+                                   DeriveSeed(state_.cars[car].noise_seed, static_cast<std::uint64_t>(state_.step)),
+                                   tau_max, ttc_scratch_);
 }
 
 }  // namespace gtos

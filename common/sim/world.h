@@ -99,7 +99,14 @@ class World {
   void Step(std::span<const CarCommand> commands, StepEvents* events = nullptr);
 
   // LiDAR scan of a car at the current step (static map, other cars as rectangles, noise).
-  std::span<const float> Scan(int car);
+  std::span<const float> Scan(int car) { return ScanBeams(car, 0, lidar_.beams()); }
+  // Only beams [first, last) of that scan (each the same number as in the full scan); the span
+  // covers all beams, the others hold whatever was there.
+  std::span<const float> ScanBeams(int car, int first, int last);
+  // min(tau_max, min over the beams of car's scan at the current step with v cos(angle) > 0 of
+  // r / (v cos(angle))), v the car's speed: Lidar::MinTimeToCollision, bitwise what
+  // StepTimeToCollision gives on Scan(car), without the whole scan. Allocates nothing.
+  double TimeToCollision(int car, double tau_max);
 
   const WorldState& state() const { return state_; }
   WorldState Snapshot() const { return state_; }
@@ -123,7 +130,9 @@ class World {
   WorldState state_;
   // Scan cache (not state).
   std::vector<float> scans_;  // kMaxCars * beams
+  std::vector<float> ttc_scratch_;  // beams
   std::array<std::int64_t, kMaxCars> scan_step_{};
+  std::array<int, kMaxCars> scan_first_{}, scan_last_{};  // the beams the cached scan holds
 };
 
 }  // namespace gtos

@@ -50,6 +50,38 @@ void BM_Scan(benchmark::State& state) {
 }
 BENCHMARK(BM_Scan);
 
+// The portable kernel alone (what ScanMap runs without AVX-512), no noise.
+void BM_ScanPortableKernel(benchmark::State& state) {
+  const TrackModel& t = Spielberg();
+  const Lidar lidar;
+  const RaceLine& rl = t.raceline();
+  std::vector<float> r(1080);
+  int i = 0;
+  for (auto _ : state) {
+    lidar.ScanMapPortable(t.map(), rl.line.x()[i], rl.line.y()[i], rl.psi[i], 0, lidar.beams(), r);
+    benchmark::DoNotOptimize(r.data());
+    i = (i + 7) % rl.line.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ScanPortableKernel);
+
+// The kernel ScanMap runs (AVX-512 where compiled in), no noise.
+void BM_ScanKernel(benchmark::State& state) {
+  const TrackModel& t = Spielberg();
+  const Lidar lidar;
+  const RaceLine& rl = t.raceline();
+  std::vector<float> r(1080);
+  int i = 0;
+  for (auto _ : state) {
+    lidar.ScanMap(t.map(), rl.line.x()[i], rl.line.y()[i], rl.psi[i], r);
+    benchmark::DoNotOptimize(r.data());
+    i = (i + 7) % rl.line.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ScanKernel);
+
 void BM_ScanNaive(benchmark::State& state) {
   const TrackModel& t = Spielberg();
   const Lidar lidar;

@@ -63,6 +63,36 @@ TEST(RolloutTest, TimeToCollisionOfACarDrivingAtAWall) {
   EXPECT_EQ(StepTimeToCollision(w.lidar(), w.Scan(0), -1.0, tau_max), tau_max);
 }
 
+// The rollout's f_res step (World::TimeToCollision: pruned, no full scan) is bitwise the minimum
+// over the car's full scan, at every 40 Hz LiDAR step of a head-to-head segment on Spielberg.
+TEST(RolloutTest, FresStepEqualsTheMinimumOverTheFullScanBitwise) {
+  const TrackModel track = TrackModel::Load(testing::TrackDir("Spielberg"));
+  const VehicleParams vp;
+  const RaceLine line = PlannerLine(track, vp);
+  Race race(track, line, Lut(), vp);
+  const CarStart starts[2] = {Race::OnLine(line, 40.0, 0.0, 4.0), Race::OnLine(line, 45.0, 0.0, 4.0)};
+  const RaceSnapshot s0 = race.Start(starts, 17);
+  const AgentParams agents[2] = {DefaultAgent(), Agent({0.7, 5, 5, 5, 5, 5, 5, 5})};
+  std::vector<WorldState> states;
+  RolloutConfig cfg;
+  race.Run(s0, agents, cfg, [&](const World& w, const RaceSnapshot&, const PlannerScratch&) {
+    if (w.state().step % 10 == 0) states.push_back(w.state());
+  });
+  ASSERT_GT(states.size(), 70u);
+  World world(track, vp);
+  int below_cap = 0;
+  for (const WorldState& st : states) {
+    for (int car = 0; car < 2; ++car) {
+      world.Restore(st);
+      const double fast = LidarTimeToCollision(&world, car, cfg.tau_max);
+      const double full = StepTimeToCollision(world.lidar(), world.Scan(car), st.cars[car].x[kV], cfg.tau_max);
+      ASSERT_EQ(fast, full) << "step " << st.step << " car " << car;
+      below_cap += full < cfg.tau_max;
+    }
+  }
+  EXPECT_GT(below_cap, static_cast<int>(states.size()));
+}
+
 struct Loop {
   std::filesystem::path dir = testing::MakeTempDir("loop");
   TrackModel track = [&] {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/core/angles.h"
+#include "common/core/random.h"
 #include "common/sim/lidar.h"
 #include "common/track/track.h"
 #include "tests/support/test_paths.h"
@@ -163,6 +164,110 @@ TEST(LidarTest, NoiseHasTheConfiguredSpreadAndIsSeeded) {
   std::vector<float> c = clean;
   lidar.AddNoise(8, c);
   EXPECT_NE(a, c);
+}
+
+// Scan poses around a track: on the race line, moved up to 1 m aside, heading +-0.5 rad off.
+struct TrackPose {
+  double x, y, yaw;
+};
+std::vector<TrackPose> PosesAround(const TrackModel& track, int n, std::uint64_t seed) {
+  Rng rng(seed);
+  const RaceLine& rl = track.raceline();
+  std::vector<TrackPose> out;
+  for (int k = 0; k < n; ++k) {
+    const double s = rng.Uniform(0.0, rl.line.length());
+    double x, y;
+    rl.line.PointAt(s, &x, &y);
+    const double h = rl.line.HeadingAt(s), d = rng.Uniform(-1.0, 1.0);
+    out.push_back(TrackPose{x - std::sin(h) * d, y + std::cos(h) * d, h + rng.Uniform(-0.5, 0.5)});
+  }
+  return out;
+}
+
+// Each beam's range is the same float whichever kernel marches it and whichever beams are
+// scanned with it: the AVX-512 kernel (where compiled in) against the portable one, full scans
+// and beam ranges, bitwise.
+TEST(LidarTest, KernelsAndBeamRangesGiveBitwiseTheSameRanges) {
+  std::printf("vector kernel compiled in: %s\n", Lidar::HasVectorKernel() ? "AVX-512" : "no (portable only)");
+  const Lidar lidar;
+  Rng rng(9);
+  for (const char* name : {"Spielberg", "Oschersleben", "Monza", "MoscowRaceway"}) {
+    const TrackModel track = TrackModel::Load(testing::TrackDir(name));
+    std::vector<float> fast(1080), portable(1080), part(1080);
+    int max_range_beams = 0;
+    for (const TrackPose& p : PosesAround(track, 150, 4)) {
+      lidar.ScanMap(track.map(), p.x, p.y, p.yaw, fast);
+      lidar.ScanMapPortable(track.map(), p.x, p.y, p.yaw, 0, 1080, portable);
+      ASSERT_EQ(fast, portable) << name;
+      const int a = static_cast<int>(rng.UniformInt(1080)), b = static_cast<int>(rng.UniformInt(1081));
+      const int first = std::min(a, b), last = std::max(a, b);
+      std::fill(part.begin(), part.end(), -7.0f);
+      lidar.ScanMapBeams(track.map(), p.x, p.y, p.yaw, first, last, part);
+      for (int i = 0; i < 1080; ++i) ASSERT_EQ(part[i], i >= first && i < last ? fast[i] : -7.0f) << name << " " << i;
+      for (float r : fast) max_range_beams += r == 30.0f;
+    }
+    EXPECT_GT(max_range_beams, 0) << name;  // long beams (30 m) occur, not only short ones
+  }
+  // The beams with cos(angle) > 0: |angle| < pi/2, contiguous.
+  for (int i = 0; i < lidar.beams(); ++i) {
+    EXPECT_EQ(i >= lidar.forward_begin() && i < lidar.forward_end(), std::cos(lidar.BeamAngle(i)) > 0.0) << i;
+  }
+  EXPECT_EQ(lidar.forward_end() - lidar.forward_begin(), 722);
+}
+
+// The pruned time-to-collision query equals, bitwise, the minimum over the full scan (map, other
+// cars, noise) of r / (v cos(angle)) over the beams with v cos(angle) > 0, capped at tau_max:
+// both kernels, with and without noise, near walls, with cars beside and ahead.
+TEST(LidarTest, MinTimeToCollisionEqualsTheMinimumOverTheFullScan) {
+  auto reference = [](const Lidar& l, std::span<const float> r, double v, double tau_max) {
+    double t = tau_max;
+    if (v > 0.0) {
+      for (int b = 0; b < l.beams(); ++b) {
+        const double rdot = v * l.BeamCos(b);
+        if (rdot > 0.0) t = std::min(t, r[b] / rdot);
+      }
+    }
+    return t;
+  };
+  Rng rng(21);
+  int below_cap = 0, from_box = 0, cases = 0;
+  for (const char* name : {"Spielberg", "Oschersleben"}) {
+    const TrackModel track = TrackModel::Load(testing::TrackDir(name));
+    for (double noise : {0.01, 0.0}) {
+      LidarConfig cfg;
+      cfg.noise_std = noise;
+      const Lidar lidar(cfg);
+      std::vector<float> full(1080), scratch(1080), no_box(1080);
+      for (const TrackPose& p : PosesAround(track, 150, noise > 0 ? 5 : 6)) {
+        // Another car 0.5-6 m away in a random direction within +-100 degrees of the heading.
+        const double a = p.yaw + rng.Uniform(-1.75, 1.75), dist = rng.Uniform(0.5, 6.0);
+        const OrientedBox other{p.x + dist * std::cos(a), p.y + dist * std::sin(a), rng.Uniform(-kPi, kPi), 0.58, 0.31};
+        const std::uint64_t seed = rng.NextU64();
+        lidar.ScanMap(track.map(), p.x, p.y, p.yaw, full);
+        no_box = full;
+        lidar.CastBoxes(p.x, p.y, p.yaw, std::span<const OrientedBox>(&other, 1), full);
+        lidar.AddNoise(seed, full);
+        lidar.AddNoise(seed, no_box);
+        for (double v : {-1.0, 0.0, 0.4, 3.0, 8.0}) {
+          for (double tau_max : {10.0, 0.05, 1e6}) {
+            const double want = reference(lidar, full, v, tau_max);
+            const double fast = lidar.MinTimeToCollision(track.map(), p.x, p.y, p.yaw, v,
+                                                         std::span<const OrientedBox>(&other, 1), seed, tau_max, scratch);
+            const double portable = lidar.MinTimeToCollisionPortable(
+                track.map(), p.x, p.y, p.yaw, v, std::span<const OrientedBox>(&other, 1), seed, tau_max, scratch);
+            ASSERT_EQ(fast, want) << name << " v " << v << " tau_max " << tau_max;
+            ASSERT_EQ(portable, want) << name << " v " << v << " tau_max " << tau_max;
+            ++cases;
+            below_cap += want < tau_max;
+            from_box += want < reference(lidar, no_box, v, tau_max);
+          }
+        }
+      }
+    }
+  }
+  // Not vacuous: most minima are below the cap, and the other car sets hundreds of them.
+  EXPECT_GT(below_cap, cases / 3);
+  EXPECT_GT(from_box, 150);
 }
 
 }  // namespace
