@@ -29,22 +29,31 @@ void OpenPathPoint(const double* x, const double* y, const double* s, int n, dou
   *oy = y[i] + t * (y[i + 1] - y[i]);
 }
 
-// Arc length of the projection of (px, py) onto an open polyline.
+// Arc length of the projection of (px, py) onto an open polyline (n <= PlannerConfig::kSamples):
+// the first segment at the smallest distance. Every segment's projection first (a loop without
+// dependences, which vectorizes), then the first minimum: the same numbers as one loop that keeps
+// the running best.
 double OpenPathProject(const double* x, const double* y, const double* s, int n, double px, double py) {
-  double best = kInf, best_s = 0.0;
+  constexpr int M = PlannerConfig::kSamples;
+  double tt[M], dd[M];
   for (int i = 0; i + 1 < n; ++i) {
     const double ex = x[i + 1] - x[i], ey = y[i + 1] - y[i];
     const double len2 = ex * ex + ey * ey;
     double t = len2 > 1e-18 ? ((px - x[i]) * ex + (py - y[i]) * ey) / len2 : 0.0;
-    t = std::clamp(t, 0.0, 1.0);
+    t = t < 0.0 ? 0.0 : (1.0 < t ? 1.0 : t);  // std::clamp(t, 0.0, 1.0)
     const double qx = x[i] + t * ex - px, qy = y[i] + t * ey - py;
-    const double d2 = qx * qx + qy * qy;
-    if (d2 < best) {
-      best = d2;
-      best_s = s[i] + t * (s[i + 1] - s[i]);
+    tt[i] = t;
+    dd[i] = qx * qx + qy * qy;
+  }
+  double best = kInf;
+  int bi = -1;
+  for (int i = 0; i + 1 < n; ++i) {
+    if (dd[i] < best) {
+      best = dd[i];
+      bi = i;
     }
   }
-  return best_s;
+  return bi < 0 ? 0.0 : s[bi] + tt[bi] * (s[bi + 1] - s[bi]);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "common/track/occupancy_map.h"
 
+#include <algorithm>
+
 #include <yaml-cpp/yaml.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -173,6 +175,19 @@ void OccupancyMap::Finish() {
   for (int r = 0; r < height_; ++r) {
     const float* row = dist.ptr<float>(r);
     std::copy(row, row + width_, edt_cells_.data() + static_cast<std::size_t>(r) * width_);
+  }
+  clearance_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    clearance_[i] = static_cast<std::uint8_t>(std::min(255.0f, std::floor(4.0f * edt_cells_[i])));
+  }
+  bit_words_ = (width_ + 63) / 64;
+  obstacle_bits_.assign(static_cast<std::size_t>(bit_words_) * height_, 0);
+  for (int r = 0; r < height_; ++r) {
+    for (int c = 0; c < width_; ++c) {
+      if (occupied_[static_cast<std::size_t>(r) * width_ + c]) {
+        obstacle_bits_[static_cast<std::size_t>(r) * bit_words_ + c / 64] |= std::uint64_t{1} << (c % 64);
+      }
+    }
   }
 }
 

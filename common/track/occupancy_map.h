@@ -88,6 +88,16 @@ class OccupancyMap {
   // Raw arrays: width*height entries plus one sentinel (occupied, distance 0) at the end.
   const float* edt_cells() const { return edt_cells_.data(); }
   const std::uint8_t* occupied() const { return occupied_.data(); }
+  // Compact copies for the footprint tests (a plan's few square metres of them stay in cache):
+  // the distance transform in quarter cells rounded down, floor(4 D), saturated at 255
+  // (width*height entries plus the sentinel, 0; 0 only in obstacles, free cells have D >= 1);
+  // and the obstacle cells as bits, row by row (bit c % 64 of word row * bit_words_per_row() +
+  // c / 64).
+  const std::uint8_t* clearance_quarters() const { return clearance_.data(); }
+  const std::uint64_t* obstacle_bits() const { return obstacle_bits_.data(); }
+  int bit_words_per_row() const { return bit_words_; }
+  double origin_cos() const { return cos_yaw_; }
+  double origin_sin() const { return sin_yaw_; }
 
  private:
   void Finish();  // computes the distance transform and the sentinel
@@ -99,6 +109,9 @@ class OccupancyMap {
   double cos_yaw_ = 1.0, sin_yaw_ = 0.0;
   std::vector<std::uint8_t> occupied_;
   std::vector<float> edt_cells_;
+  std::vector<std::uint8_t> clearance_;
+  std::vector<std::uint64_t> obstacle_bits_;
+  int bit_words_ = 0;
 };
 
 }  // namespace gtos
