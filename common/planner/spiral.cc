@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/core/angles.h"
+#include "common/planner/sincos.h"
 
 namespace gtos {
 
@@ -30,19 +31,31 @@ double SpiralHeading(const Spiral& sp, double s) {
 Pose2 SpiralEndPose(const Spiral& sp, int n) {
   double a, b, c, d;
   SpiralCoefficients(sp, &a, &b, &c, &d);
+  const double b2 = b / 2.0, c3 = c / 3.0, d4 = d / 4.0;
   const double h = sp.s / n;
   double sx = 0.0, sy = 0.0;
-  for (int i = 0; i <= n; ++i) {
-    const double s = i * h;
-    const double th = s * (a + s * (b / 2.0 + s * (c / 3.0 + s * d / 4.0)));
-    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
-    sx += w * std::cos(th);
-    sy += w * std::sin(th);
+  // The headings of a block of 16 nodes, their sines and cosines in one batch, then the weighted
+  // sums in node order.
+  constexpr int B = 16;
+  for (int i0 = 0; i0 <= n; i0 += B) {
+    double th[B], sn[B], cs[B];
+    for (int j = 0; j < B; ++j) {
+      const double s = (i0 + j) * h;
+      th[j] = s * (a + s * (b2 + s * (c3 + s * d4)));
+    }
+    SinCosBatch(th, sn, cs, B);
+    const int m = std::min(B, n + 1 - i0);
+    for (int j = 0; j < m; ++j) {
+      const int i = i0 + j;
+      const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+      sx += w * cs[j];
+      sy += w * sn[j];
+    }
   }
   Pose2 p;
   p.x = sx * h / 3.0;
   p.y = sy * h / 3.0;
-  p.theta = sp.s * (a + sp.s * (b / 2.0 + sp.s * (c / 3.0 + sp.s * d / 4.0)));
+  p.theta = sp.s * (a + sp.s * (b2 + sp.s * (c3 + sp.s * d4)));
   return p;
 }
 
@@ -50,17 +63,46 @@ void SampleSpiral(const Spiral& sp, std::span<SpiralPoint> out) {
   const int n = static_cast<int>(out.size());
   double a, b, c, d;
   SpiralCoefficients(sp, &a, &b, &c, &d);
-  auto theta = [&](double s) { return s * (a + s * (b / 2.0 + s * (c / 3.0 + s * d / 4.0))); };
+  const double b2 = b / 2.0, c3 = c / 3.0, d4 = d / 4.0;
+  auto theta = [&](double s) { return s * (a + s * (b2 + s * (c3 + s * d4))); };
   const double step = sp.s / (n - 1);
-  double x = 0.0, y = 0.0;
   out[0] = SpiralPoint{0.0, 0.0, 0.0, a, 0.0};
-  for (int i = 1; i < n; ++i) {
-    // Simpson over [s0, s1] with 2 sub-intervals.
-    const double s0 = (i - 1) * step, s1 = i * step, sm = 0.5 * (s0 + s1);
-    const double t0 = theta(s0), tm = theta(sm), t1 = theta(s1);
-    x += step / 6.0 * (std::cos(t0) + 4.0 * std::cos(tm) + std::cos(t1));
-    y += step / 6.0 * (std::sin(t0) + 4.0 * std::sin(tm) + std::sin(t1));
-    out[i] = SpiralPoint{x, y, t1, a + s1 * (b + s1 * (c + s1 * d)), s1};
+  // Simpson over each [s0, s1] with 2 sub-intervals: the headings at the interval ends and
+  // midpoints (node 2i: s = i step, node 2i + 1: the midpoint), their sines and cosines in
+  // batches of 16 nodes.
+  constexpr int B = 16;
+  double th[B], sn[B], cs[B];
+  double x = 0.0, y = 0.0;
+  double c_prev = 0.0, s_prev = 0.0;  // cos and sin at the current interval's start
+  int i = 1;                          // the interval [s_{i-1}, s_i] being summed
+  double c_mid = 0.0, s_mid = 0.0;
+  const int nodes = 2 * (n - 1) + 1;
+  for (int k0 = 0; k0 < nodes; k0 += B) {
+    for (int j = 0; j < B; ++j) {
+      const int k = k0 + j;
+      const double s = k % 2 == 0 ? (k / 2) * step : 0.5 * ((k / 2) * step + (k / 2 + 1) * step);
+      th[j] = theta(s);
+    }
+    SinCosBatch(th, sn, cs, B);
+    const int m = std::min(B, nodes - k0);
+    for (int j = 0; j < m; ++j) {
+      const int k = k0 + j;
+      if (k == 0) {
+        c_prev = cs[j];
+        s_prev = sn[j];
+      } else if (k % 2 == 1) {
+        c_mid = cs[j];
+        s_mid = sn[j];
+      } else {
+        x += step / 6.0 * (c_prev + 4.0 * c_mid + cs[j]);
+        y += step / 6.0 * (s_prev + 4.0 * s_mid + sn[j]);
+        const double s1 = i * step;
+        out[i] = SpiralPoint{x, y, th[j], a + s1 * (b + s1 * (c + s1 * d)), s1};
+        c_prev = cs[j];
+        s_prev = sn[j];
+        ++i;
+      }
+    }
   }
 }
 
@@ -125,13 +167,13 @@ SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const Spira
   SpiralSolveResult res;
   Spiral sp = init;
   sp.p3 = 0.0;
-  const double dist = std::hypot(goal.x, goal.y);
+  const double dist = std::sqrt(goal.x * goal.x + goal.y * goal.y);
   double r[3];
   Residual(goal, sp, r);
   double f = Norm(r);
   for (int it = 0; it < o.max_iterations; ++it) {
     res.iterations = it;
-    if (std::hypot(r[0], r[1]) <= o.pos_tol && std::fabs(r[2]) <= o.heading_tol) break;
+    if (r[0] * r[0] + r[1] * r[1] <= o.pos_tol * o.pos_tol && std::fabs(r[2]) <= o.heading_tol) break;
     // Forward-difference Jacobian in (p1, p2, S).
     double J[3][3];
     for (int k = 0; k < 3; ++k) {
@@ -171,7 +213,7 @@ SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const Spira
     res.iterations = it + 1;
   }
   res.spiral = sp;
-  res.pos_error = std::hypot(r[0], r[1]);
+  res.pos_error = std::sqrt(r[0] * r[0] + r[1] * r[1]);
   res.heading_error = std::fabs(r[2]);
   if (res.pos_error > o.pos_tol || res.heading_error > o.heading_tol) {
     res.status = SpiralStatus::kNoConvergence;

@@ -24,7 +24,7 @@ struct SpiralLutGrid {
 
 class SpiralLut {
  public:
-  static constexpr std::uint32_t kFormatVersion = 1;
+  static constexpr std::uint32_t kFormatVersion = 2;  // 2: spirals integrated with SinCosBatch
 
   // Builds the table (cells that do not converge or break the solver's limits are marked
   // invalid and counted).

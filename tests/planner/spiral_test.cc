@@ -4,12 +4,63 @@
 #include <fstream>
 
 #include "common/core/angles.h"
+#include "common/core/random.h"
+#include "common/planner/sincos.h"
 #include "common/planner/spiral.h"
 #include "common/planner/spiral_lut.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos {
 namespace {
+
+// The spirals' batch sin/cos: within 3 ulp of libm's (measured: 2, in ulps of libm's value)
+// over the headings spirals reach and well beyond, exact at 0, odd/even symmetric, and an element
+// gets the same bits alone as in a batch (no dependence on the vector width).
+TEST(SpiralTest, BatchSinCosMatchesLibmToAFewUlp) {
+  Rng rng(5);
+  constexpr int N = 4096;
+  std::vector<double> x(N), s(N), c(N), s1(1), c1(1);
+  double worst = 0.0;
+  for (int rep = 0; rep < 64; ++rep) {
+    const double span = rep < 32 ? 4.0 : (rep < 56 ? 100.0 : 1e5);
+    for (double& v : x) v = rng.Uniform(-span, span);
+    if (rep == 0) {
+      x[0] = 0.0;
+      x[1] = kPi / 4;
+      x[2] = kPi / 2;
+      x[3] = -kPi;
+      x[4] = 1e-300;
+    }
+    SinCosBatch(x.data(), s.data(), c.data(), N);
+    for (int i = 0; i < N; ++i) {
+      const double es = std::sin(x[i]), ec = std::cos(x[i]);
+      // Errors in ulps of the larger of |value| and 2^-30 (sin near its zeros has a tiny ulp;
+      // an absolute 2^-80 there is far below anything a spiral integral sees).
+      auto ulps = [](double got, double want) {
+        const double u = std::nextafter(std::max(std::fabs(want), 0x1.0p-30), 1e300) - std::max(std::fabs(want), 0x1.0p-30);
+        return std::fabs(got - want) / u;
+      };
+      worst = std::max({worst, ulps(s[i], es), ulps(c[i], ec)});
+      ASSERT_LE(ulps(s[i], es), 3.0) << x[i];
+      ASSERT_LE(ulps(c[i], ec), 3.0) << x[i];
+      if (i % 97 == 0) {
+        SinCosBatch(&x[i], s1.data(), c1.data(), 1);
+        ASSERT_EQ(s1[0], s[i]);
+        ASSERT_EQ(c1[0], c[i]);
+        const double mx = -x[i];
+        double ms, mc;
+        SinCosBatch(&mx, &ms, &mc, 1);
+        EXPECT_EQ(ms, -s[i]);
+        EXPECT_EQ(mc, c[i]);
+      }
+    }
+  }
+  RecordProperty("worst_ulp", std::to_string(worst));
+  double z = 0.0, sz, cz;
+  SinCosBatch(&z, &sz, &cz, 1);
+  EXPECT_EQ(sz, 0.0);
+  EXPECT_EQ(cz, 1.0);
+}
 
 TEST(SpiralTest, StraightLineAndCircleAreExact) {
   // Zero curvature: a straight segment of length S.
