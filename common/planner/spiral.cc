@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "common/core/angles.h"
-#include "common/planner/sincos.h"
+#include "common/core/sincos.h"
 
 namespace gtos {
 

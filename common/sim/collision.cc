@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 
+#include "common/core/sincos.h"
+
 namespace gtos {
 namespace {
 
@@ -75,49 +77,54 @@ inline std::int64_t CentreCell(const OccupancyMap& map, double x, double y, doub
   return static_cast<std::int64_t>(r) * map.width() + static_cast<std::int64_t>(c);
 }
 
-// Clearance (m) of the cell holding a world point, rounded down to quarter cells (0 in walls and
-// off the map): a lower bound of the distance transform there.
-inline double ClearanceBelow(const OccupancyMap& map, double x, double y) {
-  double gx, gy;
-  return map.clearance_quarters()[CentreCell(map, x, y, &gx, &gy)] * (0.25 * map.resolution());
+// What the shortcuts of a footprint test need for one box size on one map. Clearances come from
+// the map's quarter-cell table q = floor(4 D): D lies in [q/4, q/4 + 1/4) cells (q < 255), and a
+// point is at most half a cell diagonal (slack) from its cell's centre.
+struct FootprintShape {
+  double length, width, half_diag, slack, quarter;
+  double rc;            // circumradius in cells + 1: the box is inside the map when its centre is
+  double free_centre;   // centre clearance above this: no contact
+  double hit_centre;    // centre clearance (upper bound) below this: contact (inscribed circle)
+  int k;                // covering circles along the long axis
+  double seg;           // their spacing
+  double free_circle;   // every circle's clearance above this: no contact
+  double hit_circle;    // one circle's clearance (upper bound) below this: contact
+  FootprintShape(const OccupancyMap& map, double l, double w) : length(l), width(w) {
+    const double res = map.resolution();
+    half_diag = 0.5 * std::sqrt(l * l + w * w);
+    slack = kHalfCellDiagonal * res;
+    quarter = 0.25 * res;
+    rc = half_diag * map.inv_resolution() + 1.0;
+    free_centre = half_diag + slack;
+    hit_centre = 0.5 * std::min(l, w) - slack - quarter;  // (q + 1) / 4 cells + slack < half width
+    k = std::max(1, static_cast<int>(std::ceil(l / std::max(w, 1e-9))));
+    seg = l / k;
+    free_circle = 0.5 * std::sqrt(seg * seg + w * w) + slack;
+    hit_circle = 0.5 * std::min(seg, w) - slack - quarter;
+  }
+  bool InsideMap(const OccupancyMap& map, double gx, double gy) const {
+    return gx - rc >= 0 && gy - rc >= 0 && gx + rc < map.width() && gy + rc < map.height();
+  }
+};
+
+// Decision from the quarter-cell clearance q at one point: 1 contact (the upper bound
+// (q + 1) / 4 cells below `hit_below` + 1/4 cell, so that an obstacle cell centre lies within the
+// box; or, at the box's own centre, q == 0: the centre in a wall or off the map, BoxHitsMap's
+// definition), 0 free (`may_free` and the lower bound q / 4 cells above `free_above`), else 2.
+inline int Classify(std::uint8_t q, double quarter, double free_above, double hit_below, bool may_free,
+                    bool is_centre) {
+  const double lo = q * quarter;
+  if ((is_centre && q == 0) || (q < 255 && lo < hit_below)) return 1;
+  return may_free && lo > free_above ? 0 : 2;
 }
 
-}  // namespace
-
-bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box) {
-  double gx, gy;
-  const std::int64_t centre = CentreCell(map, box.x, box.y, &gx, &gy);
-  const std::uint8_t* clearance = map.clearance_quarters();
-  if (clearance[centre] == 0) return true;  // the centre in a wall (0 only there) or off the map
-  const double half_diag = HalfDiagonal(box.length, box.width);
-  const double rc = half_diag * map.inv_resolution() + 1.0;
-  const bool inside_map = gx - rc >= 0 && gy - rc >= 0 && gx + rc < map.width() && gy + rc < map.height();
-  const double res = map.resolution();
-  const double slack = kHalfCellDiagonal * res;
-  // Fast paths (the distance transform does not see the map's edge: only inside the map), on
-  // the clearance rounded down to quarter cells (a lower bound). One lookup: the clearance of the
-  // centre's cell exceeds the half diagonal.
-  if (inside_map && clearance[centre] * (0.25 * res) > half_diag + slack) return false;
-  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
-  // Cover the box with k circles along its long axis; when the clearance at every circle's
-  // centre exceeds its radius (plus the half cell diagonal between a point and its cell centre),
-  // no obstacle cell centre can lie inside the box.
-  if (inside_map) {
-    const int k = std::max(1, static_cast<int>(std::ceil(box.length / std::max(box.width, 1e-9))));
-    const double seg = box.length / k;
-    const double r = 0.5 * std::sqrt(seg * seg + box.width * box.width) + slack;
-    bool clear = true;
-    for (int i = 0; i < k && clear; ++i) {
-      const double off = -0.5 * box.length + (i + 0.5) * seg;
-      clear = ClearanceBelow(map, box.x + c * off, box.y + s * off) > r;
-    }
-    if (clear) return false;
-  }
-  // Exact test: obstacle cells (and cells off the map) whose centre lies in the box. Row by row
-  // of the box's bounding rectangle in grid axes, only over the columns whose centres can lie in
-  // the box (the row's chord, widened by a cell), and there only at the obstacle cells (bits of
-  // the map's obstacle bitmap) and the cells off the map. Those are decided as in
-  // BoxHitsMapExact; the others are free or cannot have their centre inside the box.
+// The exact test with the heading's cos and sin: obstacle cells (and cells off the map) whose
+// centre lies in the box. Row by row of the box's bounding rectangle in grid axes, only over the
+// columns whose centres can lie in the box (the row's chord, widened by 1.5 cells; its ends move
+// linearly from row to row), and there only at the obstacle bits of the map's bitmap and the
+// cells off the map: the cells BoxHitsMapExact decides by their centre, the others are free or
+// cannot have their centre inside the box.
+bool ExactContact(const OccupancyMap& map, const OrientedBox& box, double c, double s, double gx, double gy) {
   const double hx = 0.5 * box.length, hy = 0.5 * box.width;
   // cos and sin of the box's heading in the grid frame (only bounds depend on them).
   const double crs = c * map.origin_cos() + s * map.origin_sin();
@@ -128,10 +135,30 @@ bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box) {
   const int c0 = static_cast<int>(std::floor(gx - ex_c)), c1 = static_cast<int>(std::ceil(gx + ex_c));
   const int r0 = static_cast<int>(std::floor(gy - ey_c)), r1 = static_cast<int>(std::ceil(gy + ey_c));
   // In grid units relative to the centre, (u, v) lies in the box when |crs u + srs v| <= HX and
-  // |-srs u + crs v| <= HY; widened by one cell (and the chord by half a cell more).
+  // |-srs u + crs v| <= HY (widened by a cell): u between two lines in v for each condition
+  // (no bound when the coefficient of u is ~0). Column of u: u + gx - 1/2.
   const double HX = hx * map.inv_resolution() + 1.0, HY = hy * map.inv_resolution() + 1.0;
-  const bool use_a = std::fabs(crs) >= 1e-6, use_b = std::fabs(srs) >= 1e-6;  // else no bound on u
-  const double ia = use_a ? 1.0 / crs : 0.0, ib = use_b ? -1.0 / srs : 0.0;
+  constexpr double kFar = 1e9;
+  double lo_a = -kFar, hi_a = kFar, lo_b = -kFar, hi_b = kFar, dlo_a = 0, dhi_a = 0, dlo_b = 0, dhi_b = 0;
+  const double v0 = r0 + 0.5 - gy;
+  if (std::fabs(crs) >= 1e-6) {
+    const double ia = 1.0 / crs;
+    double p = (-HX - srs * v0) * ia, q = (HX - srs * v0) * ia;
+    const double d = -srs * ia;
+    if (p > q) std::swap(p, q);
+    lo_a = p;
+    hi_a = q;
+    dlo_a = dhi_a = d;
+  }
+  if (std::fabs(srs) >= 1e-6) {
+    const double ib = -1.0 / srs;
+    double p = (-HY - crs * v0) * ib, q = (HY - crs * v0) * ib;
+    const double d = -crs * ib;
+    if (p > q) std::swap(p, q);
+    lo_b = p;
+    hi_b = q;
+    dlo_b = dhi_b = d;
+  }
   const int width = map.width(), height = map.height(), words = map.bit_words_per_row();
   const std::uint64_t* bits = map.obstacle_bits();
   auto inside = [&](int col, int row) {
@@ -141,21 +168,8 @@ bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box) {
     const double lx = c * ex + s * ey, ly = -s * ex + c * ey;
     return std::fabs(lx) <= hx && std::fabs(ly) <= hy;
   };
-  for (int r = r0; r <= r1; ++r) {
-    const double v = r + 0.5 - gy;
-    double u_lo = -1e9, u_hi = 1e9;
-    if (use_a) {  // |crs u + srs v| <= HX
-      double lo = (-HX - srs * v) * ia, hi = (HX - srs * v) * ia;
-      if (lo > hi) std::swap(lo, hi);
-      u_lo = std::max(u_lo, lo - 0.5);
-      u_hi = std::min(u_hi, hi + 0.5);
-    }
-    if (use_b) {  // |-srs u + crs v| <= HY
-      double lo = (-HY - crs * v) * ib, hi = (HY - crs * v) * ib;
-      if (lo > hi) std::swap(lo, hi);
-      u_lo = std::max(u_lo, lo - 0.5);
-      u_hi = std::min(u_hi, hi + 0.5);
-    }
+  for (int r = r0; r <= r1; ++r, lo_a += dlo_a, hi_a += dhi_a, lo_b += dlo_b, hi_b += dhi_b) {
+    const double u_lo = std::max(lo_a, lo_b) - 0.5, u_hi = std::min(hi_a, hi_b) + 0.5;
     if (!(u_lo <= u_hi)) continue;
     const int col_lo = std::max(c0, static_cast<int>(std::ceil(gx + u_lo - 0.5)));
     const int col_hi = std::min(c1, static_cast<int>(std::floor(gx + u_hi - 0.5)));
@@ -189,43 +203,80 @@ bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box) {
   return false;
 }
 
+// The covering circles of a box (heading cos c, sin s): 0 free, 1 contact, 2 undecided.
+inline int CirclesTest(const OccupancyMap& map, const FootprintShape& f, double x, double y, double c, double s,
+                       bool inside_map) {
+  const std::uint8_t* clearance = map.clearance_quarters();
+  bool all_free = true;
+  for (int i = 0; i < f.k; ++i) {
+    const double off = -0.5 * f.length + (i + 0.5) * f.seg;
+    double gx, gy;
+    const std::uint8_t q = clearance[CentreCell(map, x + c * off, y + s * off, &gx, &gy)];
+    const int d = Classify(q, f.quarter, f.free_circle, f.hit_circle, inside_map, false);
+    if (d == 1) return 1;
+    all_free &= d == 0;
+  }
+  return all_free ? 0 : 2;
+}
+
+}  // namespace
+
+bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box) {
+  const FootprintShape f(map, box.length, box.width);
+  double gx, gy;
+  const std::uint8_t q = map.clearance_quarters()[CentreCell(map, box.x, box.y, &gx, &gy)];
+  if (q == 0) return true;  // the centre in a wall (0 only there) or off the map
+  // Shortcuts on the clearance (the distance transform does not see the map's edge: "free" only
+  // inside the map): at the centre's cell, then at the centres of circles covering the box.
+  const bool inside_map = f.InsideMap(map, gx, gy);
+  const int centre = Classify(q, f.quarter, f.free_centre, f.hit_centre, inside_map, true);
+  if (centre != 2) return centre == 1;
+  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+  const int circles = CirclesTest(map, f, box.x, box.y, c, s, inside_map);
+  if (circles != 2) return circles == 1;
+  return ExactContact(map, box, c, s, gx, gy);
+}
+
 bool PathHitsMap(const OccupancyMap& map, const double* x, const double* y, const double* yaw, int first,
                  int n, double length, double width) {
-  if (first >= n) return false;
-  // Pretest on the clearance (rounded down to quarter cells: D <= true clearance < D + 1/4 cell)
-  // at each pose's centre cell, e = half cell diagonal: D > half diagonal + e (circle inside the
-  // map): no contact; the centre in a wall or off the map, or D + 1/4 cell + e < half width (D
-  // not saturated): contact, since an obstacle cell centre then lies in the inscribed circle.
-  // Only the poses in between are tested exactly, in order; the answer is BoxHitsMap's at every
-  // pose.
-  constexpr int kMax = 64;
-  const double res = map.resolution();
-  const double half_diag = HalfDiagonal(length, width);
-  const double slack = kHalfCellDiagonal * res;
-  const double free_above = half_diag + slack;
-  const double quarter = 0.25 * res;
-  const double hit_below = 0.5 * std::min(length, width) - slack - quarter;
-  const double rc = half_diag * map.inv_resolution() + 1.0;
-  const double wlim = map.width() - rc, hlim = map.height() - rc;
+  // BoxHitsMap's three stages, each over all poses before the next: the centre clearance of every
+  // pose, the covering circles of the undecided ones (their headings' cos and sin in one batch),
+  // the exact test of the rest in order. Contact anywhere ends the test; the answer is whether
+  // BoxHitsMap is true at one of the poses.
+  const FootprintShape f(map, length, width);
   const std::uint8_t* clearance = map.clearance_quarters();
+  constexpr int kMax = 64;
   for (int j0 = first; j0 < n; j0 += kMax) {
     const int m = std::min(kMax, n - j0);
-    std::uint8_t state[kMax];  // 0 free, 1 contact, 2 undecided
-    bool any_hit = false;
+    int open[kMax], n_open = 0;
+    double gx[kMax], gy[kMax];
+    bool inside[kMax];
     for (int i = 0; i < m; ++i) {
-      double gx, gy;
-      const std::int64_t idx = CentreCell(map, x[j0 + i], y[j0 + i], &gx, &gy);
-      const std::uint8_t q = clearance[idx];
-      const double d = q * quarter;
-      const bool in = gx >= rc && gy >= rc && gx < wlim && gy < hlim;
-      const bool hit = q == 0 || (q < 255 && d < hit_below);
-      const bool free = in && d > free_above;
-      state[i] = hit ? 1 : (free ? 0 : 2);
-      any_hit |= hit;
+      const int j = j0 + i;
+      const std::uint8_t q = clearance[CentreCell(map, x[j], y[j], &gx[i], &gy[i])];
+      inside[i] = f.InsideMap(map, gx[i], gy[i]);
+      const int d = Classify(q, f.quarter, f.free_centre, f.hit_centre, inside[i], true);
+      if (d == 1) return true;
+      if (d == 2) open[n_open++] = i;
     }
-    if (any_hit) return true;
-    for (int i = 0; i < m; ++i) {
-      if (state[i] == 2 && BoxHitsMap(map, OrientedBox{x[j0 + i], y[j0 + i], yaw[j0 + i], length, width})) return true;
+    if (n_open == 0) continue;
+    double th[kMax], sn[kMax], cs[kMax];
+    for (int u = 0; u < n_open; ++u) th[u] = yaw[j0 + open[u]];
+    SinCosBatch(th, sn, cs, n_open);
+    int exact[kMax], n_exact = 0;
+    for (int u = 0; u < n_open; ++u) {
+      const int i = open[u];
+      const int d = CirclesTest(map, f, x[j0 + i], y[j0 + i], cs[u], sn[u], inside[i]);
+      if (d == 1) return true;
+      if (d == 2) exact[n_exact++] = u;
+    }
+    for (int e = 0; e < n_exact; ++e) {
+      const int u = exact[e], i = open[u], j = j0 + i;
+      // The exact test uses libm's cos and sin of the heading, as BoxHitsMapExact.
+      if (ExactContact(map, OrientedBox{x[j], y[j], yaw[j], length, width}, std::cos(yaw[j]), std::sin(yaw[j]),
+                       gx[i], gy[i])) {
+        return true;
+      }
     }
   }
   return false;

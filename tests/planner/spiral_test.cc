@@ -5,7 +5,7 @@
 
 #include "common/core/angles.h"
 #include "common/core/random.h"
-#include "common/planner/sincos.h"
+#include "common/core/sincos.h"
 #include "common/planner/spiral.h"
 #include "common/planner/spiral_lut.h"
 #include "tests/support/test_paths.h"

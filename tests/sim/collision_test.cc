@@ -104,6 +104,42 @@ TEST(CollisionTest, FastFootprintTestsAgreeWithTheExactOneOnRandomPoses) {
   }
   EXPECT_GT(edge_hits, 1000);
   EXPECT_LT(edge_hits, 3900);
+  // Scattered obstacle cells on maps finer and much coarser than the car (0.25 m cells: a cell
+  // centre can be farther from a point than the footprint's half width), rotated origins.
+  for (double res : {0.03, 0.25}) {
+    Rng g(static_cast<std::uint64_t>(res * 1000));
+    const int w = 160, h = 120;
+    std::vector<std::uint8_t> occ(w * h, 0);
+    const double density = res < 0.1 ? 0.001 : 0.04;  // some boxes touch obstacles, some not
+    for (auto& o : occ) o = g.Uniform() < density ? 1 : 0;
+    const OccupancyMap m = OccupancyMap::FromGrid(w, h, res, -1.0, 2.0, 0.4, occ);
+    int hits = 0, paths = 0;
+    for (int i = 0; i < 4000; ++i) {
+      double px[12], py[12], pyaw[12];
+      const double grow = i % 2 ? 0.4 : 0.0;
+      double u = g.Uniform(0.0, w * res), v = g.Uniform(0.0, h * res);
+      px[0] = -1.0 + std::cos(0.4) * u - std::sin(0.4) * v;
+      py[0] = 2.0 + std::sin(0.4) * u + std::cos(0.4) * v;
+      pyaw[0] = g.Uniform(-kPi, kPi);
+      for (int j = 1; j < 12; ++j) {
+        pyaw[j] = pyaw[j - 1] + g.Uniform(-0.1, 0.1);
+        px[j] = px[j - 1] + 0.1 * std::cos(pyaw[j]);
+        py[j] = py[j - 1] + 0.1 * std::sin(pyaw[j]);
+      }
+      const OrientedBox box{px[0], py[0], pyaw[0], 0.58 + grow, 0.31 + grow};
+      const bool exact = BoxHitsMapExact(m, box);
+      ASSERT_EQ(BoxHitsMap(m, box), exact) << res << " " << i;
+      hits += exact;
+      bool any = false;
+      for (int j = 1; j < 12 && !any; ++j) any = BoxHitsMapExact(m, OrientedBox{px[j], py[j], pyaw[j], box.length, box.width});
+      ASSERT_EQ(PathHitsMap(m, px, py, pyaw, 1, 12, box.length, box.width), any) << res << " path " << i;
+      paths += any;
+    }
+    EXPECT_GT(hits, 400) << res;
+    EXPECT_LT(hits, 3600) << res;
+    EXPECT_GT(paths, 400) << res;
+    EXPECT_LT(paths, 3600) << res;
+  }
 }
 
 }  // namespace

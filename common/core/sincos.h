@@ -1,4 +1,4 @@
-// sin and cos of many arguments at once for the spiral integrals (no libm call, no branches):
+// sin and cos of many arguments at once (spiral integrals, footprint poses; no libm call, no branches):
 // every element goes through the same plain double arithmetic, so compilers vectorize the loop
 // (SSE2 .. AVX-512) and a result depends neither on the vector width nor on the host's libm.
 // Reduction by pi/2 in three parts (Cody-Waite; the first two have 33 significant bits, so
