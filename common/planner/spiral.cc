@@ -135,11 +135,53 @@ Spiral SpiralInitialGuess(const Pose2& goal, double kappa0) {
 
 namespace {
 
-void Residual(const Pose2& goal, const Spiral& sp, double r[3]) {
-  const Pose2 e = SpiralEndPose(sp);
+// SpiralEndPose(sp[m]) (12 intervals) of M spirals at once, bit for bit: the same node headings,
+// one SinCosBatch over all of them, and the M weighted sums side by side (each in node order).
+template <int M>
+void EndPoses12(const Spiral* sp, Pose2* out) {
+  constexpr int n = 12, B = 16;
+  double a[M], b2[M], c3[M], d4[M], h[M];
+  double th[M * B], sn[M * B], cs[M * B];
+  for (int m = 0; m < M; ++m) {
+    double b, c, d;
+    SpiralCoefficients(sp[m], &a[m], &b, &c, &d);
+    b2[m] = b / 2.0;
+    c3[m] = c / 3.0;
+    d4[m] = d / 4.0;
+    h[m] = sp[m].s / n;
+    for (int j = 0; j < B; ++j) {
+      const double s = j * h[m];
+      th[m * B + j] = s * (a[m] + s * (b2[m] + s * (c3[m] + s * d4[m])));
+    }
+  }
+  SinCosBatch(th, sn, cs, M * B);
+  double sx[M], sy[M];
+  for (int m = 0; m < M; ++m) sx[m] = sy[m] = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    for (int m = 0; m < M; ++m) {
+      sx[m] += w * cs[m * B + i];
+      sy[m] += w * sn[m * B + i];
+    }
+  }
+  for (int m = 0; m < M; ++m) {
+    const double S = sp[m].s;
+    out[m].x = sx[m] * h[m] / 3.0;
+    out[m].y = sy[m] * h[m] / 3.0;
+    out[m].theta = S * (a[m] + S * (b2[m] + S * (c3[m] + S * d4[m])));
+  }
+}
+
+void Residual(const Pose2& goal, const Pose2& e, double r[3]) {
   r[0] = e.x - goal.x;
   r[1] = e.y - goal.y;
   r[2] = e.theta - goal.theta;
+}
+
+void Residual(const Pose2& goal, const Spiral& sp, double r[3]) {
+  Pose2 e;
+  EndPoses12<1>(&sp, &e);
+  Residual(goal, e, r);
 }
 
 double Norm(const double r[3]) { return r[0] * r[0] + r[1] * r[1] + r[2] * r[2]; }
@@ -174,16 +216,21 @@ SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const Spira
   for (int it = 0; it < o.max_iterations; ++it) {
     res.iterations = it;
     if (r[0] * r[0] + r[1] * r[1] <= o.pos_tol * o.pos_tol && std::fabs(r[2]) <= o.heading_tol) break;
-    // Forward-difference Jacobian in (p1, p2, S).
+    // Forward-difference Jacobian in (p1, p2, S): the three end poses in one batch.
     double J[3][3];
+    Spiral fd[3] = {sp, sp, sp};
+    double hk[3];
     for (int k = 0; k < 3; ++k) {
-      Spiral q = sp;
-      double* v = k == 0 ? &q.p1 : (k == 1 ? &q.p2 : &q.s);
-      const double h = 1e-7 * std::max(1.0, std::fabs(*v));
-      *v += h;
+      double* v = k == 0 ? &fd[k].p1 : (k == 1 ? &fd[k].p2 : &fd[k].s);
+      hk[k] = 1e-7 * std::max(1.0, std::fabs(*v));
+      *v += hk[k];
+    }
+    Pose2 ek[3];
+    EndPoses12<3>(fd, ek);
+    for (int k = 0; k < 3; ++k) {
       double rk[3];
-      Residual(goal, q, rk);
-      for (int i = 0; i < 3; ++i) J[i][k] = (rk[i] - r[i]) / h;
+      Residual(goal, ek[k], rk);
+      for (int i = 0; i < 3; ++i) J[i][k] = (rk[i] - r[i]) / hk[k];
     }
     double dx[3];
     if (!Solve3(J, r, dx)) break;
