@@ -31,14 +31,12 @@ Lidar::Lidar(const LidarConfig& config) : config_(config) {
   cosd_.resize(n);
   sind_.resize(n);
   const double inc = config_.fov / (n - 1);
-  iota_.resize(n);
   for (int i = 0; i < n; ++i) {
     angles_[i] = -config_.fov / 2.0 + i * inc;
     cosd_[i] = std::cos(angles_[i]);
     sind_[i] = std::sin(angles_[i]);
     cos_[i] = static_cast<float>(cosd_[i]);
     sin_[i] = static_cast<float>(sind_[i]);
-    iota_[i] = i;
   }
   // The angles increase over at most 2 pi around 0: the beams with cos > 0 are contiguous.
   forward_begin_ = n;
@@ -53,9 +51,12 @@ Lidar::Lidar(const LidarConfig& config) : config_(config) {
   for (int i = forward_begin_; i < forward_end_; ++i) ttc_order_.push_back(i);
   auto key = [&](int i) { return std::fabs(std::fabs(angles_[i]) - kPi / 4.0); };
   std::stable_sort(ttc_order_.begin(), ttc_order_.end(), [&](int a, int b) { return key(a) < key(b); });
-  for (int b : ttc_order_) {
+  ttc_slot_.assign(n, 0);
+  for (std::size_t j = 0; j < ttc_order_.size(); ++j) {
+    const int b = ttc_order_[j];
     ttc_cos_.push_back(cos_[b]);
     ttc_sin_.push_back(sin_[b]);
+    ttc_slot_[b] = static_cast<std::int32_t>(j);
   }
   // Every noise term is sigma * (t[j] + frac (t[j+1] - t[j])) >= sigma * (min t - margin).
   const float* table = Rng::NormalTable();
@@ -100,73 +101,87 @@ ScanSetup MakeScanSetup(const OccupancyMap& map, double x, double y, double yaw,
 // "may be used uninitialized" (a false positive in the headers, not in this code).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// 16 lanes per group, G groups interleaved (independent gathers in flight). Per lane exactly the
+// Two interleaved groups of 16 consecutive beams (independent gathers in flight); a group runs
+// until all its lanes are done, then stores its 16 ranges and takes the next 16 beams (no
+// per-lane refill: expand-loads and scatters cost more than the idle lanes). Per lane exactly the
 // portable kernel's operations: direction c cos - s sin, s cos + c sin; then repeatedly
 // d = edt[cell], t = tot + d, p += d * dir; done when d == 0 or t > max_cells; range
-// min(t * res, max_range).
-template <int G>
-void ScanKernelAvx512(const ScanSetup& k, const float* cosb, const float* sinb, const std::int32_t* iota,
-                      int first, int last, float* ranges) {
-  const __m512 vc = _mm512_set1_ps(k.c), vs = _mm512_set1_ps(k.s);
-  const __m512 vox = _mm512_set1_ps(k.ox), voy = _mm512_set1_ps(k.oy);
-  const __m512 vwf = _mm512_set1_ps(k.wf), vhf = _mm512_set1_ps(k.hf);
-  const __m512 vzero = _mm512_setzero_ps(), vmaxc = _mm512_set1_ps(k.max_cells);
-  const __m512 vres = _mm512_set1_ps(k.res), vmaxr = _mm512_set1_ps(k.max_range);
-  const __m512i vwidth = _mm512_set1_epi32(k.width), vsent = _mm512_set1_epi32(k.sentinel);
-  __m512 px[G], py[G], dx[G], dy[G], tot[G];
-  __m512i beam[G];
-  __mmask16 act[G];
-  int next = first;
-  // The next up to 16 beams into the lanes of `want` (lowest lanes first); returns the lanes filled.
-  auto refill = [&](int g, __mmask16 want) -> __mmask16 {
-    const int avail = last - next;
-    if (avail <= 0) return 0;
-    while (std::popcount(static_cast<unsigned>(want)) > avail) {
-      want = static_cast<__mmask16>(want & ~(1u << (31 - std::countl_zero(static_cast<unsigned>(want)))));
-    }
-    // Register-form expands of full loads (the memory forms are slow on some cores).
-    const __mmask16 in_range = avail >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << avail) - 1u);
-    beam[g] = _mm512_mask_expand_epi32(beam[g], want, _mm512_maskz_loadu_epi32(in_range, iota + next));
-    const __m512 cb = _mm512_maskz_expand_ps(want, _mm512_maskz_loadu_ps(in_range, cosb + next));
-    const __m512 sb = _mm512_maskz_expand_ps(want, _mm512_maskz_loadu_ps(in_range, sinb + next));
-    dx[g] = _mm512_mask_mov_ps(dx[g], want, _mm512_sub_ps(_mm512_mul_ps(vc, cb), _mm512_mul_ps(vs, sb)));
-    dy[g] = _mm512_mask_mov_ps(dy[g], want, _mm512_add_ps(_mm512_mul_ps(vs, cb), _mm512_mul_ps(vc, sb)));
-    px[g] = _mm512_mask_mov_ps(px[g], want, vox);
-    py[g] = _mm512_mask_mov_ps(py[g], want, voy);
-    tot[g] = _mm512_mask_mov_ps(tot[g], want, vzero);
-    next += std::popcount(static_cast<unsigned>(want));
-    return want;
-  };
-  bool any = false;
-  for (int g = 0; g < G; ++g) {
-    px[g] = py[g] = dx[g] = dy[g] = tot[g] = vzero;
-    beam[g] = _mm512_setzero_si512();
-    act[g] = refill(g, static_cast<__mmask16>(0xFFFF));
-    any |= act[g] != 0;
+// min(t * res, max_range). (Plain locals, not arrays, so that the state stays in registers.)
+struct ScanGroup {
+  __m512 px, py, dx, dy, tot;
+  __mmask16 act, lanes;
+  int base;
+};
+
+struct ScanConsts {
+  __m512 vc, vs, vox, voy, vwf, vhf, vzero, vmaxc, vres, vmaxr;
+  __m512i vwidth, vsent;
+  explicit ScanConsts(const ScanSetup& k)
+      : vc(_mm512_set1_ps(k.c)), vs(_mm512_set1_ps(k.s)), vox(_mm512_set1_ps(k.ox)), voy(_mm512_set1_ps(k.oy)),
+        vwf(_mm512_set1_ps(k.wf)), vhf(_mm512_set1_ps(k.hf)), vzero(_mm512_setzero_ps()),
+        vmaxc(_mm512_set1_ps(k.max_cells)), vres(_mm512_set1_ps(k.res)), vmaxr(_mm512_set1_ps(k.max_range)),
+        vwidth(_mm512_set1_epi32(k.width)), vsent(_mm512_set1_epi32(k.sentinel)) {}
+};
+
+// Beams next .. next + 15 (fewer at the end) into g; false when none are left.
+[[gnu::always_inline]] inline bool StartGroup(const ScanConsts& v, const float* cosb, const float* sinb, int* next,
+                                              int last, ScanGroup* g) {
+  if (*next >= last) {
+    g->act = 0;
+    return false;
   }
-  while (any) {
-    any = false;
-    for (int g = 0; g < G; ++g) {
-      if (act[g] == 0) continue;
-      const __mmask16 inside = static_cast<__mmask16>(
-          _mm512_cmp_ps_mask(px[g], vzero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(py[g], vzero, _CMP_GE_OQ) &
-          _mm512_cmp_ps_mask(px[g], vwf, _CMP_LT_OQ) & _mm512_cmp_ps_mask(py[g], vhf, _CMP_LT_OQ));
-      const __m512i cell = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(py[g]), vwidth),
-                                            _mm512_cvttps_epi32(px[g]));
-      const __m512i idx = _mm512_mask_mov_epi32(vsent, inside, cell);
-      const __m512 d = _mm512_mask_i32gather_ps(vzero, act[g], idx, k.edt, 4);
-      const __m512 t = _mm512_add_ps(tot[g], d);
-      px[g] = _mm512_add_ps(px[g], _mm512_mul_ps(d, dx[g]));
-      py[g] = _mm512_add_ps(py[g], _mm512_mul_ps(d, dy[g]));
-      tot[g] = t;
-      const __mmask16 done = static_cast<__mmask16>(
-          act[g] & (_mm512_cmp_ps_mask(d, vzero, _CMP_EQ_OQ) | _mm512_cmp_ps_mask(t, vmaxc, _CMP_GT_OQ)));
-      if (done != 0) {
-        _mm512_mask_i32scatter_ps(ranges, done, beam[g], _mm512_min_ps(_mm512_mul_ps(t, vres), vmaxr), 4);
-        act[g] = static_cast<__mmask16>((act[g] & ~done) | refill(g, done));
-      }
-      any |= act[g] != 0;
+  const int m = std::min(16, last - *next);
+  g->lanes = g->act = static_cast<__mmask16>(m == 16 ? 0xFFFFu : (1u << m) - 1u);
+  g->base = *next;
+  const __m512 cb = _mm512_maskz_loadu_ps(g->act, cosb + *next);
+  const __m512 sb = _mm512_maskz_loadu_ps(g->act, sinb + *next);
+  g->dx = _mm512_sub_ps(_mm512_mul_ps(v.vc, cb), _mm512_mul_ps(v.vs, sb));
+  g->dy = _mm512_add_ps(_mm512_mul_ps(v.vs, cb), _mm512_mul_ps(v.vc, sb));
+  g->px = v.vox;
+  g->py = v.voy;
+  g->tot = v.vzero;
+  *next += m;
+  return true;
+}
+
+// One sphere-tracing step of g's active lanes; the gathered clearances d (0 in finished lanes).
+[[gnu::always_inline]] inline __m512 StepGroup(const ScanConsts& v, const float* edt, ScanGroup* g, __m512* t_out) {
+  const __mmask16 inside = static_cast<__mmask16>(
+      _mm512_cmp_ps_mask(g->px, v.vzero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(g->py, v.vzero, _CMP_GE_OQ) &
+      _mm512_cmp_ps_mask(g->px, v.vwf, _CMP_LT_OQ) & _mm512_cmp_ps_mask(g->py, v.vhf, _CMP_LT_OQ));
+  const __m512i cell = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(g->py), v.vwidth),
+                                        _mm512_cvttps_epi32(g->px));
+  const __m512i idx = _mm512_mask_mov_epi32(v.vsent, inside, cell);
+  const __m512 d = _mm512_mask_i32gather_ps(v.vzero, g->act, idx, edt, 4);
+  const __m512 t = _mm512_add_ps(g->tot, d);
+  g->px = _mm512_add_ps(g->px, _mm512_mul_ps(d, g->dx));
+  g->py = _mm512_add_ps(g->py, _mm512_mul_ps(d, g->dy));
+  *t_out = t;
+  return d;
+}
+
+void ScanKernelAvx512(const ScanSetup& k, const float* cosb, const float* sinb, int first, int last,
+                      float* ranges) {
+  const ScanConsts v(k);
+  ScanGroup a, b;
+  int next = first;
+  StartGroup(v, cosb, sinb, &next, last, &a);
+  StartGroup(v, cosb, sinb, &next, last, &b);
+  auto advance = [&](ScanGroup* g) {
+    __m512 t;
+    const __m512 d = StepGroup(v, k.edt, g, &t);
+    g->tot = _mm512_mask_mov_ps(g->tot, g->act, t);  // finished lanes keep their total
+    const __mmask16 done = static_cast<__mmask16>(
+        g->act & (_mm512_cmp_ps_mask(d, v.vzero, _CMP_EQ_OQ) | _mm512_cmp_ps_mask(t, v.vmaxc, _CMP_GT_OQ)));
+    g->act = static_cast<__mmask16>(g->act & ~done);
+    if (g->act == 0) {
+      _mm512_mask_storeu_ps(ranges + g->base, g->lanes, _mm512_min_ps(_mm512_mul_ps(g->tot, v.vres), v.vmaxr));
+      StartGroup(v, cosb, sinb, &next, last, g);
     }
+  };
+  while ((a.act | b.act) != 0) {
+    if (a.act != 0) advance(&a);
+    if (b.act != 0) advance(&b);
   }
 }
 #pragma GCC diagnostic pop
@@ -176,7 +191,7 @@ void ScanKernelAvx512(const ScanSetup& k, const float* cosb, const float* sinb, 
 struct TtcSetup {
   double v, tau_max;
   const double* cosd;  // double cos of the beam angles (rdot = v cosd)
-  const float* box;    // per beam: the smallest float(t) over the boxes (+inf: none)
+  const float* box;    // in march order: the smallest float(t) over the boxes (+inf: none)
   bool noise;
   float sigma, noise_min;
   std::uint64_t seed;
@@ -228,7 +243,7 @@ double TtcPortable(const ScanSetup& k, const TtcSetup& q, const std::int32_t* or
       py[l] = oy;
       tot[l] = 0.0f;
       cbl[l] = cosb[j];
-      boxl[l] = q.box[b];
+      boxl[l] = q.box[j];
       ++active;
     } else {
       beam[l] = -1;
@@ -283,94 +298,67 @@ double TtcPortable(const ScanSetup& k, const TtcSetup& q, const std::int32_t* or
 #if defined(__AVX512F__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// TtcPortable's per-lane operations in 16-lane groups (G interleaved), as ScanKernelAvx512.
-template <int G>
+// TtcPortable's per-lane operations in groups of 16 consecutive beams of the march order, four
+// groups interleaved, with ScanKernelAvx512's group steps (plain locals: the state stays in
+// registers).
+struct TtcGroup {
+  ScanGroup g;
+  __m512 cb, box;
+};
+
 double TtcKernelAvx512(const ScanSetup& k, const TtcSetup& q, const std::int32_t* order, const float* cosb,
                        const float* sinb, int count) {
-  const int first = 0, last = count;
-  const __m512 vc = _mm512_set1_ps(k.c), vs = _mm512_set1_ps(k.s);
-  const __m512 vox = _mm512_set1_ps(k.ox), voy = _mm512_set1_ps(k.oy);
-  const __m512 vwf = _mm512_set1_ps(k.wf), vhf = _mm512_set1_ps(k.hf);
-  const __m512 vzero = _mm512_setzero_ps(), vmaxc = _mm512_set1_ps(k.max_cells);
-  const __m512 vres = _mm512_set1_ps(k.res), vmaxr = _mm512_set1_ps(k.max_range);
+  const ScanConsts v(k);
   const __m512 vnmin = _mm512_set1_ps(q.noise_min), vmargin = _mm512_set1_ps(1.00001f);
-  const __m512i vwidth = _mm512_set1_epi32(k.width), vsent = _mm512_set1_epi32(k.sentinel);
   double T = q.tau_max;
   __m512 vtv = _mm512_set1_ps(static_cast<float>(T * q.v));
-  __m512 px[G], py[G], dx[G], dy[G], tot[G], cbl[G], boxl[G];
-  __m512i beam[G];
-  __mmask16 act[G];
-  int next = first;
-  auto refill = [&](int g, __mmask16 want) -> __mmask16 {
-    const int avail = last - next;
-    if (avail <= 0) return 0;
-    while (std::popcount(static_cast<unsigned>(want)) > avail) {
-      want = static_cast<__mmask16>(want & ~(1u << (31 - std::countl_zero(static_cast<unsigned>(want)))));
+  int next = 0;
+  auto start = [&](TtcGroup* u) {
+    const int at = next;
+    if (StartGroup(v, cosb, sinb, &next, count, &u->g)) {
+      u->cb = _mm512_maskz_loadu_ps(u->g.act, cosb + at);
+      u->box = _mm512_maskz_loadu_ps(u->g.act, q.box + at);
     }
-    beam[g] = _mm512_mask_expandloadu_epi32(beam[g], want, order + next);
-    const __m512 cb = _mm512_maskz_expandloadu_ps(want, cosb + next);
-    const __m512 sb = _mm512_maskz_expandloadu_ps(want, sinb + next);
-    cbl[g] = _mm512_mask_mov_ps(cbl[g], want, cb);
-    boxl[g] = _mm512_mask_i32gather_ps(boxl[g], want, beam[g], q.box, 4);
-    dx[g] = _mm512_mask_mov_ps(dx[g], want, _mm512_sub_ps(_mm512_mul_ps(vc, cb), _mm512_mul_ps(vs, sb)));
-    dy[g] = _mm512_mask_mov_ps(dy[g], want, _mm512_add_ps(_mm512_mul_ps(vs, cb), _mm512_mul_ps(vc, sb)));
-    px[g] = _mm512_mask_mov_ps(px[g], want, vox);
-    py[g] = _mm512_mask_mov_ps(py[g], want, voy);
-    tot[g] = _mm512_mask_mov_ps(tot[g], want, vzero);
-    next += std::popcount(static_cast<unsigned>(want));
-    return want;
   };
-  bool any = false;
-  for (int g = 0; g < G; ++g) {
-    px[g] = py[g] = dx[g] = dy[g] = tot[g] = cbl[g] = boxl[g] = vzero;
-    beam[g] = _mm512_setzero_si512();
-    act[g] = refill(g, static_cast<__mmask16>(0xFFFF));
-    any |= act[g] != 0;
-  }
-  while (any) {
-    any = false;
-    for (int g = 0; g < G; ++g) {
-      if (act[g] == 0) continue;
-      const __mmask16 inside = static_cast<__mmask16>(
-          _mm512_cmp_ps_mask(px[g], vzero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(py[g], vzero, _CMP_GE_OQ) &
-          _mm512_cmp_ps_mask(px[g], vwf, _CMP_LT_OQ) & _mm512_cmp_ps_mask(py[g], vhf, _CMP_LT_OQ));
-      const __m512i cell = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(py[g]), vwidth),
-                                            _mm512_cvttps_epi32(px[g]));
-      const __m512i idx = _mm512_mask_mov_epi32(vsent, inside, cell);
-      const __m512 d = _mm512_mask_i32gather_ps(vzero, act[g], idx, k.edt, 4);
-      const __m512 t = _mm512_add_ps(tot[g], d);
-      px[g] = _mm512_add_ps(px[g], _mm512_mul_ps(d, dx[g]));
-      py[g] = _mm512_add_ps(py[g], _mm512_mul_ps(d, dy[g]));
-      tot[g] = t;
-      const __m512 r2 = _mm512_min_ps(_mm512_min_ps(_mm512_mul_ps(t, vres), vmaxr), boxl[g]);
-      const __m512 lb = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(r2, vnmin), vzero), vmaxr);
-      const __m512 thr = _mm512_mul_ps(_mm512_mul_ps(vtv, cbl[g]), vmargin);
-      const __mmask16 done = static_cast<__mmask16>(
-          act[g] & (_mm512_cmp_ps_mask(d, vzero, _CMP_EQ_OQ) | _mm512_cmp_ps_mask(t, vmaxc, _CMP_GT_OQ)));
-      const __mmask16 prune = static_cast<__mmask16>(act[g] & _mm512_cmp_ps_mask(lb, thr, _CMP_GE_OQ));
-      const __mmask16 fin = static_cast<__mmask16>(done | prune);
-      if (fin != 0) {
-        const unsigned cand = static_cast<unsigned>(done & ~prune);
-        if (cand != 0) {
-          alignas(64) float r2v[16];
-          alignas(64) std::int32_t bv[16];
-          _mm512_store_ps(r2v, r2);
-          _mm512_store_si512(bv, beam[g]);
-          bool lowered = false;
-          for (unsigned m = cand; m != 0; m &= m - 1) {
-            const int l = std::countr_zero(m);
-            const double tt = ExactBeamTtc(q, k.max_range, r2v[l], bv[l]);
-            if (tt < T) {
-              T = tt;
-              lowered = true;
-            }
-          }
-          if (lowered) vtv = _mm512_set1_ps(static_cast<float>(T * q.v));
+  auto advance = [&](TtcGroup* u) {
+    ScanGroup* g = &u->g;
+    __m512 t;
+    const __m512 d = StepGroup(v, k.edt, g, &t);
+    g->tot = t;
+    const __m512 r2 = _mm512_min_ps(_mm512_min_ps(_mm512_mul_ps(t, v.vres), v.vmaxr), u->box);
+    const __m512 lb = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(r2, vnmin), v.vzero), v.vmaxr);
+    const __m512 thr = _mm512_mul_ps(_mm512_mul_ps(vtv, u->cb), vmargin);
+    const __mmask16 done = static_cast<__mmask16>(
+        g->act & (_mm512_cmp_ps_mask(d, v.vzero, _CMP_EQ_OQ) | _mm512_cmp_ps_mask(t, v.vmaxc, _CMP_GT_OQ)));
+    const __mmask16 prune = static_cast<__mmask16>(g->act & _mm512_cmp_ps_mask(lb, thr, _CMP_GE_OQ));
+    const unsigned cand = static_cast<unsigned>(done & ~prune);
+    if (cand != 0) {
+      alignas(64) float r2v[16];
+      _mm512_store_ps(r2v, r2);
+      bool lowered = false;
+      for (unsigned m = cand; m != 0; m &= m - 1) {
+        const int l = std::countr_zero(m);
+        const double tt = ExactBeamTtc(q, k.max_range, r2v[l], order[g->base + l]);
+        if (tt < T) {
+          T = tt;
+          lowered = true;
         }
-        act[g] = static_cast<__mmask16>((act[g] & ~fin) | refill(g, fin));
       }
-      any |= act[g] != 0;
+      if (lowered) vtv = _mm512_set1_ps(static_cast<float>(T * q.v));
     }
+    g->act = static_cast<__mmask16>(g->act & ~(done | prune));
+    if (g->act == 0) start(u);
+  };
+  TtcGroup a, b, c, d;
+  start(&a);
+  start(&b);
+  start(&c);
+  start(&d);
+  while ((a.g.act | b.g.act | c.g.act | d.g.act) != 0) {
+    if (a.g.act != 0) advance(&a);
+    if (b.g.act != 0) advance(&b);
+    if (c.g.act != 0) advance(&c);
+    if (d.g.act != 0) advance(&d);
   }
   return T;
 }
@@ -393,7 +381,7 @@ void Lidar::ScanMapBeams(const OccupancyMap& map, double x, double y, double yaw
   GTOS_CHECK(static_cast<int>(ranges.size()) == config_.beams, "range buffer size");
   GTOS_CHECK(0 <= first && first <= last && last <= config_.beams, "beam range");
   const ScanSetup k = MakeScanSetup(map, x, y, yaw, config_.max_range);
-  ScanKernelAvx512<2>(k, cos_.data(), sin_.data(), iota_.data(), first, last, ranges.data());
+  ScanKernelAvx512(k, cos_.data(), sin_.data(), first, last, ranges.data());
 #else
   ScanMapPortable(map, x, y, yaw, first, last, ranges);
 #endif
@@ -417,10 +405,12 @@ double Lidar::MinTimeToCollisionImpl(const OccupancyMap& map, double x, double y
   GTOS_CHECK(static_cast<int>(scratch.size()) == config_.beams, "scratch buffer size");
   if (!(v > 0.0)) return tau_max;  // no beam closes
   const int first = forward_begin_, last = forward_end_;
-  // The boxes' ranges per beam: CastBoxes on +inf gives the smallest float(t) over the boxes,
-  // and CastBoxes on a map range r gives min(r, that) (both floats).
-  std::fill(scratch.begin() + first, scratch.begin() + last, std::numeric_limits<float>::infinity());
-  CastBoxesBeams(x, y, yaw, boxes, first, last, scratch);
+  // The boxes' ranges per beam, stored in march order (scratch[j] for beam ttc_order_[j]):
+  // CastBoxes on +inf gives the smallest float(t) over the boxes, and CastBoxes on a map range r
+  // gives min(r, that) (both floats).
+  const int count = static_cast<int>(ttc_order_.size());
+  std::fill(scratch.begin(), scratch.begin() + count, std::numeric_limits<float>::infinity());
+  CastBoxesInto(x, y, yaw, boxes, first, last, scratch.data(), ttc_slot_.data());
   const ScanSetup k = MakeScanSetup(map, x, y, yaw, config_.max_range);
   TtcSetup q;
   q.v = v;
@@ -432,9 +422,8 @@ double Lidar::MinTimeToCollisionImpl(const OccupancyMap& map, double x, double y
   q.noise_min = noise_min_;
   q.seed = seed;
   q.table = Rng::NormalTable();
-  const int count = static_cast<int>(ttc_order_.size());
 #if defined(__AVX512F__)
-  if (!portable) return TtcKernelAvx512<2>(k, q, ttc_order_.data(), ttc_cos_.data(), ttc_sin_.data(), count);
+  if (!portable) return TtcKernelAvx512(k, q, ttc_order_.data(), ttc_cos_.data(), ttc_sin_.data(), count);
 #else
   (void)portable;
 #endif
@@ -546,8 +535,13 @@ double RayBox(double ox, double oy, double ux, double uy, const OrientedBox& b, 
 
 void Lidar::CastBoxesBeams(double x, double y, double yaw, std::span<const OrientedBox> boxes, int first,
                            int last, std::span<float> ranges) const {
+  GTOS_CHECK(static_cast<int>(ranges.size()) == config_.beams, "range buffer size");
+  CastBoxesInto(x, y, yaw, boxes, first, last, ranges.data(), nullptr);
+}
+
+void Lidar::CastBoxesInto(double x, double y, double yaw, std::span<const OrientedBox> boxes, int first,
+                          int last, float* out, const std::int32_t* slot) const {
   const int n = config_.beams;
-  GTOS_CHECK(static_cast<int>(ranges.size()) == n, "range buffer size");
   GTOS_CHECK(0 <= first && first <= last && last <= n, "beam range");
   const double inc = config_.fov / (n - 1);
   for (const OrientedBox& b : boxes) {
@@ -571,27 +565,38 @@ void Lidar::CastBoxesBeams(double x, double y, double yaw, std::span<const Orien
     for (int i = i0; i <= i1; ++i) {
       const double ca = cosd_[i], sa = sind_[i];
       const double t = RayBox(x, y, cy * ca - sy * sa, sy * ca + cy * sa, b, cb, sb);
-      if (t < ranges[i]) ranges[i] = static_cast<float>(t);
+      float& r = out[slot ? slot[i] : i];
+      if (t < r) r = static_cast<float>(t);
     }
   }
 }
+
+namespace {
+
+// Rng::NormalFromBits of each beam's 32 bits u (the high half of Mix64(seed + golden i)), times
+// sigma, added and clamped to [0, max_range] (std::clamp's results). Restrict pointers and 64-bit
+// table indices: the loop vectorizes with gathers.
+void AddNoiseLoop(std::uint64_t seed, int first, int last, float sigma, float max_range, float* __restrict r,
+                  const float* __restrict table) {
+  for (int i = first; i < last; ++i) {
+    const std::uint64_t h = Mix64(seed + 0xD1B54A32D192ED03ULL * static_cast<std::uint64_t>(i));
+    const auto j = static_cast<std::int64_t>(h >> 52);  // u >> 20
+    const float frac = static_cast<float>(static_cast<std::int64_t>((h >> 32) & 0xFFFFFu)) * 0x1.0p-20f;
+    const float t0 = table[j], t1 = table[j + 1];
+    const float z = t0 + frac * (t1 - t0);
+    const float v = r[i] + sigma * z;
+    r[i] = v < 0.0f ? 0.0f : (max_range < v ? max_range : v);
+  }
+}
+
+}  // namespace
 
 void Lidar::AddNoiseBeams(std::uint64_t seed, int first, int last, std::span<float> ranges) const {
   GTOS_CHECK(static_cast<int>(ranges.size()) == config_.beams, "range buffer size");
   GTOS_CHECK(0 <= first && first <= last && last <= config_.beams, "beam range");
   if (config_.noise_std == 0.0) return;
-  const float sigma = static_cast<float>(config_.noise_std);
-  const float max_range = static_cast<float>(config_.max_range);
-  float* r = ranges.data();
-  const float* table = Rng::NormalTable();
-  for (std::size_t i = static_cast<std::size_t>(first); i < static_cast<std::size_t>(last); ++i) {
-    // Rng::NormalFromBits of the beam's 32 bits, with the table hoisted out of the loop.
-    const auto u = static_cast<std::uint32_t>(Mix64(seed + 0xD1B54A32D192ED03ULL * i) >> 32);
-    const std::uint32_t j = u >> 20;
-    const float frac = static_cast<float>(u & 0xFFFFFu) * 0x1.0p-20f;
-    const float z = table[j] + frac * (table[j + 1] - table[j]);
-    r[i] = std::clamp(r[i] + sigma * z, 0.0f, max_range);
-  }
+  AddNoiseLoop(seed, first, last, static_cast<float>(config_.noise_std), static_cast<float>(config_.max_range),
+               ranges.data(), Rng::NormalTable());
 }
 
 void ScanGymReplica(const OccupancyMap& map, double x, double y, double yaw, int beams, double fov,

@@ -18,9 +18,10 @@
 // Kernels: each beam's march is the same sequence of float operations whichever kernel runs it
 // (no FMA: -ffp-contract=off, and the intrinsics multiply and add separately), so a beam's range
 // does not depend on the kernel, the vector width or the other beams scanned with it. With
-// AVX-512 (compile-time __AVX512F__) ScanMap runs 16 lanes with gathers, each finished lane taking
-// the next beam (expand-load) and writing its range (scatter); elsewhere the portable kernel
-// (ScanMapPortable), which is also the reference the vector kernel is tested against bitwise.
+// AVX-512 (compile-time __AVX512F__) ScanMap marches two interleaved groups of 16 consecutive
+// beams with gathers; elsewhere the portable kernel (ScanMapPortable, 32 lanes of plain C++ where
+// a finished lane takes the next beam), which is also the reference the vector kernel is tested
+// against bitwise.
 #pragma once
 
 #include <cstdint>
@@ -113,14 +114,17 @@ class Lidar {
   std::vector<double> angles_;
   std::vector<float> cos_, sin_;     // of the beam angles relative to the heading
   std::vector<double> cosd_, sind_;  // the same in double (ray/box tests)
-  std::vector<std::int32_t> iota_;   // 0, 1, 2, ...: beam numbers for the kernel
   int forward_begin_ = 0, forward_end_ = 0;
   float noise_min_ = 0.0f;           // a lower bound of every beam's noise term sigma * z
   // The forward beams in the order MinTimeToCollision marches them (nearest to +-45 degrees
   // first, where walls parallel to the heading give the smallest r / rdot, so that the minimum
   // drops early and prunes the rest), with their float cos and sin in that order.
-  std::vector<std::int32_t> ttc_order_;
+  std::vector<std::int32_t> ttc_order_, ttc_slot_;  // ttc_slot_[ttc_order_[j]] = j
   std::vector<float> ttc_cos_, ttc_sin_;
+
+  // CastBoxesBeams writing beam i's range to out[slot[i]] (out[i] when slot is null).
+  void CastBoxesInto(double x, double y, double yaw, std::span<const OrientedBox> boxes, int first, int last,
+                     float* out, const std::int32_t* slot) const;
 
   double MinTimeToCollisionImpl(const OccupancyMap& map, double x, double y, double yaw, double v,
                                 std::span<const OrientedBox> boxes, std::uint64_t seed, double tau_max,
