@@ -159,8 +159,7 @@ bool ExactContact(const OccupancyMap& map, const OrientedBox& box, double c, dou
     hi_b = q;
     dlo_b = dhi_b = d;
   }
-  const int width = map.width(), height = map.height(), words = map.bit_words_per_row();
-  const std::uint64_t* bits = map.obstacle_bits();
+  const int width = map.width(), height = map.height();
   auto inside = [&](int col, int row) {
     double wx, wy;
     map.GridToWorld(col + 0.5, row + 0.5, &wx, &wy);
@@ -188,9 +187,8 @@ bool ExactContact(const OccupancyMap& map, const OrientedBox& box, double c, dou
     }
     const int a = std::max(col_lo, 0), b = std::min(col_hi, width - 1);
     if (a > b) continue;
-    const std::uint64_t* row_bits = bits + static_cast<std::int64_t>(r) * words;
     for (int w = a / 64; w <= b / 64; ++w) {
-      std::uint64_t m = row_bits[w];
+      std::uint64_t m = map.ObstacleWord(r, w);
       const int lo = std::max(a - 64 * w, 0), hi = std::min(b - 64 * w, 63);  // bits lo..hi
       m &= ~std::uint64_t{0} << lo;
       if (hi < 63) m &= (std::uint64_t{1} << (hi + 1)) - 1;

@@ -181,11 +181,12 @@ void OccupancyMap::Finish() {
     clearance_[i] = static_cast<std::uint8_t>(std::min(255.0f, std::floor(4.0f * edt_cells_[i])));
   }
   bit_words_ = (width_ + 63) / 64;
-  obstacle_bits_.assign(static_cast<std::size_t>(bit_words_) * height_, 0);
+  obstacle_bits_.assign(static_cast<std::size_t>(bit_words_) * 8 * ((height_ + 7) / 8), 0);
   for (int r = 0; r < height_; ++r) {
     for (int c = 0; c < width_; ++c) {
       if (occupied_[static_cast<std::size_t>(r) * width_ + c]) {
-        obstacle_bits_[static_cast<std::size_t>(r) * bit_words_ + c / 64] |= std::uint64_t{1} << (c % 64);
+        obstacle_bits_[(static_cast<std::size_t>(r >> 3) * bit_words_ + c / 64) * 8 + (r & 7)] |=
+            std::uint64_t{1} << (c % 64);
       }
     }
   }

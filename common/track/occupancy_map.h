@@ -91,10 +91,13 @@ class OccupancyMap {
   // Compact copies for the footprint tests (a plan's few square metres of them stay in cache):
   // the distance transform in quarter cells rounded down, floor(4 D), saturated at 255
   // (width*height entries plus the sentinel, 0; 0 only in obstacles, free cells have D >= 1);
-  // and the obstacle cells as bits, row by row (bit c % 64 of word row * bit_words_per_row() +
-  // c / 64).
+  // and the obstacle cells as bits in 64 x 8 blocks, one 64-byte cache line each: the word of
+  // row r and columns 64 w .. 64 w + 63 is ObstacleWord(r, w) (bit c % 64 for column c), so the
+  // rows of a footprint share a few cache lines.
   const std::uint8_t* clearance_quarters() const { return clearance_.data(); }
-  const std::uint64_t* obstacle_bits() const { return obstacle_bits_.data(); }
+  std::uint64_t ObstacleWord(int row, int w) const {
+    return obstacle_bits_[(static_cast<std::size_t>(row >> 3) * bit_words_ + w) * 8 + (row & 7)];
+  }
   int bit_words_per_row() const { return bit_words_; }
   double origin_cos() const { return cos_yaw_; }
   double origin_sin() const { return sin_yaw_; }
