@@ -217,9 +217,21 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       if (opp.present) {
         const double reach = sc->length[k] + opp_speed * sc->length[k] / std::max(vc, 0.1) + 1.0;
         if (opp_dist <= reach) {
+          // The sample times t_j = (S j / (N - 1)) / max(vc, 0.1), first by products (relative
+          // error ~1e-15: the opponent moves < 1e-13 m) against the bound widened by 1e-9 m^2,
+          // over all samples at once; only samples that pass get the exact t_j and BoxesOverlap.
+          const double vt = std::max(vc, 0.1);
+          const double scale = sc->length[k] / (N - 1) / vt;
+          double d2[N];
+          for (int j = 1; j < N; ++j) {
+            const double ta = scale * j;
+            const double dx = sc->x[k][j] - (opp.x + ovx * ta), dy = sc->y[k][j] - (opp.y + ovy * ta);
+            d2[j] = dx * dx + dy * dy;
+          }
           bool conflict = false;
           for (int j = 1; j < N && !conflict; ++j) {
-            const double t = (sc->length[k] * j / (N - 1)) / std::max(vc, 0.1);
+            if (d2[j] > near2 + 1e-9) continue;
+            const double t = (sc->length[k] * j / (N - 1)) / vt;
             const double oxt = opp.x + ovx * t, oyt = opp.y + ovy * t;
             const double dx = sc->x[k][j] - oxt, dy = sc->y[k][j] - oyt;
             if (dx * dx + dy * dy > near2) continue;

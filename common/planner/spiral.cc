@@ -64,44 +64,35 @@ void SampleSpiral(const Spiral& sp, std::span<SpiralPoint> out) {
   double a, b, c, d;
   SpiralCoefficients(sp, &a, &b, &c, &d);
   const double b2 = b / 2.0, c3 = c / 3.0, d4 = d / 4.0;
-  auto theta = [&](double s) { return s * (a + s * (b2 + s * (c3 + s * d4))); };
   const double step = sp.s / (n - 1);
   out[0] = SpiralPoint{0.0, 0.0, 0.0, a, 0.0};
-  // Simpson over each [s0, s1] with 2 sub-intervals: the headings at the interval ends and
-  // midpoints (node 2i: s = i step, node 2i + 1: the midpoint), their sines and cosines in
-  // batches of 16 nodes.
-  constexpr int B = 16;
-  double th[B], sn[B], cs[B];
+  // Simpson over each interval [s_{i-1}, s_i] with 2 sub-intervals. Per chunk of up to 32
+  // intervals: the headings at the nodes (node 2m: s = m step, node 2m + 1: the midpoint
+  // 0.5 ((m step) + (m + 1) step)), their sines and cosines in one batch, each interval's
+  // increment, then the running sums in interval order.
+  constexpr int kChunk = 32, kNodes = 2 * kChunk + 1;
+  double th[kNodes + 7], sn[kNodes + 7], cs[kNodes + 7], ix[kChunk], iy[kChunk];
   double x = 0.0, y = 0.0;
-  double c_prev = 0.0, s_prev = 0.0;  // cos and sin at the current interval's start
-  int i = 1;                          // the interval [s_{i-1}, s_i] being summed
-  double c_mid = 0.0, s_mid = 0.0;
-  const int nodes = 2 * (n - 1) + 1;
-  for (int k0 = 0; k0 < nodes; k0 += B) {
-    for (int j = 0; j < B; ++j) {
+  for (int i0 = 1; i0 < n; i0 += kChunk) {
+    const int m = std::min(kChunk, n - i0);  // intervals i0 .. i0 + m - 1
+    const int k0 = 2 * (i0 - 1);            // first node
+    const int nodes = 2 * m + 1;
+    for (int j = 0; j < nodes; ++j) {
       const int k = k0 + j;
       const double s = k % 2 == 0 ? (k / 2) * step : 0.5 * ((k / 2) * step + (k / 2 + 1) * step);
-      th[j] = theta(s);
+      th[j] = s * (a + s * (b2 + s * (c3 + s * d4)));
     }
-    SinCosBatch(th, sn, cs, B);
-    const int m = std::min(B, nodes - k0);
-    for (int j = 0; j < m; ++j) {
-      const int k = k0 + j;
-      if (k == 0) {
-        c_prev = cs[j];
-        s_prev = sn[j];
-      } else if (k % 2 == 1) {
-        c_mid = cs[j];
-        s_mid = sn[j];
-      } else {
-        x += step / 6.0 * (c_prev + 4.0 * c_mid + cs[j]);
-        y += step / 6.0 * (s_prev + 4.0 * s_mid + sn[j]);
-        const double s1 = i * step;
-        out[i] = SpiralPoint{x, y, th[j], a + s1 * (b + s1 * (c + s1 * d)), s1};
-        c_prev = cs[j];
-        s_prev = sn[j];
-        ++i;
-      }
+    SinCosBatch(th, sn, cs, nodes);
+    for (int u = 0; u < m; ++u) {
+      ix[u] = step / 6.0 * (cs[2 * u] + 4.0 * cs[2 * u + 1] + cs[2 * u + 2]);
+      iy[u] = step / 6.0 * (sn[2 * u] + 4.0 * sn[2 * u + 1] + sn[2 * u + 2]);
+    }
+    for (int u = 0; u < m; ++u) {
+      const int i = i0 + u;
+      x += ix[u];
+      y += iy[u];
+      const double s1 = i * step;
+      out[i] = SpiralPoint{x, y, th[2 * u + 2], a + s1 * (b + s1 * (c + s1 * d)), s1};
     }
   }
 }
