@@ -21,7 +21,16 @@ void OpenPathPoint(const double* x, const double* y, const double* s, int n, dou
   if (sigma >= s[n - 1]) {
     i = n - 2;
   } else if (sigma > s[0]) {
-    while (i < n - 2 && s[i + 1] < sigma) ++i;
+    // The first i with s[i + 1] >= sigma (n - 2 when none): s increases, so by bisection.
+    int hi = n - 2;
+    while (i < hi) {
+      const int mid = (i + hi) / 2;
+      if (s[mid + 1] < sigma) {
+        i = mid + 1;
+      } else {
+        hi = mid;
+      }
+    }
   }
   const double len = s[i + 1] - s[i];
   const double t = len > 1e-12 ? (sigma - s[i]) / len : 0.0;
