@@ -1,5 +1,5 @@
 // The planning and stepping loop allocates nothing: global operator new is counted while a car
-// plans (10 Hz), tracks and steps for 20 s, scans included.
+// plans (10 Hz), tracks and steps for 20 s, scans and the f_res time-to-collision step included.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -39,6 +39,7 @@ TEST(AllocationTest, PlanTrackStepAndScanAllocateNothing) {
   PlannerMemory mem[2];
   PlannerScratch scratch;
   CarCommand cmd[2];
+  double ttc = 0.0;
   auto step = [&] {
     for (int i = 0; i < 2; ++i) {
       const VehicleState& o = world.state().cars[1 - i].x;
@@ -48,6 +49,7 @@ TEST(AllocationTest, PlanTrackStepAndScanAllocateNothing) {
     world.Step(cmd);
     world.Scan(0);
     world.Scan(1);
+    ttc += world.TimeToCollision(0, 10.0) + world.TimeToCollision(1, 10.0);
   };
   step();  // warm-up (first use of static tables)
   g_allocations = 0;
@@ -56,6 +58,7 @@ TEST(AllocationTest, PlanTrackStepAndScanAllocateNothing) {
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
   EXPECT_GT(world.state().cars[0].progress, 50.0);
+  EXPECT_GT(ttc, 0.0);
 }
 
 }  // namespace
