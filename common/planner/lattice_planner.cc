@@ -21,7 +21,16 @@ void OpenPathPoint(const double* x, const double* y, const double* s, int n, dou
   if (sigma >= s[n - 1]) {
     i = n - 2;
   } else if (sigma > s[0]) {
-    while (i < n - 2 && s[i + 1] < sigma) ++i;
+    // The first i with s[i + 1] >= sigma (n - 2 when none): s increases, so by bisection.
+    int hi = n - 2;
+    while (i < hi) {
+      const int mid = (i + hi) / 2;
+      if (s[mid + 1] < sigma) {
+        i = mid + 1;
+      } else {
+        hi = mid;
+      }
+    }
   }
   const double len = s[i + 1] - s[i];
   const double t = len > 1e-12 ? (sigma - s[i]) / len : 0.0;
@@ -29,22 +38,31 @@ void OpenPathPoint(const double* x, const double* y, const double* s, int n, dou
   *oy = y[i] + t * (y[i + 1] - y[i]);
 }
 
-// Arc length of the projection of (px, py) onto an open polyline.
+// Arc length of the projection of (px, py) onto an open polyline (n <= PlannerConfig::kSamples):
+// the first segment at the smallest distance. Every segment's projection first (a loop without
+// dependences, which vectorizes), then the first minimum: the same numbers as one loop that keeps
+// the running best.
 double OpenPathProject(const double* x, const double* y, const double* s, int n, double px, double py) {
-  double best = kInf, best_s = 0.0;
+  constexpr int M = PlannerConfig::kSamples;
+  double tt[M], dd[M];
   for (int i = 0; i + 1 < n; ++i) {
     const double ex = x[i + 1] - x[i], ey = y[i + 1] - y[i];
     const double len2 = ex * ex + ey * ey;
     double t = len2 > 1e-18 ? ((px - x[i]) * ex + (py - y[i]) * ey) / len2 : 0.0;
-    t = std::clamp(t, 0.0, 1.0);
+    t = t < 0.0 ? 0.0 : (1.0 < t ? 1.0 : t);  // std::clamp(t, 0.0, 1.0)
     const double qx = x[i] + t * ex - px, qy = y[i] + t * ey - py;
-    const double d2 = qx * qx + qy * qy;
-    if (d2 < best) {
-      best = d2;
-      best_s = s[i] + t * (s[i + 1] - s[i]);
+    tt[i] = t;
+    dd[i] = qx * qx + qy * qy;
+  }
+  double best = kInf;
+  int bi = -1;
+  for (int i = 0; i + 1 < n; ++i) {
+    if (dd[i] < best) {
+      best = dd[i];
+      bi = i;
     }
   }
-  return best_s;
+  return bi < 0 ? 0.0 : s[bi] + tt[bi] * (s[bi + 1] - s[bi]);
 }
 
 }  // namespace
@@ -122,6 +140,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       const double gx = gx0 + off * nx, gy = gy0 + off * ny;
       const Pose2 goal{cp * (gx - ex) + sp * (gy - ey), -sp * (gx - ex) + cp * (gy - ey), WrapToPi(h - epsi)};
       sc->feasible[k] = false;
+      sc->sampled[k] = false;
       sc->v_goal[k] = v_goal;
       const SpiralSolveResult res = lut_->Solve(goal, kappa0);
       if (res.status != SpiralStatus::kOk) {
@@ -129,26 +148,25 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
         continue;
       }
       SampleSpiral(res.spiral, sc->pts);
+      sc->sampled[k] = true;
       double kmax = 0.0;
-      bool hit = false, close = false;
       for (int j = 0; j < N; ++j) {
         const SpiralPoint& q = sc->pts[j];
-        const double wx = ex + cp * q.x - sp * q.y, wy = ey + sp * q.x + cp * q.y;
-        sc->x[k][j] = wx;
-        sc->y[k][j] = wy;
+        sc->x[k][j] = ex + cp * q.x - sp * q.y;
+        sc->y[k][j] = ey + sp * q.x + cp * q.y;
         sc->th[k][j] = epsi + q.theta;
         kmax = std::max(kmax, std::fabs(q.kappa));
-        if (j > 0 && !hit) {
-          const OrientedBox box{wx, wy, epsi + q.theta, vehicle_.length, vehicle_.width};
-          hit = BoxHitsMap(map, box);
-          // The margin applies beyond the first third of the path, so that a car already close to a
-          // wall still prefers the paths that lead away from it.
-          if (!hit && !close && config_.map_margin > 0.0 && 3 * j >= N) {
-            close = BoxHitsMap(map, OrientedBox{wx, wy, box.yaw, box.length + 2.0 * config_.map_margin,
-                                                box.width + 2.0 * config_.map_margin});
-          }
-        }
       }
+      const double* px = sc->x[k].data();
+      const double* py = sc->y[k].data();
+      const double* pth = sc->th[k].data();
+      const bool hit = PathHitsMap(map, px, py, pth, 1, N, vehicle_.length, vehicle_.width);
+      // The margin applies beyond the first third of the path, so that a car already close to a
+      // wall still prefers the paths that lead away from it.
+      const bool close = !hit && config_.map_margin > 0.0 &&
+                         PathHitsMap(map, px, py, pth, std::max(1, (N + 2) / 3), N,
+                                     vehicle_.length + 2.0 * config_.map_margin,
+                                     vehicle_.width + 2.0 * config_.map_margin);
       if (hit) {
         ++st.map_collisions;
         continue;
@@ -188,6 +206,13 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   }
   int best = -1;
   double best_cost = kInf;
+  // Loop invariants of the opponent term. Sample poses whose box centre is farther from the
+  // opponent's predicted centre than both half diagonals (loosened by 1e-9) cannot overlap it:
+  // BoxesOverlap's own bounding-circle test would say so; the others go to BoxesOverlap.
+  const double opp_speed = std::hypot(ovx, ovy);
+  const double opp_dist = std::hypot(opp.x - ex, opp.y - ey);
+  const double half_diag = 0.5 * std::sqrt(vehicle_.length * vehicle_.length + vehicle_.width * vehicle_.width);
+  const double near2 = 4.0 * half_diag * half_diag * (1.0 + 1e-9);
   for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
     for (int q = 0; q < K; ++q) {
       const int idx = k * K + q;
@@ -199,13 +224,28 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       double cost = sc->shape_cost[k] + agent.w_v1() * (vmax + 1.0 - vc) +
                     agent.w_v2() * (sc->max_kappa[k] - min_kappa) * vc;
       if (opp.present) {
-        const double reach = sc->length[k] + std::hypot(ovx, ovy) * sc->length[k] / std::max(vc, 0.1) + 1.0;
-        if (std::hypot(opp.x - ex, opp.y - ey) <= reach) {
+        const double reach = sc->length[k] + opp_speed * sc->length[k] / std::max(vc, 0.1) + 1.0;
+        if (opp_dist <= reach) {
+          // The sample times t_j = (S j / (N - 1)) / max(vc, 0.1), first by products (relative
+          // error ~1e-15: the opponent moves < 1e-13 m) against the bound widened by 1e-9 m^2,
+          // over all samples at once; only samples that pass get the exact t_j and BoxesOverlap.
+          const double vt = std::max(vc, 0.1);
+          const double scale = sc->length[k] / (N - 1) / vt;
+          double d2[N];
+          for (int j = 1; j < N; ++j) {
+            const double ta = scale * j;
+            const double dx = sc->x[k][j] - (opp.x + ovx * ta), dy = sc->y[k][j] - (opp.y + ovy * ta);
+            d2[j] = dx * dx + dy * dy;
+          }
           bool conflict = false;
           for (int j = 1; j < N && !conflict; ++j) {
-            const double t = (sc->length[k] * j / (N - 1)) / std::max(vc, 0.1);
+            if (d2[j] > near2 + 1e-9) continue;
+            const double t = (sc->length[k] * j / (N - 1)) / vt;
+            const double oxt = opp.x + ovx * t, oyt = opp.y + ovy * t;
+            const double dx = sc->x[k][j] - oxt, dy = sc->y[k][j] - oyt;
+            if (dx * dx + dy * dy > near2) continue;
             conflict = BoxesOverlap(OrientedBox{sc->x[k][j], sc->y[k][j], sc->th[k][j], vehicle_.length, vehicle_.width},
-                                    OrientedBox{opp.x + ovx * t, opp.y + ovy * t, opp.yaw, vehicle_.length, vehicle_.width});
+                                    OrientedBox{oxt, oyt, opp.yaw, vehicle_.length, vehicle_.width});
           }
           if (conflict) {
             const double th_end = sc->th[k][N - 1];
