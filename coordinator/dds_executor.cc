@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 #include "common/io/sha256.h"
 
 namespace gtos::coord {
@@ -27,13 +28,7 @@ double ProcessCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-std::string ReadFileBytes(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw Error(p.string() + ": cannot read asset");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadFileBytes(const std::filesystem::path& p) { return ReadRegularFile(p, "asset"); }
 
 struct WorkerInfo {
   dds::WorkerStatus status;

@@ -14,8 +14,13 @@
 #include <nlohmann/json.hpp>
 
 #include "common/config/run_config.h"
+#include "common/core/cli_checks.h"
+#include "common/core/csv.h"
 #include "common/core/error.h"
+#include "common/core/file.h"
+#include "common/core/process.h"
 #include "common/dds/dds.h"
+#include "common/dds/qos.h"
 #include "common/io/atomic_file.h"
 #include "common/tasks/register.h"
 #include "coordinator/dds_executor.h"
@@ -34,18 +39,35 @@ struct Cli {
       model, race_track;
   int workers = 2;
   int train_threads = 2;
+  long parent_pid = 0;
   bool quiet = false;
   gtos::coord::DdsExecutorOptions dds;
 };
 
 int Run(const Cli& cli) {
+  if (cli.parent_pid != 0) gtos::ExitWithParent(cli.parent_pid);  // started by gtos run: end with it
   const std::string& run_dir = cli.run_dir;
   const int workers = cli.workers;
   const bool quiet = cli.quiet;
   const std::vector<const gtos::coord::Stage*> list = gtos::coord::ParseStages(cli.stages);
   const gtos::config::RunConfig config = gtos::config::LoadConfig(cli.config);
-  gtos::coord::PrepareRunDir(config, run_dir);
+  // The run directory's config.yaml is an output (canonical form): given as --config it must
+  // already be that form, else writing it would change the input.
+  if (gtos::SameFile(cli.config, std::filesystem::path(run_dir) / "config.yaml") &&
+      gtos::ReadFileText(cli.config) != gtos::config::ToYaml(config)) {
+    throw gtos::Error(cli.config + ": --config is the run directory's own config.yaml, which the run rewrites in "
+                      "canonical form; pass the original config file (or restore this one)");
+  }
   const std::string run_id = cli.run_id.empty() ? gtos::coord::DefaultRunId(config, run_dir) : cli.run_id;
+  if (const std::string why = gtos::dds::WhyNotRunId(run_id); !why.empty()) {
+    throw gtos::Error("--run-id '" + gtos::OneLine(run_id) + "' " + why);
+  }
+  // Everything the stages will read that can be checked now is checked before the run
+  // directory is created or touched: a bad track or model name writes nothing.
+  gtos::config::ResolveTrack(config.run.track, cli.deploy);
+  if (!cli.race_track.empty()) gtos::config::ResolveTrack(cli.race_track, cli.deploy);
+  if (!cli.model.empty()) gtos::RequireRegularFile(cli.model, "--model");
+  gtos::coord::PrepareRunDir(config, run_dir);
   gtos::tasks::RegisterAllTasks();  // the in-process executor runs them; the DDS one checks their results
   const std::string& deploy_dir = cli.deploy;
   std::unique_ptr<gtos::dds::Participant> participant;
@@ -129,27 +151,27 @@ int main(int argc, char** argv) {
   run->add_option("--run-id", c.run_id, "The run's id on the bus (default: from the config hash and run directory)");
   run->add_option("--lease-s", c.dds.lease_s, "dds: lease a task again when it is not back after this long")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(gtos::cli::FiniteRange(1e-3, 1e7));
   run->add_option("--worker-timeout-s", c.dds.worker_timeout_s, "dds: a worker without heartbeat this long is lost")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(gtos::cli::FiniteRange(1e-3, 1e7));
   run->add_option("--max-failures", c.dds.max_failures, "dds: failures of one task before the job fails")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
   run->add_option("--deploy-dir", c.deploy, "Where shipped tracks live (run.track by name)")->capture_default_str();
+  run->add_option("--parent-pid", c.parent_pid, "Stop when this process (the gtos run that started it) dies");
   run->add_flag("--quiet", c.quiet, "No progress output on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto rc = gtos::cli::Parse(app, argc, argv, "gtos-coordinator")) return *rc;
   try {
     if (run->parsed()) return Run(c);
   } catch (const gtos::Error& e) {
-    std::fprintf(stderr, "gtos-coordinator: error: %s\n", e.what());
+    std::fprintf(stderr, "gtos-coordinator: error: %s\n", gtos::OneLine(e.what()).c_str());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {  // a path that cannot be created or read
+    std::fprintf(stderr, "gtos-coordinator: error: %s (check the path and its permissions)\n", gtos::OneLine(e.what()).c_str());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gtos-coordinator: internal error: %s\n", e.what());
+    std::fprintf(stderr, "gtos-coordinator: internal error: %s\n", gtos::OneLine(e.what()).c_str());
     return 70;
   }
   return 1;

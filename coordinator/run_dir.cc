@@ -26,14 +26,13 @@ void PrepareRunDir(const config::RunConfig& config, const fs::path& run_dir) {
                   "..., this one " + hash.substr(0, 12) + "...); use a new --run-dir or the same config");
     }
   }
-  io::WriteFileAtomic(run_dir / "config.yaml", yaml);
-  io::WriteFileAtomic(hash_file, hash + "  config.yaml\n");
-}
-
-std::string DefaultRunId(const config::RunConfig& config, const fs::path& run_dir) {
-  std::string abs = fs::absolute(run_dir).lexically_normal().string();
-  while (abs.size() > 1 && abs.back() == '/') abs.pop_back();  // "runs/q/" and "runs/q" are one run
-  return io::Sha256Hex(config::ConfigHash(config) + "\n" + abs).substr(0, 16);
+  // Rewritten only when it differs: a run resumed with --config RUN_DIR/config.yaml reads the
+  // file this would write (main.cc refuses that when the file is not already canonical).
+  const fs::path yaml_file = run_dir / "config.yaml";
+  if (!fs::is_regular_file(yaml_file, ec) || ReadFileText(yaml_file) != yaml) io::WriteFileAtomic(yaml_file, yaml);
+  if (!fs::is_regular_file(hash_file, ec) || ReadFileText(hash_file) != hash + "  config.yaml\n") {
+    io::WriteFileAtomic(hash_file, hash + "  config.yaml\n");
+  }
 }
 
 }  // namespace gtos::coord

@@ -14,7 +14,7 @@ namespace gtos::coord {
 void PrepareRunDir(const config::RunConfig& config, const std::filesystem::path& run_dir);
 
 // The run's id on the bus (its partition): stable across restarts of the same run directory,
-// from the config hash and the directory's absolute path.
-std::string DefaultRunId(const config::RunConfig& config, const std::filesystem::path& run_dir);
+// from the config hash and the directory's absolute path (common/config, shared with `gtos run`).
+using config::DefaultRunId;
 
 }  // namespace gtos::coord

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/io/hash_manifest.h"
 #include "coordinator/enumerate.h"
 #include "coordinator/race_stage.h"
 #include "coordinator/synthesize.h"
@@ -49,7 +50,15 @@ void Synthesize(const StageContext& c) {
                c.run_dir.c_str());
 }
 
+// The run's population.csv, checked against the SHA-256 the synthesize stage recorded before a
+// later stage uses it (common/io/hash_manifest.h).
+void VerifyPopulation(const StageContext& c) {
+  io::VerifyFileHash(c.run_dir, "population.csv",
+                     "rerun --stages synthesize (it rewrites the file from synthesize/state.json)");
+}
+
 void Enumerate(const StageContext& c) {
+  VerifyPopulation(c);
   const EnumerationSummary s = RunEnumeration(*c.config, WithTrack<EnumerationOptions>(c));
   std::fprintf(stderr,
                "enumerate: %d trees, %lld games, %lld segments simulated (full replay: %lld), NashConv mean "
@@ -77,6 +86,7 @@ void Train(const StageContext& c) {
 }
 
 void Race(const StageContext& c) {
+  VerifyPopulation(c);
   RaceStageOptions o = WithTrack<RaceStageOptions>(c);
   o.model = c.model;
   o.track = c.race_track;

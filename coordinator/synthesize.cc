@@ -13,8 +13,12 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 #include "common/core/random.h"
 #include "common/io/atomic_file.h"
+#include "common/io/hash_manifest.h"
+#include "common/io/json_file.h"
+#include "common/io/sha256.h"
 #include "common/opt/archive.h"
 #include "common/opt/bounds.h"
 #include "common/opt/exact_json.h"
@@ -35,15 +39,11 @@ using config::SynthesizeSection;
 
 namespace {
 
-constexpr int kStateVersion = 1;
+// Version 2: the state carries the SHA-256 of its own content ("sha256", over the JSON without
+// that field), checked before a resume uses it.
+constexpr int kStateVersion = 2;
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw Error(p.string() + ": cannot read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadText(const fs::path& p) { return ReadRegularFile(p, "synthesis state", kMaxInputFileBytes); }
 
 opt::MoCmaesOptions OptimizerOptions(const RunConfig& c) {
   const SynthesizeSection& s = c.synthesize;
@@ -78,10 +78,23 @@ opt::Archive ArchiveFromJson(const json& recs, const std::string& where) {
   opt::Archive a;
   if (!recs.is_array()) throw Error(where + ": 'archive' must be an array");
   for (const json& j : recs) {
+    if (!j.is_object()) throw Error(where + ": archive record " + std::to_string(a.size()) + " must be an object");
     opt::GenomeRecord r;
     r.generation = static_cast<int>(ej::ReadInt(ej::Field(j, "generation", where), "generation"));
     r.index = static_cast<int>(ej::ReadInt(ej::Field(j, "index", where), "index"));
     r.theta = ej::ReadDoubles(ej::Field(j, "theta", where), "theta");
+    // A short θ row would be written into population.csv under a header of 8 θ columns.
+    if (r.theta.size() != static_cast<std::size_t>(AgentParams::kDim)) {
+      throw Error(where + ": archive record " + std::to_string(a.size()) + " has " + std::to_string(r.theta.size()) +
+                  " theta values, expected " + std::to_string(AgentParams::kDim));
+    }
+    for (int k = 0; k < AgentParams::kDim; ++k) {
+      const double x = r.theta[static_cast<std::size_t>(k)];
+      if (!(x >= AgentParams::Lower(k) && x <= AgentParams::Upper(k))) {
+        throw Error(where + ": archive record " + std::to_string(a.size()) + ": theta[" + std::to_string(k) +
+                    "] is outside the planner's box");
+      }
+    }
     const std::vector<double> v = ej::ReadDoubles(ej::Field(j, "v", where), "v");
     if (v.size() != 2) throw Error(where + ": archive record 'v' must have 2 entries");
     r.v = {v[0], v[1]};
@@ -98,7 +111,60 @@ void SaveState(const fs::path& path, const std::string& config_hash, const opt::
             {"config_sha256", config_hash},
             {"optimizer", json::parse(optimizer.SaveState())},
             {"archive", ArchiveToJson(archive)}};
+  j["sha256"] = io::Sha256Hex(j.dump());  // of the state without this field (RestoreChecked)
   io::WriteFileAtomic(path, j.dump() + "\n");
+}
+
+// The saved state of `config`, checked before it is used: its own SHA-256, the version, the
+// config hash, every field's type (a wrong one is a one-line error naming the file), the
+// optimizer's settings against the config, the archive's shape (population x generations
+// records of 8 θ values in generation order).
+void RestoreChecked(const fs::path& state_path, const RunConfig& config, const std::string& hash,
+                    opt::MoCmaes* optimizer, opt::Archive* archive) {
+  const std::string where = state_path.string();
+  const std::string fix = "; delete it to restart the stage, or use a new --run-dir";
+  json j = io::ParseJsonStrict(ReadText(state_path), where);
+  const io::JsonView v(j, where);
+  if (!j.is_object()) throw Error(where + ": not a synthesis state (a JSON object)" + fix);
+  const std::int64_t version = v.Int("version", 0, 1000);
+  if (version != kStateVersion) {
+    throw Error(where + ": state version " + std::to_string(version) + ", this gtos writes " +
+                std::to_string(kStateVersion) + fix);
+  }
+  const std::string recorded = v.String("sha256");
+  j.erase("sha256");
+  if (io::Sha256Hex(j.dump()) != recorded) {
+    throw Error(where + ": content does not match the SHA-256 the run recorded in it (the file was changed)" + fix);
+  }
+  if (v.String("config_sha256") != hash) throw Error(where + ": state of another config; use a new --run-dir");
+  try {
+    *optimizer = opt::MoCmaes::RestoreState(ej::Field(j, "optimizer", where).dump());
+    *archive = ArchiveFromJson(ej::Field(j, "archive", where), where);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    throw Error(what.rfind(where, 0) == 0 ? what + fix : where + ": " + what + fix);
+  } catch (const std::exception& e) {  // nlohmann type errors, a broken invariant of the saved optimizer
+    throw Error(where + ": damaged synthesis state (" + OneLine(e.what()) + ")" + fix);
+  }
+  const opt::MoCmaesOptions want = OptimizerOptions(config), got = optimizer->options();
+  if (got.mu != want.mu || got.lower != want.lower || got.upper != want.upper || got.sigma0 != want.sigma0 ||
+      got.seed != want.seed || got.reference_point != want.reference_point) {
+    throw Error(where + ": the optimizer's settings (population, box, sigma0, seed, reference point) are not this "
+                "config's" + fix);
+  }
+  const int pop = config.synthesize.population;
+  if (optimizer->generation() < 0 || optimizer->generation() > config.synthesize.generations ||
+      archive->size() != optimizer->generation() * pop) {
+    throw Error(where + ": the archive holds " + std::to_string(archive->size()) + " records, expected " +
+                std::to_string(pop) + " per finished generation (" + std::to_string(optimizer->generation()) + ")" + fix);
+  }
+  for (int r = 0; r < archive->size(); ++r) {
+    if ((*archive)[r].generation != r / pop || (*archive)[r].index != r % pop) {
+      throw Error(where + ": archive record " + std::to_string(r) + " is (generation " +
+                  std::to_string((*archive)[r].generation) + ", index " + std::to_string((*archive)[r].index) +
+                  "), expected (" + std::to_string(r / pop) + ", " + std::to_string(r % pop) + ")" + fix);
+    }
+  }
 }
 
 // --- progress ------------------------------------------------------------------------------
@@ -308,16 +374,8 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   // Fresh start or resume.
   opt::MoCmaes optimizer(OptimizerOptions(config));
   opt::Archive archive;
-  if (fs::exists(state_path)) {
-    const std::string where = state_path.string();
-    const json j = ej::Parse(ReadText(state_path), where);
-    if (ej::ReadInt(ej::Field(j, "version", where), "version") != kStateVersion) throw Error(where + ": unsupported state version");
-    if (ej::Field(j, "config_sha256", where).get<std::string>() != hash) {
-      throw Error(where + ": state of another config; use a new --run-dir");
-    }
-    optimizer = opt::MoCmaes::RestoreState(ej::Field(j, "optimizer", where).dump());
-    archive = ArchiveFromJson(ej::Field(j, "archive", where), where);
-  }
+  std::error_code exists_ec;
+  if (fs::exists(fs::symlink_status(state_path, exists_ec))) RestoreChecked(state_path, config, hash, &optimizer, &archive);
 
   SynthesisSummary summary;
   // One local executor for every generation: it keeps the job's constant model (track, line,
@@ -403,6 +461,7 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
     sets.dpp.clear();
   }
   objective::WritePopulationCsv(options.run_dir / "population.csv", archive, sets);
+  io::RecordFileHash(options.run_dir, "population.csv");  // checked before the later stages read it
   WriteFigures(options.run_dir / "figures", archive, sets, summary.history);
   WriteSummary(stage_dir / "summary.json", summary.history, archive, sets, sets_error);
   summary.p_all = archive.size();

@@ -20,14 +20,14 @@ function(gtos_test name)
 endfunction()
 
 if(GTOS_BUILD_TESTS)
-  gtos_test(core_test SOURCES core/csv_test.cc core/random_test.cc LIBS gtos_core)
+  gtos_test(core_test SOURCES core/csv_test.cc core/random_test.cc core/strict_yaml_test.cc LIBS gtos_core gtos_yaml)
   gtos_test(track_test SOURCES track/track_test.cc track/polyline_test.cc LIBS gtos_track)
   gtos_test(sim_test SOURCES sim/dynamics_test.cc sim/golden_test.cc sim/lidar_test.cc
             sim/collision_test.cc sim/world_test.cc LIBS gtos_sim gtos_control Eigen3::Eigen)
   gtos_test(control_test SOURCES control/solo_laps_test.cc LIBS gtos_control)
   add_subdirectory(cli)
   # Areas with their own tests/<area>/CMakeLists.txt (using gtos_test()).
-  foreach(area io stats raceline planner opt game nn rl config objective coordinator dds dds_security layering)
+  foreach(area io stats raceline planner opt game nn rl config objective coordinator dds dds_security layering golden hostile)
     if(NOT area IN_LIST GTOS_SKIP_AREAS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
       add_subdirectory(${area})
     endif()

@@ -5,12 +5,16 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <string_view>
 
+#include "common/core/cli_checks.h"
 #include "common/core/error.h"
+#include "common/core/process.h"
+#include "common/dds/task_server.h"
 #include "common/regret/fit.h"
 #include "trainer/watch.h"
 #if GTOS_HAVE_RL
@@ -43,6 +47,9 @@ int main(int argc, char** argv) {
   o_watch->excludes(o_dataset)->excludes(o_out);
   app.add_option("--id", w.id, "--watch: id on the bus (default <host>-<pid>)");
   app.add_option("--cache", w.cache_dir, "--watch: asset cache folder (default $GTOS_CACHE_DIR/worker)");
+  app.add_option("--run-id", w.run_id, "--watch: serve only this run (its coordinator's --run-id); default: every run");
+  long parent_pid = 0;
+  app.add_option("--parent-pid", parent_pid, "--watch: stop when this process (the gtos run that started it) dies");
   app.add_option("--model-name", w.model_name, "--watch: name the models are published under")->capture_default_str();
   app.add_option("--config", config, "A run config (deploy/presets/) or a YAML file with only a train: section (strict keys)");
   app.add_option("--epochs", epochs, "Override train.epochs")->check(CLI::Range(1, 1000000));
@@ -52,11 +59,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_flag("--json", json, "Print the metrics (the model sidecar) as JSON on stdout");
   app.add_flag("--quiet", quiet, "No per-epoch progress lines on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto rc = gtos::cli::Parse(app, argc, argv, "gtos-trainer")) return *rc;
   if (!watch && (dataset.empty() || out.empty())) {
     std::fprintf(stderr, "gtos-trainer: error: --dataset and --out are required (or --watch); see --help\n");
     return 2;
@@ -70,6 +73,10 @@ int main(int argc, char** argv) {
   try {
     if (watch) {
       w.log = !quiet;
+      if (parent_pid != 0) {
+        gtos::dds::InstallStopSignals();  // the SIGTERM of the parent's death stops it cleanly
+        gtos::ExitWithParent(parent_pid);
+      }
       return gtos::trainer::RunWatch(w);
     }
     const nlohmann::json m = gtos::regret::FitRegretModel(o);
@@ -88,10 +95,13 @@ int main(int argc, char** argv) {
     if (json) std::cout << m.dump(2) << "\n";
     return 0;
   } catch (const gtos::Error& e) {
-    std::fprintf(stderr, "gtos-trainer: error: %s\n", e.what());
+    std::fprintf(stderr, "gtos-trainer: error: %s\n", gtos::OneLine(e.what()).c_str());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {  // a path that cannot be created or read
+    std::fprintf(stderr, "gtos-trainer: error: %s (check the path and its permissions)\n", gtos::OneLine(e.what()).c_str());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gtos-trainer: internal error: %s\n", e.what());
+    std::fprintf(stderr, "gtos-trainer: internal error: %s\n", gtos::OneLine(e.what()).c_str());
     return 70;
   }
 }

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "common/core/cli_checks.h"
 #include "common/core/error.h"
 #include "common/io/atomic_file.h"
 #include "common/rl/cartpole.h"
@@ -165,10 +166,10 @@ int Guard(const char* what, F&& body) {
   try {
     return body();
   } catch (const Error& e) {
-    std::fprintf(stderr, "gtos-trainer %s: error: %s\n", what, e.what());
+    std::fprintf(stderr, "gtos-trainer %s: error: %s\n", what, OneLine(e.what()).c_str());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gtos-trainer %s: internal error: %s\n", what, e.what());
+    std::fprintf(stderr, "gtos-trainer %s: internal error: %s\n", what, OneLine(e.what()).c_str());
     return 70;
   }
 }
@@ -206,21 +207,17 @@ int PpoMain(int argc, char** argv) {
   app.add_option("--env-steps", env_steps, "Steps per env between updates");
   app.add_option("--minibatches", minibatches, "Minibatches per epoch");
   app.add_option("--epochs", epochs, "Update epochs per batch");
-  app.add_option("--lr", lr, "Initial learning rate (annealed linearly to 0)");
-  app.add_option("--ent-coef", ent_coef, "Entropy coefficient");
+  app.add_option("--lr", lr, "Initial learning rate (annealed linearly to 0)")->check(cli::Finite());
+  app.add_option("--ent-coef", ent_coef, "Entropy coefficient")->check(cli::Finite());
   app.add_option("--hidden", hidden, "Hidden layer widths of both networks (default 64 64)");
-  app.add_option("--speed-min", speed_min, "Racing, continuous: lowest speed command (m/s; default 0, a variant)");
-  app.add_option("--speed-max", speed_max, "Racing, continuous: highest speed command (m/s; default the vehicle's 20)");
-  app.add_option("--time-limit", time_limit, "Racing: episode and success time limit (s; default laps * length / 2 m/s + 10 s)");
+  app.add_option("--speed-min", speed_min, "Racing, continuous: lowest speed command (m/s; default 0, a variant)")->check(cli::Finite());
+  app.add_option("--speed-max", speed_max, "Racing, continuous: highest speed command (m/s; default the vehicle's 20)")->check(cli::Finite());
+  app.add_option("--time-limit", time_limit, "Racing: episode and success time limit (s; default laps * length / 2 m/s + 10 s)")->check(cli::Finite());
   app.add_flag("--bootstrap-truncation", bootstrap, "Bootstrap episodes cut by the time limit with V(final observation) "
                "(CleanRL does not)");
   AddEvalOptions(&app, &eval, "After training, run the Table 1 trials of the policy on this track (repeatable; racing only)");
   app.add_flag("--quiet", quiet, "No progress bar");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto rc = cli::Parse(app, argc, argv, "gtos-trainer ppo")) return *rc;
   return Guard("ppo", [&]() -> int {
     const bool cartpole = env_name == "cartpole";
     if (!cartpole && track_dir.empty()) throw Error("--track is required for the racing env (or give --env cartpole)");
@@ -330,11 +327,7 @@ int PpoEvalMain(int argc, char** argv) {
   EvalSpec eval;
   app.add_option("--policy", policy_file, "Policy file (gtos-trainer ppo's policy.gtospol)")->required();
   AddEvalOptions(&app, &eval, "Track folder to run the trials on (repeatable)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto rc = cli::Parse(app, argc, argv, "gtos-trainer ppo-eval")) return *rc;
   return Guard("ppo-eval", [&]() -> int {
     if (eval.tracks.empty()) throw Error("--eval-track: give at least one track folder");
     const rl::PolicyModel policy = rl::LoadPolicy(policy_file);

@@ -18,6 +18,7 @@ int RunWatch(const WatchOptions& options) {
   o.threads = 1;  // one training at a time; its threads come from the job (the model does not depend on them)
   o.cache_dir = options.cache_dir;
   o.log = options.log;
+  o.run_id = options.run_id;
   auto publishers = std::make_shared<std::map<std::string, std::unique_ptr<dds::ModelPublisher>>>();
   const std::string name = options.model_name;
   o.on_result = [publishers, name, log = options.log](dds::Participant& p, const dds::JobAnnouncement& job,

@@ -14,6 +14,7 @@ struct WatchOptions {
   std::string id;          // empty: <host>-<pid>
   std::string cache_dir;   // empty: the worker default
   std::string model_name = "regret_mlp";
+  std::string run_id;      // serve only this run (TaskServerOptions::run_id); empty: every run
   bool log = true;
 };
 

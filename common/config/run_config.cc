@@ -1,13 +1,13 @@
 #include "common/config/run_config.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
+#include "common/core/strict_yaml.h"
 #include "common/io/sha256.h"
 
 namespace gtos::config {
@@ -135,7 +135,7 @@ struct Reader {
         if (!ok) {
           std::string list;
           for (const std::string& k : known_keys) list += (list.empty() ? "" : ", ") + k;
-          throw Error(Key(key) + ": unknown key (known: " + list + ")");
+          throw Error(Key(yaml::Quote(key)) + ": unknown key (known: " + list + ")");
         }
       }
     }
@@ -154,7 +154,7 @@ struct Reader {
     try {
       *out = v.as<int>();
     } catch (const YAML::Exception&) {
-      throw Error(Key(key) + ": expected an integer, got '" + v.Scalar() + "'");
+      throw Error(Key(key) + ": expected an integer, got '" + yaml::Quote(v.Scalar()) + "'");
     }
     checker.Int(key, out, lo, hi);
   }
@@ -164,7 +164,7 @@ struct Reader {
     try {
       *out = v.as<double>();
     } catch (const YAML::Exception&) {
-      throw Error(Key(key) + ": expected a number, got '" + v.Scalar() + "'");
+      throw Error(Key(key) + ": expected a number, got '" + yaml::Quote(v.Scalar()) + "'");
     }
     checker.Double(key, out, lo, hi);
   }
@@ -174,7 +174,7 @@ struct Reader {
     const std::string t = v.Scalar();
     bool ok = !t.empty() && t.size() <= 19;
     for (char ch : t) ok = ok && ch >= '0' && ch <= '9';
-    if (!ok) throw Error(Key(key) + ": expected an integer in [0, 9223372036854775807], got '" + t + "'");
+    if (!ok) throw Error(Key(key) + ": expected an integer in [0, 9223372036854775807], got '" + yaml::Quote(t) + "'");
     *out = std::stoull(t);
   }
   void String(const char* key, std::string* out) {
@@ -195,11 +195,19 @@ struct Writer {
   void Double(const char* key, double* v, double, double) { out += "  " + std::string(key) + ": " + Num(*v) + "\n"; }
   void U64(const char* key, std::uint64_t* v) { out += "  " + std::string(key) + ": " + std::to_string(*v) + "\n"; }
   void String(const char* key, std::string* v) {
-    // Double-quoted YAML scalar: escape the two characters that need it.
+    // Double-quoted YAML scalar: quotes and backslashes escaped, control characters as \xHH.
     std::string q;
     for (char ch : *v) {
-      if (ch == '"' || ch == '\\') q += '\\';
-      q += ch;
+      if (ch == '"' || ch == '\\') {
+        q += '\\';
+        q += ch;
+      } else if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F) {
+        char buf[8];  // a control character (a line break would fold): YAML's \xHH escape
+        std::snprintf(buf, sizeof buf, "\\x%02X", static_cast<unsigned char>(ch));
+        q += buf;
+      } else {
+        q += ch;
+      }
     }
     out += "  " + std::string(key) + ": \"" + q + "\"\n";
   }
@@ -220,9 +228,58 @@ void CrossChecks(const RunConfig& c, const std::string& where) {
   } catch (const Error& err) {
     throw Error(where + ": " + err.what());
   }
+  // Sizes and their products before anything is allocated (the memory budget, run_config.h).
+  const MemoryEstimate m = EstimateMemory(c);
+  const double budget = MemoryBudgetBytes();
+  auto refuse = [&](const char* stage, double need, const std::string& keys) {
+    throw Error(where + ": the " + std::string(stage) + " stage of this config needs about " + BytesText(need) +
+                ", more than the memory budget of " + BytesText(budget) +
+                " ($GTOS_MEMORY_BUDGET_GIB or this host's memory); lower " + keys);
+  };
+  if (m.synthesize > budget) {
+    refuse("synthesize", m.synthesize,
+           "synthesize.population x synthesize.scenarios (now " + std::to_string(s.population) + " x " +
+               std::to_string(s.scenarios) + ") or synthesize.generations x synthesize.population (now " +
+               std::to_string(s.generations) + " x " + std::to_string(s.population) + ")");
+  }
+  if (m.enumerate > budget) {
+    refuse("enumerate", m.enumerate,
+           "synthesize.dpp_size (now " + std::to_string(s.dpp_size) + ", trees = its square), enumerate.max_pairs or "
+           "enumerate.segments (now " + std::to_string(e.segments) + ")");
+  }
+  if (m.train > budget) {
+    refuse("train", m.train, "the dataset (synthesize.dpp_size, enumerate.max_pairs, enumerate.segments) or train.hidden");
+  }
+  if (m.race > budget) {
+    refuse("race", m.race,
+           "race.lines x race.sides (now " + std::to_string(c.race.lines) + " x " + std::to_string(c.race.sides) +
+               ") or race.max_pairings");
+  }
 }
 
 }  // namespace
+
+MemoryEstimate EstimateMemory(const RunConfig& c) {
+  // Doubles: the products of in-range values would overflow 64-bit integers (1e5^4).
+  const SynthesizeSection& s = c.synthesize;
+  const EnumerateSection& e = c.enumerate;
+  MemoryEstimate m;
+  const double p_all = static_cast<double>(s.generations) * s.population;
+  m.synthesize = 256.0 * s.population * s.scenarios + 2048.0 * p_all + 16.0 * p_all * p_all;
+  const double pairs = static_cast<double>(s.dpp_size) * s.dpp_size;
+  const double trees = e.max_pairs > 0 ? std::min<double>(e.max_pairs, pairs) : pairs;
+  const double games = std::pow(16.0, e.segments - 1);
+  const double rows = trees * 8.0 * (games - 1.0) / 15.0;  // 8 x sum_{d < m-1} 16^d per tree
+  const double dataset = rows * 300.0;
+  m.enumerate = trees * games * 64.0 + dataset;
+  m.train = 3.0 * dataset + EstimateModelBytes(c.train, 9 * e.segments + 4);
+  std::size_t kinds = 1;
+  for (char ch : c.race.opponents) kinds += ch == ',' ? 1 : 0;
+  const double pairings = c.race.max_pairings > 0 ? std::min<double>(c.race.max_pairings, pairs * static_cast<double>(kinds))
+                                                  : pairs * static_cast<double>(kinds);
+  m.race = 4096.0 * pairings * c.race.sides * c.race.lines;
+  return m;
+}
 
 std::vector<std::string> RaceOpponentKinds(const RaceSection& race) {
   std::vector<std::string> out;
@@ -254,11 +311,8 @@ void RunConfig::Validate(const std::string& where) const {
 
 RunConfig ParseConfig(const std::string& yaml_text, const std::string& where) {
   Reader r{where, {}, nullptr, {}, {}, {}};
-  try {
-    r.root.reset(YAML::Load(yaml_text));
-  } catch (const YAML::Exception& e) {
-    throw Error(where + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  // Strict YAML (common/core/strict_yaml.h): one document, unique plain keys, bounded size.
+  r.root.reset(yaml::Parse(yaml_text, where).root);
   if (r.root.IsNull()) r.root.reset(YAML::Node(YAML::NodeType::Map));
   if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, synthesize, enumerate)");
   RunConfig c;
@@ -279,22 +333,16 @@ RunConfig ParseConfig(const std::string& yaml_text, const std::string& where) {
       ok = ok || k == name;
       list += (list.empty() ? "" : ", ") + k;
     }
-    if (!ok) throw Error(where + ": unknown section '" + name + "' (known: " + list + ")");
+    if (!ok) throw Error(where + ": unknown section '" + yaml::Quote(name) + "' (known: " + list + ")");
   }
   CrossChecks(c, where);
   return c;
 }
 
 RunConfig LoadConfig(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::FILE* f = std::fopen(file.c_str(), "rb");
-  if (!f) throw Error(file + ": config file not found or not readable");
-  std::string text;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) text.append(buf, n);
-  std::fclose(f);
-  return ParseConfig(text, file);
+  // A regular file only: a directory is refused (it used to read as an empty file, i.e. the
+  // paper's defaults), a FIFO does not block.
+  return ParseConfig(ReadRegularFile(path, "config file", yaml::kMaxYamlBytes), path.string());
 }
 
 TrainConfig LoadTrainConfig(const std::filesystem::path& path) { return LoadConfig(path).train; }
@@ -308,6 +356,12 @@ std::string ToYaml(const RunConfig& config) {
 }
 
 std::string ConfigHash(const RunConfig& config) { return io::Sha256Hex(ToYaml(config)); }
+
+std::string DefaultRunId(const RunConfig& config, const std::filesystem::path& run_dir) {
+  std::string abs = std::filesystem::absolute(run_dir).lexically_normal().string();
+  while (abs.size() > 1 && abs.back() == '/') abs.pop_back();  // "runs/q/" and "runs/q" are one run
+  return io::Sha256Hex(ConfigHash(config) + "\n" + abs).substr(0, 16);
+}
 
 std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir) {
   const std::filesystem::path p(track);

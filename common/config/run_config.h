@@ -108,6 +108,24 @@ struct RunConfig {
   bool operator==(const RunConfig&) const = default;
 };
 
+// Estimated peak memory of each stage (bytes), from the config's sizes alone (issue 18: a config
+// whose values are each in range can multiply to tens of GB). Every config is checked against
+// MemoryBudgetBytes() (train_config.h) when it is parsed or validated, and refused with the keys
+// to change. Upper estimates, deliberately generous (the quick preset needs ~0.1 GiB by them, the
+// paper preset ~1 GiB):
+//   synthesize  population x scenarios x 256 B (the tasks, results and payloads of a generation)
+//               + generations x population x 2 KiB (P_all and its state.json)
+//               + 16 B x (generations x population)^2 (the DPP kernel over P_no <= P_all)
+//   enumerate   trees x 16^(m-1) x 64 B (every game of every tree, held until merged)
+//               + the dataset: trees x 8 (16^(m-1) - 1) / 15 rows x 300 B;
+//               trees = dpp_size^2 (or max_pairs), m = enumerate.segments
+//   train       the dataset x 3 + EstimateModelBytes(train, 9m + 4)
+//   race        starts x 4 KiB; starts = dpp_size^2 x kinds (or max_pairings) x sides x lines
+struct MemoryEstimate {
+  double synthesize = 0, enumerate = 0, train = 0, race = 0;
+};
+MemoryEstimate EstimateMemory(const RunConfig& config);
+
 // The opponent kinds of race.opponents in order; throws gtos::Error for an unknown or repeated one.
 std::vector<std::string> RaceOpponentKinds(const RaceSection& race);
 
@@ -123,6 +141,11 @@ TrainConfig LoadTrainConfig(const std::filesystem::path& path);
 // so ParseConfig(ToYaml(c)) == c and equal configs hash equally.
 std::string ToYaml(const RunConfig& config);
 std::string ConfigHash(const RunConfig& config);  // SHA-256 hex of ToYaml
+
+// The run's default id on the bus (its DDS partition "gtos.run.<id>"): from the config hash and
+// the run directory's absolute path, so a restarted coordinator finds its own run, and `gtos run`
+// gives its private workers the same id as its coordinator.
+std::string DefaultRunId(const RunConfig& config, const std::filesystem::path& run_dir);
 
 // Resolves run.track to a folder (see RunSection::track). Throws gtos::Error when none exists.
 std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir);

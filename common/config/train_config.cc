@@ -1,15 +1,17 @@
 #include "common/config/train_config.h"
 
-#include <yaml-cpp/yaml.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
 #include <variant>
 
 #include "common/core/error.h"
+#include "common/core/strict_yaml.h"
 #include "common/io/sha256.h"
 
 namespace gtos::config {
@@ -78,7 +80,7 @@ T As(const YAML::Node& v, const std::string& key, const char* expected) {
   try {
     return v.as<T>();
   } catch (const YAML::Exception&) {
-    throw Error(key + ": expected " + expected + ", got '" + (v.IsScalar() ? v.Scalar() : std::string("a list/map")) +
+    throw Error(key + ": expected " + expected + ", got '" + (v.IsScalar() ? yaml::Quote(v.Scalar()) : std::string("a list/map")) +
                 "'");
   }
 }
@@ -107,7 +109,7 @@ void ReadField(const YAML::Node& v, const Field& f, const std::string& key) {
           const std::string s = v.Scalar();
           bool ok = !s.empty() && s.size() <= 19;
           for (char ch : s) ok = ok && ch >= '0' && ch <= '9';
-          if (!ok) throw Error(key + ": expected an integer in [0, 9223372036854775807], got '" + s + "'");
+          if (!ok) throw Error(key + ": expected an integer in [0, 9223372036854775807], got '" + yaml::Quote(s) + "'");
           *t = std::stoull(s);
         } else if constexpr (std::is_same_v<T, bool*>) {
           *t = As<bool>(v, key, "true or false");
@@ -150,6 +152,46 @@ std::string WriteField(const Field& f) {
 
 }  // namespace
 
+double MemoryBudgetBytes() {
+  if (const char* e = std::getenv("GTOS_MEMORY_BUDGET_GIB"); e != nullptr && *e != '\0') {
+    char* end = nullptr;
+    const double gib = std::strtod(e, &end);
+    if (end == e || *end != '\0' || !std::isfinite(gib) || !(gib > 0.0)) {
+      throw Error("GTOS_MEMORY_BUDGET_GIB='" + yaml::Quote(e) + "': expected a positive number of GiB");
+    }
+    return gib * 1073741824.0;
+  }
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 16.0 * 1073741824.0;
+}
+
+std::string BytesText(double bytes) {
+  static const char* kUnits[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  int u = 0;
+  while (bytes >= 1024.0 && u < 6) {
+    bytes /= 1024.0;
+    ++u;
+  }
+  char buf[48];
+  std::snprintf(buf, sizeof buf, bytes >= 1e6 ? "%.3g %s" : "%.1f %s", bytes, kUnits[u]);
+  return buf;
+}
+
+double EstimateModelBytes(const TrainConfig& c, int inputs) {
+  // Doubles throughout: the products of in-range values overflow no integer type here.
+  double params = 0.0, widths = inputs + 1.0;
+  double prev = inputs;
+  for (int h : c.hidden) {
+    params += (prev + 1.0) * h;
+    widths += h;
+    prev = h;
+  }
+  params += prev + 1.0;
+  const double per_param = 4.0 * (5.0 + c.slices);  // float weights, grad, Adam m and v, best copy; a grad per slice
+  const double batch = 4.0 * 3.0 * c.batch_size * widths;  // activations, pre-activations, their gradients
+  return params * per_param + batch;
+}
+
 nn::MlpSpec TrainConfig::Spec(int inputs) const {
   nn::MlpSpec s;
   s.sizes = {inputs};
@@ -180,19 +222,15 @@ nn::TrainOptions TrainConfig::Options(int threads) const {
 }
 
 TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& where) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw Error(where + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  // Strict YAML (common/core/strict_yaml.h): one document, unique plain keys, bounded size.
+  const YAML::Node root = yaml::Parse(yaml_text, where).root;
   TrainConfig c;
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw Error(where + ": expected a mapping with a 'train' section");
   for (const auto& kv : root) {
     const std::string name = kv.first.as<std::string>();
     if (name != kSection) {
-      throw Error(where + ": unknown section '" + name + "' (a train config holds only 'train'; a run config's other " +
+      throw Error(where + ": unknown section '" + yaml::Quote(name) + "' (a train config holds only 'train'; a run config's other " +
                   "sections are read by ParseConfig, run_config.h)");
     }
     const YAML::Node& sec = kv.second;
@@ -207,7 +245,7 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& wh
         if (key == x.key) f = &x;
         known += (known.empty() ? "" : ", ") + std::string(x.key);
       }
-      const std::string qualified = where + ": train." + key;
+      const std::string qualified = where + ": train." + yaml::Quote(key);
       if (!f) throw Error(qualified + ": unknown key (known: " + known + ")");
       ReadField(item.second, *f, qualified);
     }
@@ -226,6 +264,15 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& wh
   one_of("target_center", c.target_center, {"none", "infoset"});
   one_of("target_baseline", c.target_baseline, {"none", "action_mean"});
   one_of("select_by", c.select_by, {"loss", "agreement", "regret_given_up"});
+  // The network's size is checked before anything is allocated (the dataset's features are at
+  // most 58: 4mk + 2k + m for m <= 6, k = 2).
+  if (const double need = EstimateModelBytes(c, 58), budget = MemoryBudgetBytes(); need > budget) {
+    std::string widths;
+    for (int h : c.hidden) widths += (widths.empty() ? "" : ", ") + std::to_string(h);
+    throw Error(where + ": train.hidden = [" + widths + "] with train.batch_size = " + std::to_string(c.batch_size) +
+                " needs about " + BytesText(need) + " to train, more than the memory budget of " + BytesText(budget) +
+                " ($GTOS_MEMORY_BUDGET_GIB or this host's memory); use fewer or narrower hidden layers");
+  }
   if (c.select_by != "loss" && c.select_fraction == 0.0) {
     throw Error(where + ": train.select_by: '" + c.select_by +
                 "' needs select_fraction > 0 (selecting on the held-out trees would report a chosen score)");

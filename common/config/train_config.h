@@ -52,6 +52,17 @@ struct TrainConfig {
   nn::TrainOptions Options(int threads) const;
 };
 
+// Memory budget (issue 18): a config whose sizes are each in range but whose products need more
+// memory than the host has is refused with the key to change, before anything is allocated.
+// The budget is $GTOS_MEMORY_BUDGET_GIB (GiB, > 0) when set, else this host's physical memory.
+double MemoryBudgetBytes();
+// "12.3 GiB" for messages.
+std::string BytesText(double bytes);
+// Estimated peak bytes of training this config's network on `inputs` features: the parameters
+// with their gradients, Adam moments, best copy and per-slice gradients, and one batch's
+// activations and their gradients. (The dataset is counted by the run config's estimate.)
+double EstimateModelBytes(const TrainConfig& config, int inputs);
+
 // YAML holding only a `train:` section (or nothing: the defaults). A whole run config file is
 // read with LoadTrainConfig (run_config.h).
 TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& where);

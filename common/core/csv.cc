@@ -2,10 +2,9 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 
 namespace gtos {
 namespace {
@@ -28,19 +27,12 @@ bool ParseDouble(std::string_view text, double* out) {
 }
 
 std::string ReadFileText(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw Error(path.string() + ": file not found (check the path)");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open for reading (check permissions)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  // Regular files only (a FIFO does not block, a directory is refused), as every input.
+  return ReadRegularFile(path, "file", kMaxInputFileBytes);
 }
 
 NumericTable ReadNumericCsv(const std::filesystem::path& path, const CsvOptions& options) {
-  const std::string text = ReadFileText(path);
+  const std::string text = ReadRegularFile(path, "file", std::size_t{256} << 20);
   NumericTable table;
   table.path = path;
   table.columns = options.expected_columns;

@@ -7,6 +7,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace gtos {
 
@@ -19,6 +20,11 @@ class InternalError : public std::logic_error {
  public:
   explicit InternalError(const std::string& what) : std::logic_error(what) {}
 };
+
+// `what` as the one line a program prints: line breaks and other control characters become
+// escapes (\n, \x1B), so an error quoting a hostile value (a file name, a YAML scalar) stays one
+// line. The programs' top-level handlers print every error through it.
+std::string OneLine(std::string_view what);
 
 [[noreturn]] void ThrowCheckFailure(const char* expr, const char* file, int line,
                                     const std::string& detail);

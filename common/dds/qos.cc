@@ -39,4 +39,15 @@ Qos PartitionQos(const std::string& partition) {
 
 std::string RunPartition(const std::string& run_id) { return "gtos.run." + run_id; }
 
+std::string WhyNotRunId(const std::string& run_id) {
+  if (run_id.empty()) return "is empty";
+  if (run_id.size() > 64) return "is longer than 64 characters";
+  for (const char c : run_id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '-' ||
+                    c == '_';
+    if (!ok) return "may hold only letters, digits, '.', '-' and '_'";
+  }
+  return "";
+}
+
 }  // namespace gtos::dds

@@ -33,5 +33,9 @@ inline constexpr double kWorkerLivelinessLeaseS = 2.0;
 inline constexpr const char* kWorkersPartition = "gtos.workers";
 inline constexpr const char* kAllRunsPartition = "gtos.run.*";
 std::string RunPartition(const std::string& run_id);
+// Why `run_id` cannot name a run (its partition), or "": 1-64 characters of [A-Za-z0-9._-]. A
+// run id from the bus or the command line with '*' or '?' would be a partition wildcard and
+// reach every run.
+std::string WhyNotRunId(const std::string& run_id);
 
 }  // namespace gtos::dds

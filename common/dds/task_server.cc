@@ -63,6 +63,7 @@ struct Job {
 // becomes a path under the job's folder and every id a file name in the asset cache, so both
 // are checked here, before anything touches the disk.
 std::string WhyRefuseJob(const JobAnnouncement& a) {
+  if (const std::string why = WhyNotRunId(a.run_id); !why.empty()) return "its run id " + why;
   if (a.assets.size() > kMaxJobAssets) return "more than " + std::to_string(kMaxJobAssets) + " assets";
   std::set<std::string> names;
   for (const auto& r : a.assets) {
@@ -109,6 +110,15 @@ Fault ParseFault(const std::string& s) {
   return f;
 }
 
+// The partition this server reads jobs, assets and tasks from: one run's, or every run's.
+std::string Partition(const std::string& run_id) {
+  if (run_id.empty()) return kAllRunsPartition;
+  if (const std::string why = WhyNotRunId(run_id); !why.empty()) {
+    throw Error("--run-id '" + io::PrintableName(run_id) + "' " + why);
+  }
+  return RunPartition(run_id);
+}
+
 class Worker {
  public:
   Worker(const TaskServerOptions& o, const std::atomic<bool>* stop)
@@ -117,9 +127,9 @@ class Worker {
         fault_(ParseFault(o.fault)),
         id_(o.id.empty() ? HostName() + "-" + std::to_string(getpid()) : o.id),
         cache_(o.cache_dir.empty() ? DefaultCacheDir() : o.cache_dir),
-        job_r_(p_, kAllRunsPartition),
-        asset_r_(p_, kAllRunsPartition),
-        task_r_(p_, kAllRunsPartition),
+        job_r_(p_, Partition(o.run_id)),
+        asset_r_(p_, Partition(o.run_id)),
+        task_r_(p_, Partition(o.run_id)),
         status_w_(p_, kWorkersPartition),
         ws_(p_) {
     if (o.threads < 1 || o.threads > 1024) throw Error("--threads must be in [1, 1024]");
@@ -133,7 +143,8 @@ class Worker {
 
   int Run() {
     Log("worker " + id_ + " up: role " + o_.role + ", " + std::to_string(o_.threads) + " threads, build " +
-        SoftwareVersion() + ", domain " + p_.domain_label() + ", cache " + cache_.string());
+        SoftwareVersion() + ", domain " + p_.domain_label() + ", cache " + cache_.string() +
+        (o_.run_id.empty() ? ", every run" : ", run " + o_.run_id + " only"));
     std::vector<std::thread> threads;
     for (int i = 0; i < o_.threads; ++i) threads.emplace_back([this] { TaskThread(); });
     auto last_status = Clock::now() - std::chrono::seconds(10);
@@ -187,6 +198,7 @@ class Worker {
     for (auto& s : job_r_.Take()) {
       if (!s.valid) continue;
       const JobAnnouncement& a = s.data;
+      if (!o_.run_id.empty() && a.run_id != o_.run_id) continue;  // another run's job in our partition
       if (a.protocol_version != kProtocolVersion) {
         if (warned_.insert("job-version " + a.job_id).second) {
           Log("ignoring job " + a.job_id + ": protocol " + std::to_string(a.protocol_version) + " (this worker speaks " +

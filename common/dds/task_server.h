@@ -33,6 +33,10 @@ struct TaskServerOptions {
   std::string fault;
   long max_tasks = -1;               // exit after this many results (tests); -1: never
   std::size_t max_asset_bytes = std::size_t{1} << 30;  // larger assets are ignored (and so is their job)
+  // Serve only this run (--run-id): jobs, assets and tasks are read from its partition alone, so
+  // a coordinator of another run never matches this server's task reader and leases it nothing
+  // (the private workers of `gtos run`). Empty: every run on the bus (a cluster's workers).
+  std::string run_id;
   bool log = true;
   // Called on the worker's main thread after a successful result was sent (the trainer
   // publishes the model here), with the job and the result payload.

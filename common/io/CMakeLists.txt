@@ -1,6 +1,8 @@
 find_package(OpenSSL REQUIRED)
 add_library(gtos_io STATIC
   atomic_file.cc
+  hash_manifest.cc
+  json_file.cc
   npy.cc
   safe_path.cc
   sha256.cc

@@ -1,11 +1,14 @@
 #include "common/io/sha256.h"
 
 #include <openssl/evp.h>
+#include <unistd.h>
 
 #include <array>
-#include <fstream>
+#include <cerrno>
+#include <cstring>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 
 namespace gtos::io {
 
@@ -58,16 +61,23 @@ std::string Sha256Hex(std::span<const std::byte> bytes) {
 }
 
 std::string Sha256File(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open for hashing; check that the file exists and is readable");
+  // Regular files only, as every input (a FIFO would block the read).
+  const int fd = OpenRegularFile(path, "");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
   Sha256 h;
   std::array<char, 1 << 16> buf{};
-  while (in) {
-    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    const std::streamsize n = in.gcount();
-    if (n > 0) h.Update(std::string_view(buf.data(), static_cast<std::size_t>(n)));
+  for (;;) {
+    const ssize_t n = ::read(fd, buf.data(), buf.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw Error(path.string() + ": read error while hashing: " + std::strerror(errno) + "; check the disk");
+    }
+    if (n == 0) break;
+    h.Update(std::string_view(buf.data(), static_cast<std::size_t>(n)));
   }
-  if (in.bad()) throw Error(path.string() + ": read error while hashing; check the disk");
   return h.HexDigest();
 }
 

@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 #include "common/io/atomic_file.h"
 #include "common/io/sha256.h"
 
@@ -213,9 +214,12 @@ std::string SaveModel(const std::filesystem::path& path, const MlpModel& model) 
 }
 
 MlpModel LoadModel(const std::filesystem::path& path, const std::string& expected_layout_hash) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open the model file (train one with gtos-trainer)");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw Error(path.string() + ": cannot open the model file (train one with gtos-trainer)");
+  }
+  // A regular file only (a FIFO does not block), at most 4 GiB.
+  const std::string bytes = ReadRegularFile(path, "model file", std::size_t{4} << 30);
   return DecodeModel(bytes, path.string(), expected_layout_hash);
 }
 

@@ -67,7 +67,7 @@ Population ReadPopulation(const fs::path& csv) {
   };
   auto integer = [&](std::size_t r, std::size_t c, const char* name) {
     const double x = t.at(r, c);
-    if (x != static_cast<double>(static_cast<long long>(x)) || x < 0 || x > 1e9) {
+    if (!(x >= 0 && x <= 1e9) || x != static_cast<double>(static_cast<long long>(x))) {
       throw bad(r, std::string(name) + " must be a non-negative integer");
     }
     return static_cast<int>(x);

@@ -1,11 +1,11 @@
 #include "common/planner/agent.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <cstdio>
 
+#include "common/core/csv.h"
 #include "common/core/error.h"
+#include "common/core/strict_yaml.h"
 
 namespace gtos {
 
@@ -32,31 +32,26 @@ std::string AgentParams::ToYaml() const {
 
 AgentParams LoadAgentParams(const std::filesystem::path& path) {
   const std::string file = path.string();
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw Error(file + ": agent file not found");
-  } catch (const YAML::Exception& e) {
-    throw Error(file + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  if (!root.IsMap()) throw Error(file + ": expected a mapping with keys gamma, w_mc, ..., w_v2");
+  // Strict YAML (common/core/strict_yaml.h): a regular file, one document, unique plain keys.
+  const yaml::Document doc = yaml::Load(path, "agent file");
+  if (!doc.root.IsMap()) throw Error(file + ": expected a mapping with keys gamma, w_mc, ..., w_v2");
   AgentParams a;
   std::array<bool, AgentParams::kDim> seen{};
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+  for (const auto& [key, value] : yaml::Entries(doc.root, file)) {
     int idx = -1;
     for (int i = 0; i < AgentParams::kDim; ++i) {
       if (key == AgentParams::kNames[i]) idx = i;
     }
     if (idx < 0) {
-      throw Error(file + ": unknown key '" + key + "' (expected gamma, w_mc, w_al, w_hys, w_do, w_co, w_v1, w_v2)");
+      throw Error(file + ": unknown key '" + yaml::Quote(key) +
+                  "' (expected gamma, w_mc, w_al, w_hys, w_do, w_co, w_v1, w_v2)");
     }
-    try {
-      a.theta[idx] = kv.second.as<double>();
-    } catch (const YAML::Exception&) {
-      throw Error(file + ": '" + key + "' must be a number");
+    double x = 0.0;
+    if (!value.IsScalar() || !ParseDouble(value.Scalar(), &x) || !std::isfinite(x)) {
+      throw Error(file + ": '" + key + "' must be a number, got " +
+                  (value.IsScalar() ? std::string("'").append(yaml::Quote(value.Scalar())).append("'") : std::string("a list or mapping")));
     }
+    a.theta[idx] = x;
     seen[idx] = true;
   }
   for (int i = 0; i < AgentParams::kDim; ++i) {

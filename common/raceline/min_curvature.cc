@@ -1,5 +1,7 @@
 #include "common/raceline/min_curvature.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -722,7 +724,15 @@ LineMetrics EvaluateLine(const ClosedPolyline& line, const TrackModel& track,
 
 void WriteRaceLineCsv(const RaceLine& rl, const std::filesystem::path& path,
                       const std::string& comment) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
+  const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  struct Cleanup {  // the temporary file never outlives a failed write
+    const std::filesystem::path& p;
+    bool keep = false;
+    ~Cleanup() {
+      std::error_code ec;
+      if (!keep) std::filesystem::remove(p, ec);
+    }
+  } cleanup{tmp};
   {
     std::ofstream f(tmp);
     if (!f) throw Error(path.string() + ": cannot write the race line (check the folder exists)");
@@ -742,6 +752,7 @@ void WriteRaceLineCsv(const RaceLine& rl, const std::filesystem::path& path,
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw Error(path.string() + ": cannot write the race line: " + ec.message());
+  cleanup.keep = true;
 }
 
 }  // namespace gtos

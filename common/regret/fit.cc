@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 #include "common/core/random.h"
 #include "common/io/atomic_file.h"
 #include "common/io/sha256.h"
@@ -191,7 +192,14 @@ std::string HistoryCsv(const nn::TrainResult& r) {
 }  // namespace
 
 json FitRegretModel(const FitOptions& o) {
-  // 1. Read and check everything before writing anything.
+  // 1. Read and check everything before writing anything; no output may be an input.
+  if (!o.config.empty()) {
+    for (const fs::path& out : {o.out / "model" / "train_config.yaml", o.out / "model" / "history.csv",
+                                o.out / "model" / kModelFile, o.out / "model" / kModelSidecar,
+                                o.out / "figures" / "training_curve.png"}) {
+      RefuseOutputOntoInput(out, "--out", o.config);
+    }
+  }
   TrainConfig cfg = o.config.empty() ? TrainConfig{} : config::LoadTrainConfig(o.config);
   if (o.epochs) {
     if (*o.epochs < 1) throw Error("--epochs must be at least 1");

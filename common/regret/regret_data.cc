@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
 #include "common/core/random.h"
+#include "common/io/json_file.h"
 #include "common/io/npy.h"
 #include "common/io/sha256.h"
 
@@ -22,28 +22,31 @@ constexpr int kMetaColumns = 6;
 constexpr std::uint64_t kSplitStream = 3;
 
 // One array of the sidecar's "files": checked against the sidecar and the expected dtype/columns.
-io::NpyArray ReadVerified(const fs::path& dir, const nlohmann::json& files, const char* key, io::NpyDtype dtype,
+// Every field's type is checked (io::JsonView): a wrong one is one line naming the field.
+io::NpyArray ReadVerified(const fs::path& dir, const io::JsonView& files, const char* key, io::NpyDtype dtype,
                           std::int64_t cols, const std::string& sidecar) {
-  if (!files.contains(key) || !files[key].is_object()) throw Error(sidecar + ": files." + key + " is missing");
-  const nlohmann::json& e = files[key];
-  if (!e.contains("file") || !e["file"].is_string() || !e.contains("sha256") || !e["sha256"].is_string() ||
-      !e.contains("shape") || !e["shape"].is_array() || e["shape"].size() != 2) {
-    throw Error(sidecar + ": files." + key + " needs file, sha256 and a 2-element shape");
+  if (!files.Has(key)) throw Error(sidecar + ": files." + key + " is missing");
+  const io::JsonView e = files.Field(key, "object");
+  const std::string name = e.String("file");
+  const std::string sha = e.String("sha256");
+  const io::JsonView shape = e.Field("shape", "array");
+  if (shape.Size() != 2) throw Error(sidecar + ": files." + key + ".shape must have 2 entries");
+  const std::int64_t rows0 = shape.At(0, "integer").Int(0, INT32_MAX);
+  const std::int64_t cols0 = shape.At(1, "integer").Int(0, INT32_MAX);
+  if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+    throw Error(sidecar + ": files." + key + ".file must be a plain file name");
   }
-  const std::string name = e["file"].get<std::string>();
-  if (name.empty() || name.find('/') != std::string::npos) throw Error(sidecar + ": files." + key + ".file must be a plain file name");
   const fs::path path = dir / name;
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(path.string() + ": not found (the dataset is incomplete; rerun the enumerate stage)");
-  if (io::Sha256File(path) != e["sha256"].get<std::string>()) {
+  if (!fs::exists(path, ec)) throw Error(path.string() + ": not found (the dataset is incomplete; rerun the enumerate stage)");
+  if (io::Sha256File(path) != sha) {
     throw Error(path.string() + ": SHA-256 differs from " + sidecar + " (the file changed after the dataset was written; rerun the enumerate stage)");
   }
   io::NpyArray a = io::ReadNpy(path);
   if (a.dtype != dtype) {
     throw Error(path.string() + ": dtype " + io::NpyDescr(a.dtype) + ", expected " + io::NpyDescr(dtype));
   }
-  if (static_cast<std::int64_t>(a.rows) != e["shape"][0].get<std::int64_t>() ||
-      static_cast<std::int64_t>(a.cols) != e["shape"][1].get<std::int64_t>()) {
+  if (static_cast<std::int64_t>(a.rows) != rows0 || static_cast<std::int64_t>(a.cols) != cols0) {
     throw Error(path.string() + ": shape differs from the one in " + sidecar);
   }
   if (static_cast<std::int64_t>(a.cols) != cols) {
@@ -73,35 +76,30 @@ void CheckFinite(const std::vector<T>& v, std::size_t cols, const fs::path& path
 
 RegretData LoadRegretData(const fs::path& dir_in) {
   std::error_code ec;
-  const fs::path dir = fs::is_regular_file(dir_in / kSidecar, ec) ? dir_in : dir_in / "dataset";
+  const fs::path dir = fs::exists(dir_in / kSidecar, ec) ? dir_in : dir_in / "dataset";
   const fs::path side_path = dir / kSidecar;
   const std::string sidecar = side_path.string();
-  if (!fs::is_regular_file(side_path, ec)) {
+  if (!fs::exists(side_path, ec)) {
     throw Error(sidecar + ": not found (write the dataset with gtos-coordinator run --stages enumerate)");
   }
-  nlohmann::json side;
-  {
-    std::ifstream in(side_path);
-    try {
-      side = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(sidecar + ": not valid JSON (" + e.what() + ")");
-    }
-  }
-  if (side.value("format", "") != "gtos-regret-dataset" || side.value("version", 0) != 1) {
+  // Strict JSON (io::ReadJsonFile): a regular file, no key twice; typed fields below.
+  const nlohmann::json side_json = io::ReadJsonFile(side_path, "dataset sidecar");
+  const io::JsonView side(side_json, sidecar);
+  if (!side_json.is_object() || !side.Has("format") || !side_json["format"].is_string() ||
+      side_json["format"] != "gtos-regret-dataset" || !side.Has("version") || !side_json["version"].is_number_integer() ||
+      side_json["version"] != 1) {
     throw Error(sidecar + ": not a version-1 gtos-regret-dataset sidecar");
   }
   RegretData d;
   d.dir = dir;
   d.sidecar_sha256 = io::Sha256File(side_path);
-  d.config_hash = side.value("config_hash", "");
-  try {
-    d.feature_names = side.at("features").at("names").get<std::vector<std::string>>();
-  } catch (const nlohmann::json::exception&) {
-    throw Error(sidecar + ": features.names must be a list of strings");
-  }
+  d.config_hash = side.Has("config_hash") ? side.String("config_hash") : std::string();
+  const io::JsonView names = side.Field("features", "object").Field("names", "array");
+  for (std::size_t i = 0; i < names.Size(); ++i) d.feature_names.push_back(names.At(i, "string").String());
+  if (d.feature_names.size() > 4096) throw Error(sidecar + ": features.names lists more than 4096 features");
   if (d.feature_names.empty()) throw Error(sidecar + ": features.names is empty");
-  const nlohmann::json files = side.value("files", nlohmann::json::object());
+  const nlohmann::json no_files = nlohmann::json::object();
+  const io::JsonView files = side.Has("files") ? side.Field("files", "object") : io::JsonView(no_files, sidecar, "files");
   const auto f = static_cast<std::int64_t>(d.feature_names.size());
   const io::NpyArray xa = ReadVerified(dir, files, "features", io::NpyDtype::kFloat32, f, sidecar);
   const io::NpyArray ya = ReadVerified(dir, files, "targets", io::NpyDtype::kFloat32, 1, sidecar);

@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 #include "common/io/atomic_file.h"
 #include "common/io/sha256.h"
 
@@ -243,9 +244,12 @@ std::string SavePolicy(const std::filesystem::path& path, const PolicyModel& mod
 }
 
 PolicyModel LoadPolicy(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open the policy file (train one with gtos-trainer ppo)");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw Error(path.string() + ": cannot open the policy file (train one with gtos-trainer ppo)");
+  }
+  // A regular file only (a FIFO does not block), at most 1 GiB.
+  const std::string bytes = ReadRegularFile(path, "policy file");
   return DecodePolicy(bytes, path.string());
 }
 

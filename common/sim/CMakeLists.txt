@@ -4,4 +4,4 @@ add_library(gtos_sim STATIC
   vehicle.cc
   world.cc
 )
-target_link_libraries(gtos_sim PUBLIC gtos_track gtos_core PRIVATE yaml-cpp)
+target_link_libraries(gtos_sim PUBLIC gtos_track gtos_core PRIVATE gtos_yaml)

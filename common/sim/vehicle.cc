@@ -1,13 +1,13 @@
 #include "common/sim/vehicle.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <functional>
 #include <map>
 
 #include "common/core/angles.h"
+#include "common/core/csv.h"
 #include "common/core/error.h"
+#include "common/core/strict_yaml.h"
 
 namespace gtos {
 
@@ -44,17 +44,11 @@ void VehicleParams::Validate(const std::string& where) const {
 
 VehicleParams LoadVehicleParams(const std::filesystem::path& path) {
   const std::string file = path.string();
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw Error(file + ": vehicle parameter file not found");
-  } catch (const YAML::Exception& e) {
-    throw Error(file + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  // Strict YAML (common/core/strict_yaml.h): a regular file, one document, unique plain keys.
+  const yaml::Document doc = yaml::Load(path, "vehicle parameter file");
   VehicleParams p;
-  if (root.IsNull()) return p;
-  if (!root.IsMap()) throw Error(file + ": expected a mapping of vehicle parameters");
+  if (doc.root.IsNull()) return p;
+  if (!doc.root.IsMap()) throw Error(file + ": expected a mapping of vehicle parameters");
   const std::map<std::string, double*> fields = {
       {"mu", &p.mu},         {"C_Sf", &p.C_Sf},     {"C_Sr", &p.C_Sr},     {"lf", &p.lf},
       {"lr", &p.lr},         {"h", &p.h},           {"m", &p.m},           {"I", &p.I},
@@ -62,13 +56,15 @@ VehicleParams LoadVehicleParams(const std::filesystem::path& path) {
       {"v_switch", &p.v_switch}, {"a_max", &p.a_max}, {"v_min", &p.v_min}, {"v_max", &p.v_max},
       {"width", &p.width},   {"length", &p.length}, {"g", &p.g},
       {"kinematic_below", &p.kinematic_below}, {"steer_deadband", &p.steer_deadband}};
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+  auto got = [](const YAML::Node& v) {
+    return v.IsScalar() ? std::string("'").append(yaml::Quote(v.Scalar())).append("'") : std::string("a list or mapping");
+  };
+  for (const auto& [key, value] : yaml::Entries(doc.root, file)) {
     if (key == "steer_delay_steps") {
       try {
-        p.steer_delay_steps = kv.second.as<int>();
-      } catch (const YAML::Exception&) {
-        throw Error(file + ": 'steer_delay_steps' must be an integer");
+        p.steer_delay_steps = yaml::Integer(value, file + ": 'steer_delay_steps'");
+      } catch (const Error&) {
+        throw Error(file + ": 'steer_delay_steps' must be an integer, got " + got(value));
       }
       continue;
     }
@@ -76,13 +72,13 @@ VehicleParams LoadVehicleParams(const std::filesystem::path& path) {
     if (it == fields.end()) {
       std::string known;
       for (const auto& f : fields) known += (known.empty() ? "" : ", ") + f.first;
-      throw Error(file + ": unknown key '" + key + "' (known: " + known + ", steer_delay_steps)");
+      throw Error(file + ": unknown key '" + yaml::Quote(key) + "' (known: " + known + ", steer_delay_steps)");
     }
-    try {
-      *it->second = kv.second.as<double>();
-    } catch (const YAML::Exception&) {
-      throw Error(file + ": '" + key + "' must be a number");
+    double x = 0.0;
+    if (!value.IsScalar() || !ParseDouble(value.Scalar(), &x) || !std::isfinite(x)) {
+      throw Error(file + ": '" + key + "' must be a number, got " + got(value));
     }
+    *it->second = x;
   }
   p.Validate(file);
   return p;

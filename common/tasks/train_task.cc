@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 #include "common/io/atomic_file.h"
 #include "common/io/bytes.h"
 #include "common/io/safe_path.h"
@@ -23,13 +24,7 @@ namespace {
 
 constexpr std::uint32_t kBundleTag = 0x424E4431;  // "BND1"
 
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw Error(p.string() + ": cannot read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadAll(const fs::path& p) { return ReadRegularFile(p, "train output"); }
 
 // The files a train task returns, in write order (the sidecar last: a model directory is
 // complete exactly when its sidecar exists).

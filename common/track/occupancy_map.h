@@ -33,6 +33,12 @@ struct MapMetadata {
   double free_thresh = 0.196;
 };
 
+// The largest map image: checked from the PNG/PGM header before the image is decoded (a
+// 400 KB PNG can declare 20000 x 20000 pixels; tracks reach every worker as assets). The
+// shipped maps are 2000 x 2000.
+inline constexpr std::uint64_t kMaxMapPixels = std::uint64_t{4096} * 4096;
+inline constexpr std::uint64_t kMaxMapSide = 16384;
+
 // Parses and validates a map YAML. Throws gtos::Error naming the file and key.
 MapMetadata ReadMapYaml(const std::filesystem::path& yaml_path);
 

@@ -47,7 +47,7 @@ TrackFiles FindTrackFiles(const fs::path& dir_in) {
   f.map_yaml = dir / (f.name + "_map.yaml");
   f.centerline_csv = dir / (f.name + "_centerline.csv");
   f.raceline_csv = dir / (f.name + "_raceline.csv");
-  if (!fs::is_regular_file(f.centerline_csv, ec)) {
+  if (!fs::exists(f.centerline_csv, ec)) {
     throw Error(f.centerline_csv.string() +
                 ": centerline not found (x_m, y_m, w_tr_right_m, w_tr_left_m per row)");
   }
@@ -121,7 +121,9 @@ TrackModel TrackModel::Load(const fs::path& dir, const TrackOptions& options) {
   Centerline center = ReadCenterlineCsv(files.centerline_csv);
   std::optional<RaceLine> rl;
   std::error_code ec;
-  if (fs::is_regular_file(files.raceline_csv, ec)) rl = ReadRaceLineCsv(files.raceline_csv);
+  // A race line that exists is read, whatever it is: a FIFO or a folder in its place is an error
+  // (reading refuses it), not a track without a race line.
+  if (fs::exists(files.raceline_csv, ec)) rl = ReadRaceLineCsv(files.raceline_csv);
   TrackModel t = FromParts(files.name, std::move(map), std::move(center), std::move(rl));
   t.files_ = files;
   return t;

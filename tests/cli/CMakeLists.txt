@@ -28,7 +28,7 @@ gtos_expect_error(bad_yaml "gtos: error: .*Spielberg_map.yaml: malformed YAML"
   ${GTOS_BIN} sim --track ${BAD}/bad_yaml/Spielberg)
 gtos_expect_error(no_resolution "gtos: error: .*Spielberg_map.yaml: missing key 'resolution'"
   ${GTOS_BIN} sim --track ${BAD}/no_resolution/Spielberg)
-gtos_expect_error(bad_image "gtos: error: .*Spielberg_map.png: cannot decode the map image"
+gtos_expect_error(bad_image "gtos: error: .*Spielberg_map.png: not a PNG or PGM image"
   ${GTOS_BIN} sim --track ${BAD}/bad_image/Spielberg)
 gtos_expect_error(missing_image "gtos: error: .*Spielberg_map.png: map image not found"
   ${GTOS_BIN} sim --track ${BAD}/missing_image/Spielberg)

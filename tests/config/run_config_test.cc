@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -73,6 +74,53 @@ TEST(ConfigTest, OutOfRangeValuesAreRejected) {
   RunConfig c;
   c.synthesize.dpp_size = 0;
   EXPECT_THROW(c.Validate(), Error);
+}
+
+TEST(ConfigTest, DuplicateKeysExtraDocumentsAndNonScalarKeysAreRefused) {
+  // yaml-cpp keeps both entries of a duplicate key; readers disagreed which one wins.
+  ExpectOneLineError("synthesize:\n  population: 8\n  population: 9\n", "'population'", "appears twice");
+  ExpectOneLineError("run: {seed: 1}\nrun: {seed: 2}\n", "'run'", "appears twice");
+  ExpectOneLineError("run: {seed: 1}\n---\nrun: {seed: 2}\n", "cfg.yaml", "holds 2 YAML documents");
+  ExpectOneLineError("[1, 2]: 3\n", "line 1", "a list, a mapping or null");
+  ExpectOneLineError("train:\n  {a: 1}: 2\n", "line 2", "a list, a mapping or null");
+  ExpectOneLineError("synthesize:\n  population: |\n    8\n    9\n", "synthesize.population", "expected an integer");
+}
+
+TEST(ConfigTest, SizesWhoseProductsExceedTheMemoryBudgetAreRefused) {
+  setenv("GTOS_MEMORY_BUDGET_GIB", "8", 1);
+  ExpectOneLineError("synthesize: {population: 100000, scenarios: 100000}\n", "synthesize.population x synthesize.scenarios",
+                     "more than the memory budget of 8.0 GiB");
+  ExpectOneLineError("synthesize: {generations: 100000, population: 1000}\n", "synthesize.generations x synthesize.population",
+                     "the synthesize stage");
+  ExpectOneLineError("synthesize: {dpp_size: 10000}\n", "synthesize.dpp_size (now 10000", "the enumerate stage");
+  ExpectOneLineError("enumerate: {segments: 6}\n", "enumerate.segments (now 6)", "the enumerate stage");
+  ExpectOneLineError("race: {lines: 100000}\nsynthesize: {dpp_size: 100}\n", "race.lines x race.sides", "the race stage");
+  ExpectOneLineError("train: {hidden: [65536, 65536, 65536]}\n", "train.hidden = [65536, 65536, 65536]", "to train");
+  // The presets are far inside it, by the documented estimates.
+  const auto presets = testing::TracksDir().parent_path() / "presets";
+  const MemoryEstimate quick = EstimateMemory(LoadConfig(presets / "quick.yaml"));
+  const MemoryEstimate paper = EstimateMemory(LoadConfig(presets / "paper.yaml"));
+  for (double b : {quick.synthesize, quick.enumerate, quick.train, quick.race}) EXPECT_LT(b, 0.5 * 1073741824.0);
+  for (double b : {paper.synthesize, paper.enumerate, paper.train, paper.race}) EXPECT_LT(b, 2.0 * 1073741824.0);
+  setenv("GTOS_MEMORY_BUDGET_GIB", "nope", 1);
+  EXPECT_NE(ErrorOf("run: {seed: 1}\n").find("GTOS_MEMORY_BUDGET_GIB='nope'"), std::string::npos);
+  unsetenv("GTOS_MEMORY_BUDGET_GIB");
+}
+
+TEST(ConfigTest, StringsWithControlCharactersRoundTrip) {
+  RunConfig c;
+  c.run.track = "line\nbreak\ttab\x01";
+  EXPECT_TRUE(ParseConfig(ToYaml(c), "canonical") == c) << ToYaml(c);
+}
+
+TEST(ConfigTest, AFolderOrFifoIsNotAConfig) {
+  const auto dir = testing::MakeTempDir("cfgdir");
+  try {
+    LoadConfig(dir);
+    FAIL() << "a folder read as a config";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), dir.string() + ": config file is a directory (pass a file)");
+  }
 }
 
 TEST(ConfigTest, CanonicalYamlRoundTripsAndHashes) {

@@ -12,7 +12,9 @@
 #include "common/dds/dds.h"
 #include "common/dds/model_topic.h"
 #include "common/io/atomic_file.h"
+#include "common/core/cli_checks.h"
 #include "worker/cli/commands.h"
+#include "worker/cli/outputs.h"
 
 namespace gtos::cli {
 namespace {
@@ -24,6 +26,8 @@ struct PullArgs {
 };
 
 int RunPull(const PullArgs& a) {
+  CheckOutputs({{"--out", a.out}, {"--out (its .json)", a.out + ".json"}}, {});
+  if (std::filesystem::path(a.out).filename().empty()) throw Error(a.out + ": --out needs a file name");
   dds::Participant p;
   const dds::Model m = dds::PullModel(&p, a.name, a.run, a.timeout_s);
   io::WriteFileAtomic(a.out, m.blob);
@@ -113,7 +117,7 @@ std::function<int()> RegisterPullModel(CLI::App* app) {
   app->add_option("--name", a->name, "Model name")->capture_default_str();
   app->add_option("--out", a->out, "Where to write the model file (its metrics go to FILE.json)")->required();
   app->add_option("--run", a->run, "Only this run's partition (default: any run)");
-  app->add_option("--timeout", a->timeout_s, "Seconds to wait for the model")->capture_default_str()->check(CLI::PositiveNumber);
+  app->add_option("--timeout", a->timeout_s, "Seconds to wait for the model")->capture_default_str()->check(cli::FiniteRange(0.01, 86400.0));
   app->add_flag("--json", a->json, "Print what was pulled as JSON on stdout");
   return [a] { return RunPull(*a); };
 }
@@ -121,9 +125,9 @@ std::function<int()> RegisterPullModel(CLI::App* app) {
 std::function<int()> RegisterMonitor(CLI::App* app) {
   auto a = std::make_shared<MonitorArgs>();
   app->add_option("--run", a->run, "Only this run (default: every run on the bus)");
-  app->add_option("--seconds", a->seconds, "Stop after this long (default: until Ctrl-C)");
+  app->add_option("--seconds", a->seconds, "Stop after this long (default: until Ctrl-C)")->check(cli::FiniteRange(0.0, 1e7));
   app->add_flag("--once", a->once, "Listen for --wait seconds, print one snapshot and exit");
-  app->add_option("--wait", a->wait_s, "With --once: seconds to listen")->capture_default_str()->check(CLI::PositiveNumber);
+  app->add_option("--wait", a->wait_s, "With --once: seconds to listen")->capture_default_str()->check(cli::FiniteRange(0.01, 86400.0));
   app->add_flag("--json", a->json, "One JSON object per refresh on stdout");
   return [a] { return RunMonitor(*a); };
 }

@@ -1,8 +1,10 @@
 // gtos: the user-facing command of GTOS.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <vector>
 
+#include "common/core/cli_checks.h"
 #include "common/core/error.h"
 #include "worker/cli/commands.h"
 
@@ -40,20 +42,19 @@ int main(int argc, char** argv) {
     CLI::App* mon = app.add_subcommand("monitor", "Live progress of the jobs on the DDS bus and the worker list");
     commands.emplace_back(mon, gtos::cli::RegisterMonitor(mon));
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto rc = gtos::cli::Parse(app, argc, argv, "gtos")) return *rc;
   try {
     for (auto& [sub, run] : commands) {
       if (sub->parsed()) return run();
     }
   } catch (const gtos::Error& e) {
-    std::fprintf(stderr, "gtos: error: %s\n", e.what());
+    std::fprintf(stderr, "gtos: error: %s\n", gtos::OneLine(e.what()).c_str());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {  // a path that cannot be created or read
+    std::fprintf(stderr, "gtos: error: %s (check the path and its permissions)\n", gtos::OneLine(e.what()).c_str());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gtos: internal error: %s\n", e.what());
+    std::fprintf(stderr, "gtos: internal error: %s\n", gtos::OneLine(e.what()).c_str());
     return 70;
   }
   return 1;

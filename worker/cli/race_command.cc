@@ -12,7 +12,9 @@
 #include "common/raceline/velocity_profile.h"
 #include "common/planner/rollout.h"
 #include "common/viz/map_canvas.h"
+#include "common/core/cli_checks.h"
 #include "worker/cli/commands.h"
+#include "worker/cli/outputs.h"
 #include "worker/cli/race_video.h"
 
 namespace gtos::cli {
@@ -49,6 +51,10 @@ nlohmann::json CarJson(const CarOutcome& c) {
 }
 
 int RunRace(const RaceArgs& a) {
+  std::vector<std::filesystem::path> inputs = TrackInputs(a.track);
+  inputs.emplace_back(a.ego);
+  inputs.emplace_back(a.opp);
+  CheckOutputs({{"--render", a.render}, {"--video", a.video}}, inputs);
   const TrackModel track = TrackModel::Load(a.track);
   const AgentParams ego = LoadAgentParams(a.ego), opp = LoadAgentParams(a.opp);
   const VehicleParams vehicle;
@@ -70,6 +76,7 @@ int RunRace(const RaceArgs& a) {
     observer = [&](const World& w, const RaceSnapshot& s, const PlannerScratch& sc) { video->Frame(w, s, sc); };
   }
   const RolloutResult r = race.Run(start, agents, cfg, observer);
+  if (video) video->Finish();  // renamed into place only now: a failed race leaves no video
   if (!a.render.empty()) {
     MapCanvas canvas(track);
     canvas.DrawPolyline(line.line.x(), line.line.y(), {170, 170, 255}, 1, true);
@@ -114,17 +121,20 @@ std::function<int()> RegisterRace(CLI::App* app) {
   app->add_option("--track", a->track, "Track folder in the F1TENTH format")->required();
   app->add_option("--ego", a->ego, "Agent YAML of the ego car (gamma, w_mc, w_al, w_hys, w_do, w_co, w_v1, w_v2)")->required();
   app->add_option("--opp", a->opp, "Agent YAML of the opponent")->required();
-  app->add_option("--duration", a->duration, "Race length (s)")->capture_default_str();
+  app->add_option("--duration", a->duration, "Race length (s)")->check(cli::FiniteRange(0.01, 3600.0))->capture_default_str();
   app->add_flag("--json", a->json, "Print one JSON object: per car progress_m, collision, f_agg, f_res; overtakes");
   app->add_option("--render", a->render, "PNG of both paths on the map");
   app->add_option("--video", a->video, "MJPG AVI of the race (map, cars, chosen paths, candidates faint)");
-  app->add_option("--ego-s", a->ego_s, "Ego start: arc length on the planner line (m)")->capture_default_str();
-  app->add_option("--opp-s", a->opp_s, "Opponent start: arc length (m)")->capture_default_str();
-  app->add_option("--ego-d", a->ego_d, "Ego start: lateral offset, + left (m)")->capture_default_str();
-  app->add_option("--opp-d", a->opp_d, "Opponent start: lateral offset (m)")->capture_default_str();
-  app->add_option("--v0", a->v0, "Start speed of both cars (m/s)")->capture_default_str();
-  app->add_option("--lidar-hz", a->lidar_hz, "LiDAR rate for f_res (Hz; <= 0: every step)")->capture_default_str();
-  app->add_option("--tau-max", a->tau_max, "Cap of the time to collision in f_res (s)")->capture_default_str();
+  app->add_option("--ego-s", a->ego_s, "Ego start: arc length on the planner line (m)")
+      ->check(cli::FiniteRange(-1e6, 1e6))->capture_default_str();
+  app->add_option("--opp-s", a->opp_s, "Opponent start: arc length (m)")->check(cli::FiniteRange(-1e6, 1e6))->capture_default_str();
+  app->add_option("--ego-d", a->ego_d, "Ego start: lateral offset, + left (m)")->check(cli::FiniteRange(-100.0, 100.0))->capture_default_str();
+  app->add_option("--opp-d", a->opp_d, "Opponent start: lateral offset (m)")->check(cli::FiniteRange(-100.0, 100.0))->capture_default_str();
+  app->add_option("--v0", a->v0, "Start speed of both cars (m/s)")->check(cli::FiniteRange(0.0, 20.0))->capture_default_str();
+  app->add_option("--lidar-hz", a->lidar_hz, "LiDAR rate for f_res (Hz; <= 0: every step)")
+      ->check(cli::FiniteRange(-1.0, 1000.0))->capture_default_str();
+  app->add_option("--tau-max", a->tau_max, "Cap of the time to collision in f_res (s)")
+      ->check(cli::FiniteRange(0.01, 1000.0))->capture_default_str();
   app->add_option("--seed", a->seed, "Seed of the LiDAR noise")->capture_default_str();
   return [a] { return RunRace(*a); };
 }

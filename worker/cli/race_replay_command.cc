@@ -14,7 +14,9 @@
 #include "common/core/error.h"
 #include "common/tasks/race_task.h"
 #include "common/viz/map_canvas.h"
+#include "common/io/hash_manifest.h"
 #include "worker/cli/commands.h"
+#include "worker/cli/outputs.h"
 #include "worker/cli/race_video.h"
 
 namespace gtos::cli {
@@ -115,11 +117,22 @@ void Render(const tasks::RaceReplay& r, const TrackModel& track, const std::stri
 
 int RunReplay(const ReplayArgs& a) {
   const fs::path run(a.run_dir);
-  const config::RunConfig config = config::LoadConfig(run / "config.yaml");
+  std::error_code ec;
+  // The run directory's files are checked against the hashes the run recorded before they are
+  // used: config.yaml against config.sha256, population.csv against hashes.sha256.
+  const fs::path config_yaml = run / "config.yaml";
+  if (!fs::exists(config_yaml, ec)) throw Error(config_yaml.string() + ": not found (is " + a.run_dir + " a run directory?)");
+  io::VerifyAgainstSha256File(config_yaml, run / "config.sha256", "rerun gtos-coordinator on this run directory with its config");
+  const config::RunConfig config = config::LoadConfig(config_yaml);
+  io::VerifyFileHash(run, "population.csv", "rerun --stages synthesize on this run directory");
   const fs::path track_dir = config::ResolveTrack(a.track.empty() ? config.run.track : a.track, a.deploy);
   const fs::path model = a.model.empty() ? run / "model" / "regret_mlp.gtosnn" : fs::path(a.model);
-  std::error_code ec;
-  if (!fs::is_regular_file(model, ec)) throw Error(model.string() + ": not found (run the train stage first, or give --model)");
+  if (!fs::exists(model, ec)) throw Error(model.string() + ": not found (run the train stage first, or give --model)");
+  std::vector<fs::path> inputs = TrackInputs(track_dir);
+  for (const fs::path& f : {config_yaml, run / "config.sha256", run / "population.csv", run / io::kHashManifest, model}) {
+    inputs.push_back(f);
+  }
+  CheckOutputs({{"--render", a.render}, {"--video", a.video}}, inputs);
   std::unique_ptr<TrackModel> track_for_video;
   std::unique_ptr<RaceVideoWriter> video;
   StepObserver observer;
@@ -130,6 +143,7 @@ int RunReplay(const ReplayArgs& a) {
   }
   const tasks::RaceReplay r =
       tasks::ReplayRaceStart(config, run / "population.csv", track_dir, {}, model, a.start, 2, observer);
+  if (video) video->Finish();
   if (!a.render.empty()) Render(r, TrackModel::Load(r.track_dir), a.render);
   nlohmann::json j;
   j["start"] = r.start;

@@ -1,6 +1,9 @@
 #include "worker/cli/race_video.h"
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -9,6 +12,33 @@
 #include "common/viz/map_canvas.h"
 
 namespace gtos::cli {
+
+RaceVideoWriter::RaceVideoWriter(const TrackModel& track, const std::string& path) : track_(track), path_(path) {
+  const std::filesystem::path p(path);
+  if (p.filename().empty()) throw Error(path + ": --video needs a file name (an .avi path)");
+  temp_ = (p.parent_path() / ("." + p.stem().string() + ".partial-" + std::to_string(::getpid()) + p.extension().string()))
+              .string();
+}
+
+RaceVideoWriter::~RaceVideoWriter() {
+  if (finished_) return;
+  if (writer_.isOpened()) writer_.release();
+  std::error_code ec;
+  std::filesystem::remove(temp_, ec);
+}
+
+void RaceVideoWriter::Finish() {
+  if (finished_) return;
+  finished_ = true;
+  if (!writer_.isOpened()) return;  // no frame: no video
+  writer_.release();
+  std::error_code ec;
+  std::filesystem::rename(temp_, path_, ec);
+  if (ec) {
+    std::filesystem::remove(temp_, ec);
+    throw Error(path_ + ": cannot move the video into place (" + ec.message() + "; is the path a directory?)");
+  }
+}
 
 void RaceVideoWriter::Frame(const World& world, const RaceSnapshot& snap, const PlannerScratch& scratch) {
   if (world.state().step % 4 != 0) return;  // 25 fps of simulated time
@@ -35,7 +65,7 @@ void RaceVideoWriter::Frame(const World& world, const RaceSnapshot& snap, const 
   canvas.DrawText(buf, 0);
   cv::Mat frame(canvas.height(), canvas.width(), CV_8UC3, const_cast<unsigned char*>(canvas.data()));
   if (!writer_.isOpened()) {
-    writer_.open(path_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, frame.size());
+    writer_.open(temp_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, frame.size());
     if (!writer_.isOpened()) throw Error(path_ + ": cannot open the video for writing (use an .avi path in an existing folder)");
   }
   writer_.write(frame);

@@ -11,16 +11,26 @@
 
 namespace gtos::cli {
 
+// Written atomically, as every output: the frames go to a temporary file next to the target
+// (".<name>.partial-<pid>.avi", the extension kept for OpenCV's container choice), renamed over
+// the target by Finish(). A writer destroyed without Finish() (an error mid-race) removes its
+// temporary file and leaves the target as it was.
 class RaceVideoWriter {
  public:
-  RaceVideoWriter(const TrackModel& track, const std::string& path) : track_(track), path_(path) {}
+  RaceVideoWriter(const TrackModel& track, const std::string& path);
+  ~RaceVideoWriter();
+  RaceVideoWriter(const RaceVideoWriter&) = delete;
+  RaceVideoWriter& operator=(const RaceVideoWriter&) = delete;
   // A StepObserver's body. Throws gtos::Error naming the file when it cannot be written.
   void Frame(const World& world, const RaceSnapshot& snap, const PlannerScratch& scratch);
+  // Closes the video and renames it into place. Throws gtos::Error naming the file.
+  void Finish();
 
  private:
   const TrackModel& track_;
-  std::string path_;
+  std::string path_, temp_;
   cv::VideoWriter writer_;
+  bool finished_ = false;
 };
 
 }  // namespace gtos::cli

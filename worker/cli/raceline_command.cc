@@ -9,7 +9,9 @@
 #include "common/core/error.h"
 #include "common/raceline/min_curvature.h"
 #include "common/viz/map_canvas.h"
+#include "common/core/cli_checks.h"
 #include "worker/cli/commands.h"
+#include "worker/cli/outputs.h"
 
 namespace gtos::cli {
 namespace {
@@ -37,6 +39,9 @@ nlohmann::json MetricsJson(const LineMetrics& m, const std::string& prefix) {
 }
 
 int RunRaceline(const RacelineArgs& a) {
+  std::vector<std::filesystem::path> inputs = TrackInputs(a.track);
+  if (!a.vehicle.empty()) inputs.emplace_back(a.vehicle);
+  CheckOutputs({{"--out", a.out}, {"--render", a.render}}, inputs);
   const TrackModel track = TrackModel::Load(a.track);
   const VehicleParams params = a.vehicle.empty() ? VehicleParams{} : LoadVehicleParams(a.vehicle);
   const MinCurvatureResult r = OptimizeMinCurvature(track, params, a.opt, a.profile);
@@ -129,26 +134,26 @@ std::function<int()> RegisterRaceline(CLI::App* app) {
   app->add_option("--render", a->render, "Write a PNG of the map with both race lines");
   app->add_option("--vehicle", a->vehicle, "YAML of vehicle parameters (default: F1TENTH gym parameters)");
   app->add_option("--step", a->opt.step, "Spacing of the optimization points (m)")
-      ->check(CLI::Range(0.05, 5.0))->capture_default_str();
+      ->check(cli::FiniteRange(0.05, 5.0))->capture_default_str();
   app->add_option("--safety-margin", a->opt.safety_margin, "Clearance to the walls beyond half the car "
-                  "width (m), measured on the map")->check(CLI::Range(0.0, 2.0))->capture_default_str();
+                  "width (m), measured on the map")->check(cli::FiniteRange(0.0, 2.0))->capture_default_str();
   app->add_option("--curvature-limit", a->opt.curvature_limit, "Largest |curvature| (rad/m)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::FiniteRange(1e-3, 100.0))->capture_default_str();
   app->add_option("--max-iterations", a->opt.iters_exact, "Most IQP re-linearizations (trust-region "
                   "Gauss-Newton steps on the summed squared curvature)")
       ->check(CLI::Range(3, 200))->capture_default_str();
   app->add_option("--length-weight", a->opt.length_weight, "Weight (1/m^2) of the line's length "
                   "next to its summed squared curvature (0: pure minimum curvature; < 0: automatic, "
                   "2 (a/v_cap^2)^2 from the velocity profile's friction limit a)")
-      ->check(CLI::Range(-1.0, 10.0))->capture_default_str();
+      ->check(cli::FiniteRange(-1.0, 10.0))->capture_default_str();
   app->add_flag("--tum-phase", a->opt.tum_phase, "Start with TUM's IQP (frozen tangents, knot-sum "
                 "objective) before the exact IQP");
   app->add_option("--output-step", a->opt.output_step, "Spacing of the written line (m)")
-      ->check(CLI::Range(0.01, 2.0))->capture_default_str();
+      ->check(cli::FiniteRange(0.01, 2.0))->capture_default_str();
   app->add_option("--v-cap", a->profile.v_cap, "Speed cap of the velocity profile (m/s)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::FiniteRange(0.1, 100.0))->capture_default_str();
   app->add_option("--friction-scale", a->profile.friction_scale, "Fraction of mu*g usable by the "
-                  "velocity profile (friction circle)")->check(CLI::Range(0.05, 1.0))->capture_default_str();
+                  "velocity profile (friction circle)")->check(cli::FiniteRange(0.05, 1.0))->capture_default_str();
   app->footer("Exit status: 0 on success, 1 on bad input or an infeasible corridor (with a one-line reason).");
   return [a] { return RunRaceline(*a); };
 }

@@ -2,6 +2,14 @@
 // separate processes on loopback DDS: N gtos-worker processes, one gtos-trainer --watch and a
 // gtos-coordinator (--executor dds) that drives the stages; when it finishes, the others are
 // stopped (SIGTERM, then SIGKILL after 10 s). Their logs go to RUN_DIR/logs/.
+//
+// Lifetime: SIGINT/SIGTERM/SIGHUP to `gtos run` are forwarded to the coordinator, then the
+// workers and the trainer are stopped and waited for; every child is started with --parent-pid
+// and ends by itself if `gtos run` dies (even by SIGKILL: PR_SET_PDEATHSIG).
+// Privacy: the run is private unless --join is given. Its workers and trainer serve only this
+// run's id (--run-id, the coordinator's default id for this config and run directory), so two
+// `gtos run` on one machine never lease each other's workers, and the first to finish stops
+// only its own.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -18,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/config/run_config.h"
 #include "common/core/error.h"
 #include "worker/cli/commands.h"
 
@@ -34,8 +43,21 @@ namespace {
 struct RunArgs {
   std::string preset = "quick", config, run_dir, stages, deploy = GTOS_DEPLOY_DIR;
   int workers = 2, worker_threads = 1, train_threads = 2;
-  bool quiet = false;
+  bool quiet = false, join = false;
 };
+
+volatile sig_atomic_t g_signal = 0;
+void OnSignal(int s) { g_signal = s; }
+
+// SIGINT/SIGTERM/SIGHUP interrupt waitpid (no SA_RESTART) and are remembered; the children get
+// the default dispositions back at exec.
+void InstallForwarding() {
+  struct sigaction sa{};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &sa, nullptr);
+}
 
 fs::path SelfDir() {
   std::error_code ec;
@@ -61,7 +83,7 @@ pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
 }
 
 void StopAll(const std::vector<pid_t>& pids) {
-  for (pid_t p : pids) kill(p, SIGTERM);
+  for (pid_t p : pids) kill(p, SIGTERM);  // workers and the trainer stop cleanly on SIGTERM
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<bool> done(pids.size(), false);
   for (;;) {
@@ -88,38 +110,69 @@ int RunPipeline(const RunArgs& a) {
     if (!fs::exists(bin / b)) throw Error((bin / b).string() + ": not found (build every target: ninja -C build)");
   }
   const fs::path config = a.config.empty() ? fs::path(a.deploy) / "presets" / (a.preset + ".yaml") : fs::path(a.config);
-  if (!fs::is_regular_file(config)) {
+  std::error_code ec;
+  if (!fs::exists(config, ec)) {
     throw Error(config.string() + ": no such config (--preset names a file in " + a.deploy + "/presets/, or give --config)");
   }
+  // Checked here, before anything starts: a regular file (a directory is refused), strict YAML,
+  // in range, within the memory budget. The coordinator reads it again.
+  const config::RunConfig cfg = config::LoadConfig(config);
   const std::string run_dir = a.run_dir.empty() ? "runs/" + (a.config.empty() ? a.preset : config.stem().string()) : a.run_dir;
-  fs::create_directories(fs::path(run_dir) / "logs");
+  const std::string run_id = config::DefaultRunId(cfg, run_dir);
+  fs::create_directories(fs::path(run_dir) / "logs", ec);
+  if (ec) throw Error(run_dir + ": cannot create the run directory's logs/ (" + ec.message() + ")");
   if (std::getenv("CYCLONEDDS_URI") == nullptr) {
     const std::string uri = "file://" + fs::absolute(fs::path(a.deploy) / "dds" / "loopback.xml").string();
     setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   }
   const char* domain = std::getenv("GTOS_DDS_DOMAIN");
-  std::fprintf(stderr, "gtos run: %s -> %s with %d worker process(es) and a trainer on DDS domain %s (CYCLONEDDS_URI=%s); "
-               "logs in %s/logs\n", config.c_str(), run_dir.c_str(), a.workers, domain ? domain : "default",
-               std::getenv("CYCLONEDDS_URI"), run_dir.c_str());
+  std::fprintf(stderr, "gtos run: %s -> %s with %d worker process(es) and a trainer on DDS domain %s (CYCLONEDDS_URI=%s), "
+               "run %s (%s); logs in %s/logs\n", config.c_str(), run_dir.c_str(), a.workers, domain ? domain : "default",
+               std::getenv("CYCLONEDDS_URI"), run_id.c_str(),
+               a.join ? "its workers serve every run on the bus" : "private: its workers serve only this run",
+               run_dir.c_str());
+  InstallForwarding();
+  const std::string parent = std::to_string(getpid());
   std::vector<pid_t> helpers;
+  auto stopped_by_signal = [&]() {
+    const int sig = g_signal;
+    std::fprintf(stderr, "gtos run: %s: stopping the coordinator, the workers and the trainer\n", strsignal(sig));
+    StopAll(helpers);
+    return 128 + sig;
+  };
   try {
-    for (int i = 0; i < a.workers; ++i) {
-      helpers.push_back(Spawn({(bin / "gtos-worker").string(), "--threads", std::to_string(a.worker_threads), "--id",
-                               "local-" + std::to_string(getpid()) + "-w" + std::to_string(i + 1)},
-                              fs::path(run_dir) / "logs" / ("worker-" + std::to_string(i + 1) + ".log")));
+    for (int i = 0; i < a.workers && g_signal == 0; ++i) {
+      std::vector<std::string> w = {(bin / "gtos-worker").string(), "--threads", std::to_string(a.worker_threads), "--id",
+                                    "local-" + parent + "-w" + std::to_string(i + 1), "--parent-pid", parent};
+      if (!a.join) w.insert(w.end(), {"--run-id", run_id});
+      helpers.push_back(Spawn(w, fs::path(run_dir) / "logs" / ("worker-" + std::to_string(i + 1) + ".log")));
     }
-    helpers.push_back(Spawn({(bin / "gtos-trainer").string(), "--watch", "--threads", std::to_string(a.train_threads),
-                             "--id", "local-" + std::to_string(getpid()) + "-trainer"},
-                            fs::path(run_dir) / "logs" / "trainer.log"));
+    if (g_signal != 0) return stopped_by_signal();
+    std::vector<std::string> t = {(bin / "gtos-trainer").string(), "--watch", "--threads", std::to_string(a.train_threads),
+                                  "--id", "local-" + parent + "-trainer", "--parent-pid", parent};
+    if (!a.join) t.insert(t.end(), {"--run-id", run_id});
+    helpers.push_back(Spawn(t, fs::path(run_dir) / "logs" / "trainer.log"));
     std::vector<std::string> cargs = {(bin / "gtos-coordinator").string(), "run", "--config", config.string(),
-                                      "--run-dir", run_dir, "--executor", "dds",
-                                      "--deploy-dir", a.deploy, "--train-threads", std::to_string(a.train_threads)};
+                                      "--run-dir", run_dir, "--executor", "dds", "--run-id", run_id,
+                                      "--deploy-dir", a.deploy, "--train-threads", std::to_string(a.train_threads),
+                                      "--parent-pid", parent};
     if (!a.stages.empty()) cargs.insert(cargs.end(), {"--stages", a.stages});
     if (a.quiet) cargs.push_back("--quiet");
+    if (g_signal != 0) return stopped_by_signal();
     const pid_t c = Spawn(cargs, {});
     int status = 0;
-    while (waitpid(c, &status, 0) < 0 && errno == EINTR) {
+    int forwarded = 0;
+    for (;;) {  // polled: a signal between a check and a blocking wait would never be forwarded
+      if (g_signal != 0 && forwarded != g_signal) {  // forward each new signal once
+        forwarded = g_signal;
+        std::fprintf(stderr, "gtos run: %s: forwarding it to the coordinator\n", strsignal(forwarded));
+        kill(c, forwarded);
+      }
+      const pid_t r = waitpid(c, &status, WNOHANG);
+      if (r == c || (r < 0 && errno != EINTR)) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
+    if (g_signal != 0) return stopped_by_signal();
     StopAll(helpers);
     const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     std::fprintf(stderr, "gtos run: coordinator exited with %d; workers and trainer stopped\n", rc);
@@ -145,6 +198,8 @@ std::function<int()> RegisterRun(CLI::App* app) {
       ->check(CLI::Range(1, 64));
   app->add_option("--deploy-dir", a->deploy, "Shipped tracks, presets and DDS configs")->capture_default_str();
   app->add_flag("--quiet", a->quiet, "No progress output from the coordinator");
+  app->add_flag("--join", a->join, "Join a cluster: the workers and trainer started here serve every run on the bus "
+                "(default: only this run, so that two gtos run on one machine never share workers)");
   return [a] { return RunPipeline(*a); };
 }
 

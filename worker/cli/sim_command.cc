@@ -9,7 +9,9 @@
 #include "common/core/error.h"
 #include "common/raceline/min_curvature.h"
 #include "common/viz/map_canvas.h"
+#include "common/core/cli_checks.h"
 #include "worker/cli/commands.h"
+#include "worker/cli/outputs.h"
 #if GTOS_HAVE_RL
 #include "worker/cli/sim_policy.h"
 #endif
@@ -78,6 +80,15 @@ int RunSimAgent(const SimArgs& a) {
 }
 
 int RunSim(const SimArgs& a) {
+  std::vector<std::filesystem::path> inputs = TrackInputs(a.track);
+  for (const std::string& f : {a.agent, a.policy, a.vehicle, a.raceline}) {
+    if (!f.empty()) inputs.emplace_back(f);
+  }
+  CheckOutputs({{"--render", a.render}}, inputs);
+  if (a.pursuit.lookahead_min > a.pursuit.lookahead_max) {
+    throw Error("sim: --lookahead-min " + std::to_string(a.pursuit.lookahead_min) + " exceeds --lookahead-max " +
+                std::to_string(a.pursuit.lookahead_max) + " (give min <= max)");
+  }
   if (!a.policy.empty()) {
 #if !GTOS_HAVE_RL
     throw Error("sim: --policy needs a build with the rl area (it is in GTOS_SKIP_AREAS)");
@@ -194,16 +205,23 @@ std::function<int()> RegisterSim(CLI::App* app) {
                   "of the track's shipped one; Frenet progress and laps follow it too");
   app->add_flag("--optimize-raceline", a->optimize_raceline, "Drive GTOS's minimum-curvature race line, "
                 "optimized at start (see `gtos raceline`)");
-  app->add_option("--start-s", a->start_s, "Start at this arc length (m) of the race line")->capture_default_str();
-  app->add_option("--start-d", a->start_d, "Start this far (m) to the left (+) or right (-) of the race line")->capture_default_str();
-  app->add_option("--time-limit", a->time_limit, "Simulated-time limit in s (0: laps * length / 2 m/s + 10 s)")->capture_default_str();
-  app->add_option("--speed-scale", a->speed_scale, "Scale of the race line's speed profile")->check(CLI::Range(0.05, 2.0))->capture_default_str();
+  // Every number is checked finite and in range: CLI11's Range lets NaN through (cli_checks.h).
+  app->add_option("--start-s", a->start_s, "Start at this arc length (m) of the race line")
+      ->check(cli::FiniteRange(-1e6, 1e6))->capture_default_str();
+  app->add_option("--start-d", a->start_d, "Start this far (m) to the left (+) or right (-) of the race line")
+      ->check(cli::FiniteRange(-100.0, 100.0))->capture_default_str();
+  app->add_option("--time-limit", a->time_limit, "Simulated-time limit in s (0: laps * length / 2 m/s + 10 s)")
+      ->check(cli::FiniteRange(0.0, 1e6))->capture_default_str();
+  app->add_option("--speed-scale", a->speed_scale, "Scale of the race line's speed profile")->check(cli::FiniteRange(0.05, 2.0))->capture_default_str();
   app->add_option("--min-clearance", a->min_clearance, "Move the followed line this far (m) from wall "
                   "cells where it passes closer (the shipped lines touch walls); 0: follow it as is")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  app->add_option("--lookahead-min", a->pursuit.lookahead_min, "Pure pursuit: lookahead at standstill (m)")->capture_default_str();
-  app->add_option("--lookahead-gain", a->pursuit.lookahead_gain, "Pure pursuit: lookahead growth with speed (s)")->capture_default_str();
-  app->add_option("--lookahead-max", a->pursuit.lookahead_max, "Pure pursuit: largest lookahead (m)")->capture_default_str();
+      ->check(cli::FiniteRange(0.0, 1.0))->capture_default_str();
+  app->add_option("--lookahead-min", a->pursuit.lookahead_min, "Pure pursuit: lookahead at standstill (m)")
+      ->check(cli::FiniteRange(0.01, 100.0))->capture_default_str();
+  app->add_option("--lookahead-gain", a->pursuit.lookahead_gain, "Pure pursuit: lookahead growth with speed (s)")
+      ->check(cli::FiniteRange(0.0, 100.0))->capture_default_str();
+  app->add_option("--lookahead-max", a->pursuit.lookahead_max, "Pure pursuit: largest lookahead (m)")
+      ->check(cli::FiniteRange(0.01, 100.0))->capture_default_str();
   app->add_flag("--geometric-pursuit", a->geometric_pursuit, "Pure pursuit: the classic kinematic law (rear "
                 "axle, body heading, steer = atan(L kappa)) instead of the default vehicle-model form, which "
                 "compensates the steering delay, the rear axle's slip and the understeer of the simulated car");

@@ -1,0 +1,8 @@
+# The tiny pipeline of the golden-hash test (tests/golden/pipeline_hashes.sh): the config of
+# tests/dds/pipeline_test.sh, every stage in a few seconds. Its outputs' SHA-256s are
+# tests/data/pipeline_hashes.txt.
+run: {seed: 5, track: Spielberg}
+synthesize: {generations: 2, population: 8, scenarios: 3, segment_s: 3.0, dpp_size: 2}
+enumerate: {segments: 3, horizon_s: 4.5, lidar_hz: 10.0}
+train: {epochs: 20, hidden: [64]}
+race: {lines: 1}
