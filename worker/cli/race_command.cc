@@ -14,7 +14,9 @@
 #include "common/raceline/velocity_profile.h"
 #include "common/planner/rollout.h"
 #include "common/viz/map_canvas.h"
+#include "common/core/cli_checks.h"
 #include "worker/cli/commands.h"
+#include "worker/cli/outputs.h"
 #include "worker/cli/race_video.h"
 #include "worker/cli/racer_race.h"
 
@@ -57,6 +59,13 @@ nlohmann::json CarJson(const CarOutcome& c) {
 }
 
 int RunRace(const RaceArgs& a) {
+  {
+    std::vector<std::filesystem::path> inputs = TrackInputs(a.track);
+    for (const std::string& f : {a.ego, a.opp, a.racer.ego_racer, a.racer.opp_racer}) {
+      if (!f.empty()) inputs.emplace_back(f);
+    }
+    CheckOutputs({{"--render", a.render}, {"--video", a.video}}, inputs);
+  }
   if (!a.racer.ego_racer.empty() || !a.racer.pull.empty()) {
     if (!a.ego.empty()) throw Error("race: give --ego AGENT.yaml or --ego-racer/--pull, not both");
     RacerRaceArgs r = a.racer;
@@ -142,6 +151,7 @@ int RunRace(const RaceArgs& a) {
     observer = [&](const World& w, const RaceSnapshot& s, const PlannerScratch& sc) { video->Frame(w, s, sc); };
   }
   const RolloutResult r = race.Run(start, agents, cfg, observer);
+  if (video) video->Finish();  // renamed into place only now: a failed race leaves no video
   if (!a.render.empty()) {
     MapCanvas canvas(track);
     canvas.DrawPolyline(line.line.x(), line.line.y(), {170, 170, 255}, 1, true);
@@ -200,28 +210,32 @@ std::function<int()> RegisterRace(CLI::App* app) {
       ->capture_default_str();
   app->add_option("--opp-start", a->racer.opp_start, "--opp-racer: its start Pareto point (index)")->capture_default_str();
   app->add_option("--lateral", a->racer.lateral_m, "Racer: each car this far left/right of the planner line at the start (m)")
-      ->capture_default_str()->check(CLI::Range(0.0, 3.0));
+      ->capture_default_str()->check(cli::FiniteRange(0.0, 3.0));
   app->add_option("--opp", a->opp, "Agent YAML of the opponent (with --opp-planner lattice)");
   app->add_option("--opp-planner", a->opp_planner, "The opponent's planner: lattice (an agent YAML, --opp), "
                   "frenet (the Frenet-frame sampling planner on the planner line, which sees the ego) or pursuit "
                   "(pure pursuit on the demo's line, blind to the ego: the race stage's unseen opponent)")
       ->check(CLI::IsMember({"lattice", "frenet", "pursuit"}))->capture_default_str();
   app->add_option("--opp-speed-scale", a->opp_speed_scale, "frenet / pursuit opponent: scale of its line's speed profile")
-      ->check(CLI::Range(0.1, 1.5))->capture_default_str();
-  app->add_option("--duration", a->duration, "Race length (s)")->capture_default_str();
+      ->check(cli::FiniteRange(0.1, 1.5))->capture_default_str();
+  app->add_option("--duration", a->duration, "Race length (s)")->check(cli::FiniteRange(0.01, 3600.0))->capture_default_str();
   app->add_flag("--json", a->json, "Print one JSON object: per car progress_m, collision, f_agg, f_res; overtakes");
   app->add_option("--render", a->render, "PNG of both paths on the map");
   app->add_option("--video", a->video, "MJPG AVI of the race (map, cars, chosen paths, candidates faint)");
   app->add_option("--side-by-side", a->side_by_side, "Start both cars on the start line --ego-s, this far "
-                  "apart (m, centre to centre) around the middle of the corridor (--ego-d/--opp-s/--opp-d ignored)");
+                  "apart (m, centre to centre) around the middle of the corridor (--ego-d/--opp-s/--opp-d ignored)")
+      ->check(cli::FiniteRange(0.0, 10.0));
   app->add_flag("--ego-right", a->ego_right, "Side by side: the ego on the right (default: on the left)");
-  app->add_option("--ego-s", a->ego_s, "Ego start: arc length on the planner line (m)")->capture_default_str();
-  app->add_option("--opp-s", a->opp_s, "Opponent start: arc length (m)")->capture_default_str();
-  app->add_option("--ego-d", a->ego_d, "Ego start: lateral offset, + left (m)")->capture_default_str();
-  app->add_option("--opp-d", a->opp_d, "Opponent start: lateral offset (m)")->capture_default_str();
-  app->add_option("--v0", a->v0, "Start speed of both cars (m/s)")->capture_default_str();
-  app->add_option("--lidar-hz", a->lidar_hz, "LiDAR rate for f_res (Hz; <= 0: every step)")->capture_default_str();
-  app->add_option("--tau-max", a->tau_max, "Cap of the time to collision in f_res (s)")->capture_default_str();
+  app->add_option("--ego-s", a->ego_s, "Ego start: arc length on the planner line (m)")
+      ->check(cli::FiniteRange(-1e6, 1e6))->capture_default_str();
+  app->add_option("--opp-s", a->opp_s, "Opponent start: arc length (m)")->check(cli::FiniteRange(-1e6, 1e6))->capture_default_str();
+  app->add_option("--ego-d", a->ego_d, "Ego start: lateral offset, + left (m)")->check(cli::FiniteRange(-100.0, 100.0))->capture_default_str();
+  app->add_option("--opp-d", a->opp_d, "Opponent start: lateral offset (m)")->check(cli::FiniteRange(-100.0, 100.0))->capture_default_str();
+  app->add_option("--v0", a->v0, "Start speed of both cars (m/s)")->check(cli::FiniteRange(0.0, 20.0))->capture_default_str();
+  app->add_option("--lidar-hz", a->lidar_hz, "LiDAR rate for f_res (Hz; <= 0: every step)")
+      ->check(cli::FiniteRange(-1.0, 1000.0))->capture_default_str();
+  app->add_option("--tau-max", a->tau_max, "Cap of the time to collision in f_res (s)")
+      ->check(cli::FiniteRange(0.01, 1000.0))->capture_default_str();
   app->add_option("--seed", a->seed, "Seed of the LiDAR noise")->capture_default_str();
   return [a] { return RunRace(*a); };
 }

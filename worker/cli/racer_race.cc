@@ -147,6 +147,7 @@ int RunRacerRace(const RacerRaceArgs& a) {
     objective::OnlineRacer replay(&again, ego.policy(), cfg);
     const objective::OnlineRaceResult r2 = replay.Run(again.Start(starts, a.seed), v0_ego, opp, observer);
     if (r2.segment_gap != r.segment_gap) throw Error("race: the replay for the video differs from the race (a bug)");
+    video.Finish();  // renamed into place only now: a failed race leaves no video
   }
   if (!a.render.empty()) {
     MapCanvas canvas(track);
