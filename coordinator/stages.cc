@@ -12,6 +12,7 @@
 #include "common/report/tables.h"
 #include "coordinator/enumerate.h"
 #include "coordinator/race_stage.h"
+#include "coordinator/single_stage.h"
 #include "coordinator/synthesize.h"
 #include "coordinator/train_stage.h"
 
@@ -119,6 +120,29 @@ void Race(const StageContext& c) {
   std::fprintf(stderr, "report: %s/report.md and report.json (Table 2 laid out as the paper's)\n", c.run_dir.c_str());
 }
 
+void Single(const StageContext& c) {
+  VerifyPopulation(c);
+  SingleStageOptions o = WithTrack<SingleStageOptions>(c);
+  const nlohmann::json r = RunSingleStage(*c.config, o);
+  for (const nlohmann::json& row : r["rows"]) {
+    std::string cells;
+    for (const nlohmann::json& t : row["per_track"]) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s%s %d/%d", cells.empty() ? "" : ", ", t["track"].get<std::string>().c_str(),
+                    t["successes"].get<int>(), t["trials"].get<int>());
+      cells += buf;
+      if (t["time_mean_s"].is_number()) {
+        std::snprintf(buf, sizeof buf, " in %.1f s", t["time_mean_s"].get<double>());
+        cells += buf;
+      }
+    }
+    std::fprintf(stderr, "single %s: %s\n", row["agent"].get<std::string>().c_str(), cells.c_str());
+  }
+  report::WriteRunReport(c.run_dir);
+  std::fprintf(stderr, "single: %.1f s; Table 1 in %s/single/report.json and report.md\n", r["wall_s"].get<double>(),
+               c.run_dir.c_str());
+}
+
 }  // namespace
 
 const std::vector<Stage>& Stages() {
@@ -127,6 +151,7 @@ const std::vector<Stage>& Stages() {
       {"enumerate", "every game of every P_DPP1 x P_DPP2 pair, CFR, the regret dataset", Enumerate},
       {"train", "the regret MLP on the dataset (a gtos-trainer with --executor dds)", Train},
       {"race", "GT vs non-GT ego head-to-head, win rates and paired t-tests", Race},
+      {"single", "Table 1: each agent alone (lattice without CFR, PPO, Frenet), success rate and 2-lap time", Single},
   };
   return stages;
 }

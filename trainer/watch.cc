@@ -10,6 +10,7 @@
 #include "common/dds/model_topic.h"
 #include "common/dds/task_server.h"
 #include "common/regret/fit.h"
+#include "common/tasks/ppo_task.h"
 #include "common/tasks/train_task.h"
 
 namespace gtos::trainer {
@@ -53,6 +54,7 @@ int RunWatch(const WatchOptions& options) {
     }
   };
   tasks::RegisterTrainTask();
+  tasks::RegisterPpoTask();  // Table 1's PPO policies (issue 15)
   return dds::ServeTasks(o, dds::InstallStopSignals());
 }
 

@@ -81,12 +81,22 @@ void VisitRace(RaceSection& s, V& v) {
 }
 
 template <class V>
+void VisitSingle(SingleSection& s, V& v) {
+  v.Int("trials", &s.trials, 1, 100000);
+  v.Int("laps", &s.laps, 1, 16);
+  v.Int("egos", &s.egos, 0, 10000);
+  v.Int("ppo_steps", &s.ppo_steps, 7000, 100000000);
+  v.OptionalString("ppo_modes", &s.ppo_modes);
+}
+
+template <class V>
 void VisitSections(RunConfig& c, V& v) {
   v.Section("run", [&] { VisitRun(c.run, v); });
   v.Section("objective", [&] { VisitObjective(c.objective, v); });
   v.Section("synthesize", [&] { VisitSynthesize(c.synthesize, v); });
   v.Section("enumerate", [&] { VisitEnumerate(c.enumerate, v); });
   v.Section("race", [&] { VisitRace(c.race, v); });
+  v.Section("single", [&] { VisitSingle(c.single, v); });
 }
 
 std::string Num(double x) {
@@ -277,6 +287,7 @@ void CrossChecks(const RunConfig& c, const std::string& where) {
   }
   try {
     RaceOpponentKinds(c.race);
+    SinglePpoModes(c.single);
     RaceTracks(c);
   } catch (const Error& err) {
     throw Error(where + ": " + err.what());
@@ -355,6 +366,28 @@ std::vector<std::string> RaceOpponentKinds(const RaceSection& race) {
   return out;
 }
 
+std::vector<std::string> SinglePpoModes(const SingleSection& single) {
+  std::vector<std::string> out;
+  std::string item;
+  for (std::size_t i = 0; i <= single.ppo_modes.size(); ++i) {
+    if (i == single.ppo_modes.size() || single.ppo_modes[i] == ',') {
+      if (!item.empty()) {
+        if (item != "discrete" && item != "continuous") {
+          throw Error("single.ppo_modes = \"" + single.ppo_modes + "\": '" + item + "' (known: discrete, continuous)");
+        }
+        for (const std::string& m : out) {
+          if (m == item) throw Error("single.ppo_modes = \"" + single.ppo_modes + "\": '" + item + "' is listed twice");
+        }
+        out.push_back(item);
+      }
+      item.clear();
+    } else if (single.ppo_modes[i] != ' ') {
+      item += single.ppo_modes[i];
+    }
+  }
+  return out;
+}
+
 std::vector<std::string> RaceTracks(const RunConfig& config) {
   if (config.race.tracks.empty()) return {config.run.track};
   std::vector<std::string> out;
@@ -391,7 +424,7 @@ RunConfig ParseConfig(const std::string& yaml_text, const std::string& where) {
   // Strict YAML (common/core/strict_yaml.h): one document, unique plain keys, bounded size.
   r.root.reset(yaml::Parse(yaml_text, where).root);
   if (r.root.IsNull()) r.root.reset(YAML::Node(YAML::NodeType::Map));
-  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, objective, synthesize, enumerate, train, race)");
+  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, objective, synthesize, enumerate, train, race, single)");
   RunConfig c;
   VisitSections(c, r);
   r.known_sections.emplace_back("train");

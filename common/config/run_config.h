@@ -131,12 +131,27 @@ struct RaceSection {
   bool operator==(const RaceSection&) const = default;
 };
 
+// Table 1 (the single-agent comparison, issue 15; `--stages single`): every agent drives `laps`
+// laps alone from `trials` slightly different starts on every track of race.tracks. The agents:
+// the lattice planner at each ego of the fresh subset (P_DPP3, else P_DPP1; the first `egos`,
+// 0: all) without CFR, PPO in each mode of ppo_modes trained on run.track for ppo_steps steps
+// (the paper: 1 M), and the Frenet-frame planner (the unseen opponent's) for reference.
+struct SingleSection {
+  int trials = 20;
+  int laps = 2;
+  int egos = 0;
+  int ppo_steps = 1000000;
+  std::string ppo_modes = "discrete,continuous";
+  bool operator==(const SingleSection&) const = default;
+};
+
 struct RunConfig {
   RunSection run;
   ObjectiveSection objective;
   SynthesizeSection synthesize;
   EnumerateSection enumerate;
   RaceSection race;
+  SingleSection single;
   // The train stage: the `train:` section (train_config.h), written back in its canonical form.
   TrainConfig train;
 
@@ -167,6 +182,8 @@ MemoryEstimate EstimateMemory(const RunConfig& config);
 std::vector<std::string> RaceOpponentKinds(const RaceSection& race);
 // The tracks of race.tracks in order (run.track when empty); throws for a repeated one.
 std::vector<std::string> RaceTracks(const RunConfig& config);
+// The PPO modes of single.ppo_modes in order ("discrete", "continuous"); throws for another.
+std::vector<std::string> SinglePpoModes(const SingleSection& single);
 // Decisions per race (race.decisions, or enumerate.segments when 0).
 int RaceDecisions(const RunConfig& config);
 

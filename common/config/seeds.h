@@ -14,6 +14,7 @@ enum class StageStream : std::uint64_t {
   kSynthesize = 5,  // scenarios, optimizer, DPP subsets
   kEnumerate = 6,   // the trees' starts
   kRace = 8,        // start lines, random opponents, race seeds
+  kSingle = 9,      // Table 1: trial starts, PPO seeds
 };
 
 inline std::uint64_t StageSeed(std::uint64_t run_seed, StageStream stream) {

@@ -1,4 +1,5 @@
 #include "common/tasks/register.h"
+#include "common/tasks/ppo_task.h"
 #include "common/tasks/train_task.h"
 
 namespace gtos::tasks {
@@ -6,6 +7,7 @@ namespace gtos::tasks {
 void RegisterAllTasks() {
   RegisterWorkerTasks();
   RegisterTrainTask();
+  RegisterPpoTask();
 }
 
 }  // namespace gtos::tasks

@@ -51,3 +51,9 @@ race:                   # Table 2: 20 x 20 pairings x 2 start sides x 5 start li
   opponents: non_gt,random,unseen
   unseen: frenet
   tracks: [Spielberg, Oschersleben]
+single:                 # Table 1: each agent alone from the same starts, on every map of race.tracks
+  trials: 20            # per agent and map (the paper's)
+  laps: 2
+  egos: 0               # lattice rows: every ego of the fresh subset (0: all), pooled
+  ppo_steps: 1000000    # PPO on run.track at the paper's settings (about 1 min per mode here)
+  ppo_modes: discrete,continuous

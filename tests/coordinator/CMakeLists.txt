@@ -5,7 +5,8 @@ if(TARGET gtos_coordinator_lib)
     enumerate_test.cc
     race_stage_test.cc
     run_dir_test.cc
+    single_stage_test.cc
     synthesize_test.cc
-    LIBS gtos_coordinator_lib gtos_io gtos_viz gtos_opt gtos_game opencv_core opencv_imgcodecs)
+    LIBS gtos_coordinator_lib gtos_rl gtos_io gtos_viz gtos_opt gtos_game opencv_core opencv_imgcodecs)
   target_compile_options(coordinator_test PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 endif()
