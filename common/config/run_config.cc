@@ -339,9 +339,13 @@ MemoryEstimate EstimateMemory(const RunConfig& c) {
   m.train = 3.0 * dataset + EstimateModelBytes(c.train, 9 * e.segments + 4);
   std::size_t kinds = 1;
   for (char ch : c.race.opponents) kinds += ch == ',' ? 1 : 0;
-  const double pairings = c.race.max_pairings > 0 ? std::min<double>(c.race.max_pairings, pairs * static_cast<double>(kinds))
-                                                  : pairs * static_cast<double>(kinds);
-  m.race = 4096.0 * pairings * c.race.sides * c.race.lines;
+  // The races' egos x opponents: the fresh evaluation subsets when drawn, else the trees' pairs.
+  const double race_pairs = s.eval_dpp_size > 0 ? static_cast<double>(s.eval_dpp_size) * s.eval_dpp_size : pairs;
+  const double pairings = c.race.max_pairings > 0 ? std::min<double>(c.race.max_pairings, race_pairs * static_cast<double>(kinds))
+                                                  : race_pairs * static_cast<double>(kinds);
+  double maps = 1.0;
+  for (char ch : c.race.tracks) maps += ch == ',' ? 1.0 : 0.0;
+  m.race = 4096.0 * pairings * c.race.sides * c.race.lines * maps;
   return m;
 }
 

@@ -172,7 +172,8 @@ struct RunConfig {
 //               + the dataset: trees x 8 (16^(m-1) - 1) / 15 rows x 300 B;
 //               trees = dpp_size^2 (or max_pairs), m = enumerate.segments
 //   train       the dataset x 3 + EstimateModelBytes(train, 9m + 4)
-//   race        starts x 4 KiB; starts = dpp_size^2 x kinds (or max_pairings) x sides x lines
+//   race        starts x 4 KiB; starts = eval_dpp_size^2 (dpp_size^2 when 0) x kinds (or max_pairings)
+//               x sides x lines x maps
 struct MemoryEstimate {
   double synthesize = 0, enumerate = 0, train = 0, race = 0;
 };

@@ -114,6 +114,8 @@ std::vector<std::pair<std::string, YAML::Node>> Entries(const YAML::Node& map, c
 }
 
 double Number(const YAML::Node& v, const std::string& key) {
+  // A missing key of a non-const node is an invalid node (yaml-cpp throws on any query but this).
+  if (!v.IsDefined()) throw Error(key + ": expected a number, got nothing");
   double x = 0.0;
   if (!v.IsScalar() || !ParseDouble(v.Scalar(), &x)) throw Error(key + ": expected a number, got " + Got(v));
   if (!std::isfinite(x)) throw Error(key + ": expected a finite number, got " + Got(v));
@@ -121,6 +123,8 @@ double Number(const YAML::Node& v, const std::string& key) {
 }
 
 int Integer(const YAML::Node& v, const std::string& key) {
+  // A missing key of a non-const node is an invalid node (yaml-cpp throws on any query but this).
+  if (!v.IsDefined()) throw Error(key + ": expected an integer, got nothing");
   if (!v.IsScalar()) throw Error(key + ": expected an integer, got " + Got(v));
   const std::string& t = v.Scalar();
   std::size_t i = (!t.empty() && (t[0] == '-' || t[0] == '+')) ? 1 : 0;
@@ -132,6 +136,8 @@ int Integer(const YAML::Node& v, const std::string& key) {
 }
 
 std::uint64_t Unsigned63(const YAML::Node& v, const std::string& key) {
+  // A missing key of a non-const node is an invalid node (yaml-cpp throws on any query but this).
+  if (!v.IsDefined()) throw Error(key + ": expected an integer, got nothing");
   const std::string t = v.IsScalar() ? v.Scalar() : std::string();
   bool ok = v.IsScalar() && !t.empty() && t.size() <= 19;
   for (char ch : t) ok = ok && ch >= '0' && ch <= '9';
@@ -142,6 +148,8 @@ std::uint64_t Unsigned63(const YAML::Node& v, const std::string& key) {
 }
 
 bool Boolean(const YAML::Node& v, const std::string& key) {
+  // A missing key of a non-const node is an invalid node (yaml-cpp throws on any query but this).
+  if (!v.IsDefined()) throw Error(key + ": expected true or false, got nothing");
   if (v.IsScalar()) {
     try {
       return v.as<bool>();
@@ -152,11 +160,15 @@ bool Boolean(const YAML::Node& v, const std::string& key) {
 }
 
 std::string String(const YAML::Node& v, const std::string& key) {
+  // A missing key of a non-const node is an invalid node (yaml-cpp throws on any query but this).
+  if (!v.IsDefined()) throw Error(key + ": expected a string, got nothing");
   if (!v.IsScalar()) throw Error(key + ": expected a scalar value, got " + Got(v));
   return v.Scalar();
 }
 
 std::vector<int> IntegerList(const YAML::Node& v, const std::string& key) {
+  // A missing key of a non-const node is an invalid node (yaml-cpp throws on any query but this).
+  if (!v.IsDefined()) throw Error(key + ": expected a list of integers, got nothing");
   if (!v.IsSequence()) throw Error(key + ": expected a list of integers, e.g. [2048], got " + Got(v));
   std::vector<int> out;
   for (const YAML::Node& e : v) out.push_back(Integer(e, key));
@@ -164,6 +176,8 @@ std::vector<int> IntegerList(const YAML::Node& v, const std::string& key) {
 }
 
 std::vector<double> NumberList(const YAML::Node& v, const std::string& key) {
+  // A missing key of a non-const node is an invalid node (yaml-cpp throws on any query but this).
+  if (!v.IsDefined()) throw Error(key + ": expected a list of numbers, got nothing");
   if (!v.IsSequence()) throw Error(key + ": expected a list of numbers, got " + Got(v));
   std::vector<double> out;
   for (const YAML::Node& e : v) out.push_back(Number(e, key));

@@ -14,6 +14,7 @@ here=$(cd "$(dirname "$0")/../.." && pwd)
 out=$1 name=$2
 shift 2
 stages=synthesize,enumerate,train,race
+bin=${GTOS_BIN:-$here/build/bin}   # the programs (a copy of build/bin lets a rebuild go on meanwhile)
 mkdir -p "$out"
 cfg="$out/$name.yaml"
 cp "$here/deploy/presets/quick.yaml" "$cfg"
@@ -27,7 +28,7 @@ while [[ $# -gt 0 ]]; do
   sed -i "${line}s|^\(  $k:\)[^#]*|\1 $value  |" "$cfg"
   shift
 done
-"$here/build/bin/gtos-coordinator" run --config "$cfg" --run-dir "$out/$name" --stages "$stages" --executor local \
+"$bin/gtos-coordinator" run --config "$cfg" --run-dir "$out/$name" --stages "$stages" --executor local \
   --workers 2 --deploy-dir "$here/deploy" >"$out/$name.log" 2>&1
-"$here/build/bin/gtos" report "$out/$name" > "$out/$name.md"
+"$bin/gtos" report "$out/$name" > "$out/$name.md"
 echo "$name: done ($(grep -c . "$out/$name.md") lines of report in $out/$name.md)"

@@ -94,7 +94,7 @@ TEST(ConfigTest, SizesWhoseProductsExceedTheMemoryBudgetAreRefused) {
                      "the synthesize stage");
   ExpectOneLineError("synthesize: {dpp_size: 10000}\n", "synthesize.dpp_size (now 10000", "the enumerate stage");
   ExpectOneLineError("enumerate: {segments: 6}\n", "enumerate.segments (now 6)", "the enumerate stage");
-  ExpectOneLineError("race: {lines: 100000}\nsynthesize: {dpp_size: 100}\n", "race.lines x race.sides", "the race stage");
+  ExpectOneLineError("race: {lines: 100000}\nsynthesize: {eval_dpp_size: 100}\n", "race.lines x race.sides", "the race stage");
   ExpectOneLineError("train: {hidden: [65536, 65536, 65536]}\n", "train.hidden = [65536, 65536, 65536]", "to train");
   // The presets are far inside it, by the documented estimates.
   const auto presets = testing::TracksDir().parent_path() / "presets";

@@ -65,7 +65,7 @@ case ${1:-} in
     run "$bin" "$deploy" "$tmp/run"
     {
       echo "# SHA-256s of the outputs of tests/golden/tiny.yaml run in process (gtos-coordinator run --executor local),"
-      echo "# checked by ctest -R golden. Regenerate: bash tests/golden/pipeline_hashes.sh update build/bin deploy $want"
+      echo "# checked by ctest -R golden. Regenerate: ninja -C build update-pipeline-hashes"
       echo "# Recorded on $(uname -m) with $("$bin/gtos" --version 2>/dev/null | head -n1)."
       hashes "$tmp/run"
     } >"$want.tmp" && mv "$want.tmp" "$want"

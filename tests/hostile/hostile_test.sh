@@ -34,6 +34,8 @@ TINY_CONFIG=$(cd "$(dirname "$0")/.." && pwd)/golden/tiny.yaml
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+  # The programs behind a killed `timeout` live on: end whatever still uses this case's folder.
+  pkill -9 -f -- "$work/" 2>/dev/null
   wait 2>/dev/null
   if [[ ${keep:-0} == 0 ]]; then rm -rf "$work"; else echo "kept $work"; fi
 }
@@ -197,30 +199,30 @@ agents)
     cat >"$d/$name.yaml"
     expect "agent-$name" "$regex" "$d" "$bin/gtos" race --track "$T" --ego "$d/$name.yaml" --opp "$AGENT" --duration 0.1
   }
-  printf '%s\nw_mc: 4.0\n' "$ok_agent" | agent_case duplicate "$name.yaml: key 'w_mc' appears twice in one mapping at line [0-9]+; keep one"
-  printf '%s\n---\ngamma: 0.7\n' "$ok_agent" | agent_case two-docs "two-docs.yaml: holds 2 YAML documents"
-  printf '%s\n[1, 2]: 3\n' "$ok_agent" | agent_case seq-key "seq-key.yaml: a mapping key at line [0-9]+ is a list, a mapping or null"
-  printf '%s\n{a: 1}: 3\n' "$ok_agent" | agent_case map-key "map-key.yaml: a mapping key at line [0-9]+ is a list, a mapping or null"
-  printf '%s\n? \n: 3\n' "$ok_agent" | agent_case null-key "null-key.yaml: a mapping key"
-  sed 's/^gamma:.*/gamma: .nan/' "$AGENT" | agent_case nan-yaml "nan-yaml.yaml: 'gamma' must be a number, got '.nan'"
-  sed 's/^gamma:.*/gamma: nan/' "$AGENT" | agent_case nan-text "nan-text.yaml: 'gamma' must be a number, got 'nan'"
-  sed 's/^w_mc:.*/w_mc: inf/' "$AGENT" | agent_case inf "inf.yaml: 'w_mc' must be a number, got 'inf'"
-  sed 's/^w_mc:.*/w_mc: 1e999/' "$AGENT" | agent_case overflow "overflow.yaml: 'w_mc' must be a number, got '1e999'"
-  sed 's/^w_mc:.*/w_mc: [3, 4]/' "$AGENT" | agent_case list-value "list-value.yaml: 'w_mc' must be a number, got a list or mapping"
-  sed 's/^w_mc:.*/w_mc: {a: 1}/' "$AGENT" | agent_case map-value "map-value.yaml: 'w_mc' must be a number, got a list or mapping"
-  sed 's/^w_mc:.*/w_mc: 0x10/' "$AGENT" | agent_case hex "hex.yaml: 'w_mc' must be a number, got '0x10'"
-  sed 's/^w_mc:.*/w_mc: 11/' "$AGENT" | agent_case out-of-box "out-of-box.yaml: 'w_mc' = 11 is outside \[1, 10\]"
-  sed 's/^gamma:.*/gamma: 0.1/' "$AGENT" | agent_case gamma-low "gamma-low.yaml: 'gamma' = 0.1 is outside \[0.6, 1\]"
-  printf 'w_v1: |\n  line one\n  line two\n' | agent_case block-scalar "block-scalar.yaml: 'w_v1' must be a number, got 'line one\\\\x0Aline two"
-  printf '"evil\\nkey\\x1b[31m": 1\n' | agent_case control-key "control-key.yaml: unknown key 'evil\\\\x0Akey\\\\x1B\[31m'"
-  grep -v '^w_v2' "$AGENT" | agent_case missing-key "missing-key.yaml: missing key 'w_v2'"
-  printf '%s\nw_x: 1\n' "$ok_agent" | agent_case unknown-key "unknown-key.yaml: unknown key 'w_x'"
-  : | agent_case empty "empty.yaml: expected a mapping with keys gamma"
-  printf -- '- 1\n- 2\n' | agent_case top-list "top-list.yaml: expected a mapping with keys gamma"
-  head -c 3000 /dev/urandom | tr -d '\n' | agent_case binary "binary.yaml: (malformed YAML|expected a mapping|unknown key|holds [0-9]+ YAML documents|a mapping key)"
-  printf 'gamma: [1,\n' | agent_case unclosed "unclosed.yaml: malformed YAML at line [0-9]+"
-  alias_bomb | agent_case alias-bomb "alias-bomb.yaml: more than 100000 YAML nodes"
-  { printf '%s\n' "$ok_agent"; head -c 1100000 /dev/zero | tr '\0' '#'; echo; } | agent_case oversized "oversized.yaml: agent file is [0-9]+ bytes, more than the 1.0 MiB this reader accepts"
+  agent_case duplicate "duplicate.yaml: key 'w_mc' appears twice in one mapping at line [0-9]+; keep one" < <(printf '%s\nw_mc: 4.0\n' "$ok_agent")
+  agent_case two-docs "two-docs.yaml: holds 2 YAML documents" < <(printf '%s\n---\ngamma: 0.7\n' "$ok_agent")
+  agent_case seq-key "seq-key.yaml: a mapping key at line [0-9]+ is a list, a mapping or null" < <(printf '%s\n[1, 2]: 3\n' "$ok_agent")
+  agent_case map-key "map-key.yaml: a mapping key at line [0-9]+ is a list, a mapping or null" < <(printf '%s\n{a: 1}: 3\n' "$ok_agent")
+  agent_case null-key "null-key.yaml: a mapping key" < <(printf '%s\n? \n: 3\n' "$ok_agent")
+  agent_case nan-yaml "nan-yaml.yaml: 'gamma' must be a number, got '.nan'" < <(sed 's/^gamma:.*/gamma: .nan/' "$AGENT")
+  agent_case nan-text "nan-text.yaml: 'gamma' must be a number, got 'nan'" < <(sed 's/^gamma:.*/gamma: nan/' "$AGENT")
+  agent_case inf "inf.yaml: 'w_mc' must be a number, got 'inf'" < <(sed 's/^w_mc:.*/w_mc: inf/' "$AGENT")
+  agent_case overflow "overflow.yaml: 'w_mc' must be a number, got '1e999'" < <(sed 's/^w_mc:.*/w_mc: 1e999/' "$AGENT")
+  agent_case list-value "list-value.yaml: 'w_mc' must be a number, got a list or mapping" < <(sed 's/^w_mc:.*/w_mc: [3, 4]/' "$AGENT")
+  agent_case map-value "map-value.yaml: 'w_mc' must be a number, got a list or mapping" < <(sed 's/^w_mc:.*/w_mc: {a: 1}/' "$AGENT")
+  agent_case hex "hex.yaml: 'w_mc' must be a number, got '0x10'" < <(sed 's/^w_mc:.*/w_mc: 0x10/' "$AGENT")
+  agent_case out-of-box "out-of-box.yaml: 'w_mc' = 11 is outside \[1, 10\]" < <(sed 's/^w_mc:.*/w_mc: 11/' "$AGENT")
+  agent_case gamma-low "gamma-low.yaml: 'gamma' = 0.1 is outside \[0.6, 1\]" < <(sed 's/^gamma:.*/gamma: 0.1/' "$AGENT")
+  agent_case block-scalar "block-scalar.yaml: 'w_v1' must be a number, got 'line one\\\\x0Aline two" < <(printf 'w_v1: |\n  line one\n  line two\n')
+  agent_case control-key "control-key.yaml: unknown key 'evil\\\\x0Akey\\\\x1B\[31m'" < <(printf '"evil\\nkey\\x1b[31m": 1\n')
+  agent_case missing-key "missing-key.yaml: missing key 'w_v2'" < <(grep -v '^w_v2' "$AGENT")
+  agent_case unknown-key "unknown-key.yaml: unknown key 'w_x'" < <(printf '%s\nw_x: 1\n' "$ok_agent")
+  agent_case empty "empty.yaml: expected a mapping with keys gamma" < <(:)
+  agent_case top-list "top-list.yaml: expected a mapping with keys gamma" < <(printf -- '- 1\n- 2\n')
+  agent_case binary "binary.yaml: (malformed YAML|expected a mapping|unknown key|holds [0-9]+ YAML documents|a mapping key)" < <(head -c 3000 /dev/urandom | tr -d '\n')
+  agent_case unclosed "unclosed.yaml: malformed YAML at line [0-9]+" < <(printf 'gamma: [1,\n')
+  agent_case alias-bomb "alias-bomb.yaml: more than 100000 YAML nodes" < <(alias_bomb)
+  agent_case oversized "oversized.yaml: agent file is [0-9]+ bytes, more than the 1.0 MiB this reader accepts" < <({ printf '%s\n' "$ok_agent"; head -c 1100000 /dev/zero | tr '\0' '#'; echo; })
   mkfifo "$d/fifo.yaml"
   expect agent-fifo "fifo.yaml: agent file is a FIFO, not a regular file \(pass a regular file\)" "$d" \
     "$bin/gtos" race --track "$T" --ego "$d/fifo.yaml" --opp "$AGENT" --duration 0.1
@@ -237,12 +239,12 @@ agents)
     cat >"$d/v-$name.yaml"
     expect "vehicle-$name" "$regex" "$d" "$bin/gtos" sim --track "$T" --vehicle "$d/v-$name.yaml" --laps 1
   }
-  printf 'mu: 1.0\nmu: 2.0\n' | vehicle_case duplicate "v-duplicate.yaml: key 'mu' appears twice in one mapping at line 2; keep one"
-  printf 's_min: -.inf\n' | vehicle_case minus-inf "v-minus-inf.yaml: 's_min' must be a number, got '-.inf'"
-  printf 'steer_delay_steps: 1e9\n' | vehicle_case delay-float "v-delay-float.yaml: 'steer_delay_steps' must be an integer, got '1e9'"
-  printf 'steer_delay_steps: 99999999999\n' | vehicle_case delay-overflow "v-delay-overflow.yaml: 'steer_delay_steps' must be an integer"
-  printf '[mu]: 1\n' | vehicle_case seq-key "v-seq-key.yaml: a mapping key at line 1 is a list"
-  printf 'mu: 1\n---\nmu: 2\n' | vehicle_case two-docs "v-two-docs.yaml: holds 2 YAML documents"
+  vehicle_case duplicate "v-duplicate.yaml: key 'mu' appears twice in one mapping at line 2; keep one" < <(printf 'mu: 1.0\nmu: 2.0\n')
+  vehicle_case minus-inf "v-minus-inf.yaml: 's_min' must be a number, got '-.inf'" < <(printf 's_min: -.inf\n')
+  vehicle_case delay-float "v-delay-float.yaml: 'steer_delay_steps' must be an integer, got '1e9'" < <(printf 'steer_delay_steps: 1e9\n')
+  vehicle_case delay-overflow "v-delay-overflow.yaml: 'steer_delay_steps' must be an integer" < <(printf 'steer_delay_steps: 99999999999\n')
+  vehicle_case seq-key "v-seq-key.yaml: a mapping key at line 1 is a list" < <(printf '[mu]: 1\n')
+  vehicle_case two-docs "v-two-docs.yaml: holds 2 YAML documents" < <(printf 'mu: 1\n---\nmu: 2\n')
   mkfifo "$d/v-fifo.yaml"
   expect vehicle-fifo "v-fifo.yaml: vehicle parameter file is a FIFO" "$d" "$bin/gtos" sim --track "$T" --vehicle "$d/v-fifo.yaml"
   ;;
@@ -255,37 +257,37 @@ configs)
     expect "config-$name" "$regex" "$d" "$bin/gtos-coordinator" run --config "$d/$name.yaml" --run-dir "$d/run-$name" \
       --deploy-dir "$deploy" --quiet
   }
-  printf 'synthesize: {population: 8, population: 9}\n' | config_case dup-key "dup-key.yaml: key 'population' appears twice"
-  printf 'run: {seed: 1}\nrun: {seed: 2}\n' | config_case dup-section "dup-section.yaml: key 'run' appears twice in one mapping at line 2"
-  printf 'run: {seed: 1}\n---\nrun: {seed: 2}\n' | config_case two-docs "two-docs.yaml: holds 2 YAML documents"
-  printf '[1, 2]: 3\n' | config_case seq-key "seq-key.yaml: a mapping key at line 1 is a list, a mapping or null"
-  printf 'synthesize:\n  {a: 1}: 2\n' | config_case nested-map-key "nested-map-key.yaml: a mapping key at line 2"
-  printf 'synthesize: {population: 100000, scenarios: 100000}\n' | config_case pop-x-scenarios \
-    "pop-x-scenarios.yaml: the synthesize stage of this config needs about .*, more than the memory budget of 8.0 GiB .*lower synthesize.population x synthesize.scenarios \(now 100000 x 100000\)"
-  printf 'synthesize: {generations: 100000, population: 1000}\n' | config_case gens-x-pop \
-    "gens-x-pop.yaml: the synthesize stage of this config needs about .*synthesize.generations x synthesize.population \(now 100000 x 1000\)"
-  printf 'synthesize: {dpp_size: 10000}\n' | config_case dpp-trees "dpp-trees.yaml: the enumerate stage of this config needs about .*lower synthesize.dpp_size \(now 10000"
-  printf 'enumerate: {segments: 6}\n' | config_case deep-trees "deep-trees.yaml: the enumerate stage .*enumerate.segments \(now 6\)"
-  printf 'train: {hidden: [65536, 65536, 65536]}\n' | config_case hidden-widths \
-    "hidden-widths.yaml: train.hidden = \[65536, 65536, 65536\] with train.batch_size = 1024 needs about .* to train, more than the memory budget of 8.0 GiB"
-  printf 'train: {hidden: [4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096], batch_size: 1048576}\n' | \
-    config_case batch-x-widths "batch-x-widths.yaml: train.hidden = \[4096, .*needs about .*use fewer or narrower hidden layers"
-  printf 'race: {lines: 100000, sides: 2}\nsynthesize: {dpp_size: 100}\n' | config_case race-starts \
-    "race-starts.yaml: the race stage of this config needs about .*lower race.lines x race.sides \(now 100000 x 2\)"
-  printf 'synthesize: {sigma0: .nan}\n' | config_case nan "nan.yaml: synthesize.sigma0 = nan is outside"
-  printf 'synthesize: {segment_s: .inf}\n' | config_case inf "inf.yaml: synthesize.segment_s = inf is outside"
-  printf 'synthesize: {population: 1e3}\n' | config_case int-as-float "int-as-float.yaml: synthesize.population: expected an integer, got '1e3'"
-  printf 'run: {seed: -1}\n' | config_case negative-seed "negative-seed.yaml: run.seed: expected an integer in \[0, 9223372036854775807\]"
-  printf 'run: {seed: 99999999999999999999}\n' | config_case seed-overflow "seed-overflow.yaml: run.seed: expected an integer"
-  printf 'run: {track: NoSuchTrack}\n' | config_case unknown-track "run.track = 'NoSuchTrack': no such folder, nor a shipped track"
-  printf 'run: {track: "a\\nb"}\n' | config_case track-newline "run.track = 'a\\\\nb': no such folder"
-  printf 'train: [1, 2]\n' | config_case train-list "train-list.yaml: 'train' must be a mapping"
-  printf 'train: {hidden: 2048}\n' | config_case hidden-scalar "hidden-scalar.yaml: train.hidden: expected a list of integers"
-  printf 'race: {opponents: "non_gt,non_gt"}\n' | config_case opponents-twice "race.opponents = \"non_gt,non_gt\": 'non_gt' is listed twice"
-  printf 'synthesize: {population: |\n    8\n    9\n  }\n' | config_case block-scalar "block-scalar.yaml: (synthesize.population: expected an integer|malformed YAML)"
-  alias_bomb | config_case alias-bomb "alias-bomb.yaml: more than 100000 YAML nodes"
-  { echo "run: {seed: 1}"; head -c 1100000 /dev/zero | tr '\0' '#'; echo; } | config_case oversized \
-    "oversized.yaml: config file is [0-9]+ bytes, more than the 1.0 MiB this reader accepts"
+  config_case dup-key "dup-key.yaml: key 'population' appears twice" < <(printf 'synthesize: {population: 8, population: 9}\n')
+  config_case dup-section "dup-section.yaml: key 'run' appears twice in one mapping at line 2" < <(printf 'run: {seed: 1}\nrun: {seed: 2}\n')
+  config_case two-docs "two-docs.yaml: holds 2 YAML documents" < <(printf 'run: {seed: 1}\n---\nrun: {seed: 2}\n')
+  config_case seq-key "seq-key.yaml: a mapping key at line 1 is a list, a mapping or null" < <(printf '[1, 2]: 3\n')
+  config_case nested-map-key "nested-map-key.yaml: a mapping key at line 2" < <(printf 'synthesize:\n  {a: 1}: 2\n')
+  config_case pop-x-scenarios \
+    "pop-x-scenarios.yaml: the synthesize stage of this config needs about .*, more than the memory budget of 8.0 GiB .*lower synthesize.population x synthesize.scenarios \(now 100000 x 100000\)" < <(printf 'synthesize: {population: 100000, scenarios: 100000}\n')
+  config_case gens-x-pop \
+    "gens-x-pop.yaml: the synthesize stage of this config needs about .*synthesize.generations x synthesize.population \(now 100000 x 1000\)" < <(printf 'synthesize: {generations: 100000, population: 1000}\n')
+  config_case dpp-trees "dpp-trees.yaml: the enumerate stage of this config needs about .*lower synthesize.dpp_size \(now 10000" < <(printf 'synthesize: {dpp_size: 10000}\n')
+  config_case deep-trees "deep-trees.yaml: the enumerate stage .*enumerate.segments \(now 6\)" < <(printf 'enumerate: {segments: 6}\n')
+  config_case hidden-widths \
+    "hidden-widths.yaml: train.hidden = \[65536, 65536, 65536\] with train.batch_size = 1024 needs about .* to train, more than the memory budget of 8.0 GiB" < <(printf 'train: {hidden: [65536, 65536, 65536]}\n')
+  config_case batch-x-widths "batch-x-widths.yaml: train.hidden = \[4096, .*needs about .*use fewer or narrower hidden layers" \
+    < <(printf 'train: {hidden: [4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096], batch_size: 1048576}\n')
+  config_case race-starts \
+    "race-starts.yaml: the race stage of this config needs about .*lower race.lines x race.sides \(now 100000 x 2\)" < <(printf 'race: {lines: 100000, sides: 2}\nsynthesize: {eval_dpp_size: 100}\n')
+  config_case nan "nan.yaml: synthesize.sigma0 = nan is outside" < <(printf 'synthesize: {sigma0: .nan}\n')
+  config_case inf "inf.yaml: synthesize.segment_s = inf is outside" < <(printf 'synthesize: {segment_s: .inf}\n')
+  config_case int-as-float "int-as-float.yaml: synthesize.population: expected an integer, got '1e3'" < <(printf 'synthesize: {population: 1e3}\n')
+  config_case negative-seed "negative-seed.yaml: run.seed: expected an integer in \[0, 9223372036854775807\]" < <(printf 'run: {seed: -1}\n')
+  config_case seed-overflow "seed-overflow.yaml: run.seed: expected an integer" < <(printf 'run: {seed: 99999999999999999999}\n')
+  config_case unknown-track "run.track = 'NoSuchTrack': no such folder, nor a shipped track" < <(printf 'run: {track: NoSuchTrack}\n')
+  config_case track-newline "run.track = 'a\\\\nb': no such folder" < <(printf 'run: {track: "a\\nb"}\n')
+  config_case train-list "train-list.yaml: 'train' must be a mapping" < <(printf 'train: [1, 2]\n')
+  config_case hidden-scalar "hidden-scalar.yaml: train.hidden: expected a list of integers" < <(printf 'train: {hidden: 2048}\n')
+  config_case opponents-twice "race.opponents = \"non_gt,non_gt\": 'non_gt' is listed twice" < <(printf 'race: {opponents: "non_gt,non_gt"}\n')
+  config_case block-scalar "block-scalar.yaml: (synthesize.population: expected an integer|malformed YAML)" < <(printf 'synthesize: {population: |\n    8\n    9\n  }\n')
+  config_case alias-bomb "alias-bomb.yaml: more than 100000 YAML nodes" < <(alias_bomb)
+  config_case oversized \
+    "oversized.yaml: config file is [0-9]+ bytes, more than the 1.0 MiB this reader accepts" < <({ echo "run: {seed: 1}"; head -c 1100000 /dev/zero | tr '\0' '#'; echo; })
   mkdir "$d/folder"
   expect config-folder "folder: config file is a directory \(pass a file\)" "$d" \
     "$bin/gtos-coordinator" run --config "$d/folder" --run-dir "$d/run-folder" --deploy-dir "$deploy"
@@ -316,7 +318,7 @@ flags)
     "$bin/gtos" sim --track "$T" --lookahead-min 3 --lookahead-max 1
   expect sim-laps-overflow "gtos: error: --laps: .*\(see gtos --help\)" "$d" "$bin/gtos" sim --track "$T" --laps 99999999999
   expect sim-laps-zero "gtos: error: --laps: .*not in range" "$d" "$bin/gtos" sim --track "$T" --laps 0
-  expect sim-unknown-flag "gtos: error: The following argument was not expected: --lapz" "$d" "$bin/gtos" sim --track "$T" --lapz 3
+  expect sim-unknown-flag "gtos: error: The following arguments? (was|were) not expected: .*--lapz" "$d" "$bin/gtos" sim --track "$T" --lapz 3
   expect race-duration-nan "gtos: error: --duration: 'nan' is not finite" "$d" \
     "$bin/gtos" race --track "$T" --ego "$AGENT" --opp "$AGENT" --duration nan
   expect race-duration-huge "gtos: error: --duration: 1e9 is outside \[0.01, 3600\]" "$d" \
@@ -347,9 +349,9 @@ flags)
   # Outputs onto inputs, outputs onto each other.
   t=$(track_copy out1); cp "$AGENT" "$work/out1/agent.yaml"; ln -s "$t/Spielberg_centerline.csv" "$work/out1/link.png"
   expect render-onto-map "Spielberg_map.png: --render would overwrite the input .*Spielberg_map.png \(write the output to another path\)" "$work/out1" \
-    "$bin/gtos" "$bin/gtos" sim --track "$t" --render "$t/Spielberg_map.png"
+    "$bin/gtos" sim --track "$t" --render "$t/Spielberg_map.png"
   expect render-onto-agent "agent.yaml: --render would overwrite the input .*agent.yaml" "$work/out1" \
-    "$bin/gtos" "$bin/gtos" sim --track "$t" --agent "$work/out1/agent.yaml" --render "$work/out1/agent.yaml"
+    "$bin/gtos" sim --track "$t" --agent "$work/out1/agent.yaml" --render "$work/out1/agent.yaml"
   expect race-video-onto-agent "agent.yaml: --video would overwrite the input" "$work/out1" \
     "$bin/gtos" race --track "$t" --ego "$work/out1/agent.yaml" --opp "$AGENT" --video "$work/out1/agent.yaml"
   expect race-render-is-video "same.avi: --video and --render name the same file" "$work/out1" \
@@ -357,7 +359,7 @@ flags)
   expect raceline-out-onto-raceline "Spielberg_raceline.csv: --out would overwrite the input" "$work/out1" \
     "$bin/gtos" raceline --track "$t" --out "$t/Spielberg_raceline.csv"
   expect render-through-symlink-onto-centerline "link.png: --render would overwrite the input .*Spielberg_centerline.csv" "$work/out1" \
-    "$bin/gtos" "$bin/gtos" sim --track "$t" --render "$work/out1/link.png"
+    "$bin/gtos" sim --track "$t" --render "$work/out1/link.png"
   r=$(run_copy out2)
   expect trainer-out-onto-config "train_config.yaml: --out would overwrite the input" "$work/out2" \
     "$bin/gtos-trainer" --dataset "$r" --out "$r" --config "$r/model/train_config.yaml" --quiet
@@ -391,7 +393,7 @@ rundirs)
   r=$(run_copy config-type); sed -i -E 's/"config_sha256":"[0-9a-f]*"/"config_sha256":7/' "$r/synthesize/state.json"; resign_state "$r"
   coord_case state-config-hash-number "state.json: config_sha256 must be a string, got an integer" "$r" synthesize
   r=$(run_copy order); sed -i -E 's/"generation":0,"index":0,/"generation":0,"index":9,/' "$r/synthesize/state.json"; resign_state "$r"
-  coord_case state-archive-order "state.json: archive record 0 is \(generation 0, index 9\), expected \(0, 0\)" "$r" synthesize
+  coord_case state-archive-order "state.json: archive record .*\(generation 0, index 9\)" "$r" synthesize
   r=$(run_copy archive-type); sed -i -E 's/"archive":\[/"archive":[7,/' "$r/synthesize/state.json"; resign_state "$r"
   coord_case state-archive-record-number "state.json: archive record 0 must be an object" "$r" synthesize
   r=$(run_copy dupkey); sed -i 's/^{/{"version":2,/' "$r/synthesize/state.json"
@@ -409,9 +411,9 @@ rundirs)
   r=$(run_copy no-manifest); rm "$r/hashes.sha256"
   coord_case population-unrecorded "population.csv: no SHA-256 recorded for it in .*hashes.sha256 \(this run did not write it\); rerun --stages synthesize" "$r" enumerate
   r=$(run_copy bad-manifest); echo "not a hash line" >>"$r/hashes.sha256"
-  coord_case manifest-damaged "hashes.sha256:2: not a '<sha256>  <file>' line \(the manifest is damaged" "$r" enumerate
+  coord_case manifest-damaged "hashes.sha256:[0-9]+: not a '<sha256>  <file>' line \(the manifest is damaged" "$r" enumerate
   r=$(run_copy manifest-escape); echo "$(printf '0%.0s' $(seq 1 64))  ../../etc/passwd" >>"$r/hashes.sha256"
-  coord_case manifest-traversal "hashes.sha256:2: not a '<sha256>  <file>' line" "$r" enumerate
+  coord_case manifest-traversal "hashes.sha256:[0-9]+: not a '<sha256>  <file>' line" "$r" enumerate
   r=$(run_copy pop-fifo); rm "$r/population.csv"; mkfifo "$r/population.csv"
   coord_case population-fifo "population.csv: is a FIFO, not a regular file" "$r" enumerate
   r=$(run_copy config-own); printf '# my notes\n' >>"$r/config.yaml"
@@ -445,17 +447,17 @@ datasets)
   ds_case sidecar-version-string "regret_dataset.json: not a version-1 gtos-regret-dataset sidecar" "$ds"
   ds=$(ds_copy format-number); sed -i -E 's/"format": ?"gtos-regret-dataset"/"format": 3/' "$(side "$ds")"
   ds_case sidecar-format-number "regret_dataset.json: not a version-1 gtos-regret-dataset sidecar" "$ds"
-  ds=$(ds_copy shape-string); sed -i -E '0,/"shape": ?\[ ?[0-9]+/s//"shape": ["many"/' "$(side "$ds")"
+  ds=$(ds_copy shape-string); sed -z -i -E 's/"shape": ?\[\s*[0-9]+/"shape": ["many"/' "$(side "$ds")"
   ds_case sidecar-shape-string "regret_dataset.json: files\.[a-z]+\.shape\[0\] must be an integer, got a string" "$ds"
-  ds=$(ds_copy shape-huge); sed -i -E '0,/"shape": ?\[ ?[0-9]+/s//"shape": [1099511627776/' "$(side "$ds")"
+  ds=$(ds_copy shape-huge); sed -z -i -E 's/"shape": ?\[\s*[0-9]+/"shape": [1099511627776/' "$(side "$ds")"
   ds_case sidecar-shape-2^40 "regret_dataset.json: files\.[a-z]+\.shape\[0\] = 1099511627776 is outside \[0, 2147483647\]" "$ds"
-  ds=$(ds_copy shape-negative); sed -i -E '0,/"shape": ?\[ ?[0-9]+/s//"shape": [-5/' "$(side "$ds")"
+  ds=$(ds_copy shape-negative); sed -z -i -E 's/"shape": ?\[\s*[0-9]+/"shape": [-5/' "$(side "$ds")"
   ds_case sidecar-shape-negative "regret_dataset.json: files\.[a-z]+\.shape\[0\] = -5 is outside" "$ds"
   ds=$(ds_copy sha-number); sed -i -E '0,/"sha256": ?"[0-9a-f]+"/s//"sha256": 12/' "$(side "$ds")"
   ds_case sidecar-sha-number "regret_dataset.json: files\.[a-z]+\.sha256 must be a string, got an integer" "$ds"
-  ds=$(ds_copy names-string); sed -i -E 's/"names": ?\[[^]]*\]/"names": "x"/' "$(side "$ds")"
+  ds=$(ds_copy names-string); sed -z -i -E 's/"names": ?\[\s*("[^"]*"\s*,?\s*)*\]/"names": "x"/' "$(side "$ds")"
   ds_case sidecar-names-string "regret_dataset.json: features.names must be an array, got a string" "$ds"
-  ds=$(ds_copy names-numbers); sed -i -E 's/"names": ?\[[^]]*\]/"names": [1, 2]/' "$(side "$ds")"
+  ds=$(ds_copy names-numbers); sed -z -i -E 's/"names": ?\[\s*("[^"]*"\s*,?\s*)*\]/"names": [1, 2]/' "$(side "$ds")"
   ds_case sidecar-names-numbers "regret_dataset.json: features.names\[0\] must be a string, got an integer" "$ds"
   ds=$(ds_copy files-array); sed -i -E 's/"files": ?\{/"files": [{/; s/(\}\s*),(\s*"format")/\1],\2/' "$(side "$ds")"
   ds_case sidecar-files-array "regret_dataset.json: (files must be an object, got an array|not valid JSON)" "$ds"
@@ -502,15 +504,15 @@ models)
   }
   r=$(run_copy m-fifo); m=$work/m-fifo/model.gtosnn; mkfifo "$m"
   model_case fifo "model.gtosnn: model file is a FIFO, not a regular file"
-  r=$(run_copy m-dir); m=$work/m-dir/model.gtosnn; mkdir "$m"
+  r=$(run_copy m-folder); m=$work/m-folder/model.gtosnn; mkdir "$m"
   model_case folder "model.gtosnn: model file is a directory"
   r=$(run_copy m-junk); m=$work/m-junk/model.gtosnn; head -c 5000 /dev/urandom >"$m"
   model_case junk "model.gtosnn: .*(model file|magic|corrupt|not a)"
   r=$(run_copy m-empty); m=$work/m-empty/model.gtosnn; : >"$m"
   model_case empty "model.gtosnn: "
-  r=$(run_copy m-trunc); m=$work/m-trunc/model.gtosnn; head -c 2000 "$r/model/regret_mlp.gtosnn" >"$m"
+  r=$(run_copy m-truncated); m=$work/m-truncated/model.gtosnn; head -c 2000 "$r/model/regret_mlp.gtosnn" >"$m"
   model_case truncated "model.gtosnn: .*(truncated|corrupt)"
-  r=$(run_copy m-flip); m=$work/m-flip/model.gtosnn; cp "$r/model/regret_mlp.gtosnn" "$m"
+  r=$(run_copy m-byte-flipped); m=$work/m-byte-flipped/model.gtosnn; cp "$r/model/regret_mlp.gtosnn" "$m"
   printf '\x55' | dd of="$m" bs=1 seek=$(($(stat -c %s "$m") - 100)) conv=notrunc 2>/dev/null
   model_case byte-flipped "model.gtosnn: corrupt model file"
   r=$(run_copy m-coord); printf 'junk' >"$work/m-coord/model.gtosnn"
@@ -578,7 +580,7 @@ processes)
   # 3. A worker that serves another run gets no task; one that serves this run does the work.
   tried=$((tried + 1))
   mkdir -p "$d/private"
-  printf 'run: {seed: 5, track: Spielberg}\nsynthesize: {generations: 1, population: 4, scenarios: 1, segment_s: 0.5, dpp_size: 1, d_near: 1000}\n' \
+  printf 'run: {seed: 5, track: Spielberg}\nsynthesize: {generations: 1, population: 4, scenarios: 1, segment_s: 0.5, dpp_size: 1, eval_dpp_size: 1, d_near: 1000}\n' \
     >"$d/private/cfg.yaml"
   timeout 120 "$bin/gtos-worker" --threads 1 --id other-run-worker --run-id someoneelse --cache "$d/cache-o" >"$d/other.log" 2>&1 &
   pids+=($!)

@@ -10,6 +10,7 @@
 #include "common/core/error.h"
 #include "common/core/random.h"
 #include "common/planner/race_setup.h"
+#include "common/sim/collision.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos::objective {
@@ -66,8 +67,26 @@ struct Fixture {
     c.rollout.lidar_hz = 10.0;
     return c;
   }
-  RaceSnapshot Start() {
+  RaceSnapshot Start(double from = 30.0) {
+    // Side by side, 0.35 m left and right of the line, on the first line from s = 30 m on where
+    // both footprints (grown by 0.1 m, as the race stage's starts) are clear of the walls.
+    for (double at = from; at < line.line.length(); at += 2.0) {
+      const CarStart s[2] = {Race::OnLine(line, at, 0.35, 3.0), Race::OnLine(line, at, -0.35, 3.0)};
+      bool clear = true;
+      for (const CarStart& c : s) {
+        OrientedBox box;
+        box.x = c.x;
+        box.y = c.y;
+        box.yaw = c.yaw;
+        box.length = vp.length + 0.2;
+        box.width = vp.width + 0.2;
+        clear = clear && !BoxHitsMap(track.map(), box);
+      }
+      if (clear) return race.Start(s, 11);
+    }
+    ADD_FAILURE() << "no clear side-by-side start on Spielberg";
     const CarStart s[2] = {Race::OnLine(line, 30.0, 0.35, 3.0), Race::OnLine(line, 30.0, -0.35, 3.0)};
+    return race.Start(s, 11);
     return race.Start(s, 11);
   }
 };
@@ -94,10 +113,17 @@ TEST(OnlineRacerTest, ShorterRacesArePrefixesAndGtMovesByItsActions) {
   opp.theta = ThetaOf(f.pop.archive[4]);
   OnlineRacer long_race(&f.race, GtPolicy{&f.space, &predictor}, f.Config(3));
   OnlineRacer short_race(&f.race, GtPolicy{&f.space, &predictor}, f.Config(2));
-  const RaceSnapshot start = f.Start();
+  // The first start line (from 30 m on, every 50 m) from which the short race ends without a
+  // collision (a collision ends a race early, and the prefix is then shorter than three segments).
+  RaceSnapshot start;
+  OnlineRaceResult b;
+  for (double from = 30.0; from < 400.0; from += 50.0) {
+    start = f.Start(from);
+    b = short_race.Run(start, v0, opp);
+    if (!b.collision) break;
+  }
+  ASSERT_FALSE(b.collision) << "every start line ends in a collision";
   const OnlineRaceResult a = long_race.Run(start, v0, opp);
-  const OnlineRaceResult b = short_race.Run(start, v0, opp);
-  ASSERT_FALSE(b.collision);
   EXPECT_EQ(b.segments_played, 3);
   ASSERT_GE(a.segments_played, 3);
   // The 2-decision race is the first three segments of the 3-decision race, bit for bit.

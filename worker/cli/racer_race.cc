@@ -94,14 +94,28 @@ int RunRacerRace(const RacerRaceArgs& a) {
   }
   // Side by side on the start line (the paper's start), the ego on the left unless --ego-right.
   const double d = a.ego_right ? -a.lateral_m : a.lateral_m;
-  const double v0 = std::min(a.v0, world.line.SpeedAt(a.start_s));
-  const CarStart starts[2] = {Race::OnLine(world.line, a.start_s, d, v0), Race::OnLine(world.line, a.start_s, -d, v0)};
-  for (const CarStart& c : starts) {
+  // The first start line from --start-s on (0.5 m steps, at most one lap) with room for both cars
+  // (footprints grown by 0.1 m clear of the walls), as the race stage draws its lines.
+  auto clear = [&](const CarStart& c) {
     OrientedBox box{c.x, c.y, c.yaw, world.vehicle.length + 0.2, world.vehicle.width + 0.2};
-    if (BoxHitsMap(track.map(), box)) {
-      throw Error("race: the start line at --start-s " + std::to_string(a.start_s) + " has no room for two cars ±" +
-                  std::to_string(a.lateral_m) + " m from the planner line (move --start-s or lower --lateral)");
+    return !BoxHitsMap(track.map(), box);
+  };
+  double start_s = a.start_s;
+  CarStart starts[2];
+  for (int k = 0;; ++k) {
+    start_s = a.start_s + 0.5 * k;
+    if (0.5 * k > world.line.line.length()) {
+      throw Error("race: no start line on " + track.name() + " has room for two cars ±" + std::to_string(a.lateral_m) +
+                  " m from the planner line (lower --lateral)");
     }
+    const double v0 = std::min(a.v0, world.line.SpeedAt(start_s));
+    starts[0] = Race::OnLine(world.line, start_s, d, v0);
+    starts[1] = Race::OnLine(world.line, start_s, -d, v0);
+    if (clear(starts[0]) && clear(starts[1])) break;
+  }
+  if (start_s != a.start_s) {
+    std::fprintf(stderr, "race: no room for two cars side by side at --start-s %.1f; starting at s = %.1f m\n", a.start_s,
+                 start_s);
   }
   Race race = world.NewRace();
   const RaceSnapshot start = race.Start(starts, a.seed);
@@ -182,7 +196,7 @@ int RunRacerRace(const RacerRaceArgs& a) {
   nlohmann::json j = {{"track", track.name()},
                       {"racer_run_id", ego.bundle().run_id},
                       {"opponent", !a.opp.empty() ? "agent " + a.opp : opp_racer ? "racer " + a.opp_racer : a.opp_planner},
-                      {"start", {{"s_m", a.start_s}, {"ego_lateral_m", d}}},
+                      {"start", {{"s_m", start_s}, {"ego_lateral_m", d}}},
                       {"segments_played", r.segments_played},
                       {"segment_s", cfg.game.segment_seconds()},
                       {"segment_gap_m", r.segment_gap},
