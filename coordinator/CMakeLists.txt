@@ -15,7 +15,7 @@ add_library(gtos_coordinator_lib STATIC
 )
 target_link_libraries(gtos_coordinator_lib
   PUBLIC gtos_tasks_all gtos_jobs gtos_config gtos_dds gtos_opt gtos_game gtos_core Threads::Threads SQLite::SQLite3
-  PRIVATE gtos_io gtos_viz gtos_stats gtos_report gtos_space nlohmann_json::nlohmann_json gtos_options)
+  PRIVATE gtos_io gtos_viz gtos_stats gtos_report gtos_replay_figure gtos_space nlohmann_json::nlohmann_json gtos_options)
 target_compile_options(gtos_coordinator_lib PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 
 add_executable(gtos-coordinator main.cc)

@@ -13,6 +13,7 @@
 #include "common/stats/ttest.h"
 #include "common/tasks/enumerate_task.h"
 #include "common/tasks/race_task.h"
+#include "common/report/replay_figure.h"
 #include "common/viz/plot.h"
 
 namespace gtos::coord {
@@ -181,6 +182,22 @@ void WriteFigures(const fs::path& dir, const std::string& prefix, const RaceMode
   SavePlots(dir / (prefix + "_decisions.png"), {paths});
 }
 
+// The paper's Fig. 4: one decision and its effect on the race. The first start (in start order)
+// where the GT ego wins and the non-GT ego, from the same snapshot, loses, replayed with poses
+// (common/report/replay_figure.h). Returns the start drawn (-1: no such start).
+int WriteDecisionEffect(const config::RunConfig& config, const RaceStageOptions& options, const fs::path& track_dir,
+                        const fs::path& model_path, const std::vector<RaceOutcome>& out, const fs::path& png) {
+  int start = -1;
+  for (std::size_t t = 0; t < out.size() && start < 0; ++t) {
+    if (out[t].gt.win() && !out[t].non_gt.win() && !out[t].gt.ego.actions.empty()) start = static_cast<int>(t);
+  }
+  if (start < 0) return -1;
+  const tasks::RaceReplay r =
+      tasks::ReplayRaceStart(config, options.run_dir / "population.csv", track_dir, options.lut_path, model_path, start, 2);
+  report::RenderRaceReplay(r, TrackModel::Load(track_dir), png);
+  return start;
+}
+
 // One track's races: its job, games.csv, report.json and figures in run_dir/<folder>.
 nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions& options, const std::string& track,
                         const std::string& folder) {
@@ -295,6 +312,10 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
   fs::create_directories(dir);
   io::WriteFileAtomic(dir / "games.csv", csv);
   WriteFigures(options.run_dir / "figures", folder, model, out, per_kind);
+  report["decision_effect_figure"] = {
+      {"file", "figures/" + folder + "_decision_effect.png"},
+      {"start", WriteDecisionEffect(config, options, track_dir, model_path, out,
+                                    options.run_dir / "figures" / (folder + "_decision_effect.png"))}};
   io::WriteJsonAtomic(dir / "report.json", report);
   return report;
 }

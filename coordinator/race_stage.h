@@ -19,7 +19,9 @@
 //                 after race.decisions, the GT actions, the same after m − 1 decisions, θ differs
 //   report.json   the statistics per opponent kind (and by_decisions for both cuts)
 //   figures/<folder>_win_rates.png (mean ± SD over variants), figures/<folder>_decisions.png
-//   (Fig. 5 of the paper: GT ego V paths and the located opponents in the Objective Space)
+//   (Fig. 5 of the paper: GT ego V paths and the located opponents in the Objective Space),
+//   figures/<folder>_decision_effect.png (Fig. 4: the first start the GT ego wins and the non-GT
+//   ego loses, replayed: both egos' paths and the opponents' around the first decision)
 // Outputs are byte-identical for any number of threads or workers (tasks are pure functions).
 #pragma once
 

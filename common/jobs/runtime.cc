@@ -78,7 +78,8 @@ std::vector<std::string> RunIndexedTasks(JobExecutor* jobs, int workers, const s
   executor->SetStageMetrics(stage_metrics);
   try {
     return executor->Run(job, payloads, [&](int d, int total) {
-      if (!progress || (d != total && d % std::max(1, total / 40) != 0)) return;
+      // Nothing to say before the first task is back (no rate, no ETA yet).
+      if (!progress || d == 0 || (d != total && d % std::max(1, total / 40) != 0)) return;
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double rate = d / std::max(el, 1e-9);
       std::fprintf(stderr, "%s: %d/%d %s  %.2f %s/s  ETA %.0f s\n", label.c_str(), d, total, unit.c_str(), rate,

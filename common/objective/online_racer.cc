@@ -1,5 +1,7 @@
 #include "common/objective/online_racer.h"
 
+#include <cstdio>
+
 #include <cmath>
 #include <string>
 
@@ -152,6 +154,19 @@ OnlineRaceResult OnlineRacer::Run(const RaceSnapshot& start, const game::Objecti
     }
   }
   return r;
+}
+
+const char* ActionName(int action) {
+  static const char* kNames[] = {"f_agg+eps", "f_agg-eps", "f_res+eps", "f_res-eps"};
+  return action >= 0 && action < 4 ? kNames[action] : "none";
+}
+
+std::string DecisionCaption(const RacerTrace& t, std::size_t k) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "decision %zu: opponent located at (%.2f, %.2f) -> %s, V = (%.2f, %.2f), planner #%d",
+                k + 1, t.opp_located[k].v[0], t.opp_located[k].v[1], ActionName(t.actions[k]), t.v[k + 1].v[0],
+                t.v[k + 1].v[1], t.inverse_ids[k + 1]);
+  return buf;
 }
 
 }  // namespace gtos::objective

@@ -24,6 +24,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "common/game/features.h"
@@ -83,6 +84,11 @@ struct OnlineRaceResult {
   double GapAfter(int decisions) const;
   bool CollisionBy(int decisions) const;  // the race ended in a collision within those segments
 };
+
+// "f_agg+eps", "f_agg-eps", "f_res+eps", "f_res-eps" (game::ObjectiveGame's action order), "none".
+const char* ActionName(int action);
+// One line for decision k of a trace: the located opponent, the action, the new V and planner.
+std::string DecisionCaption(const RacerTrace& trace, std::size_t k);
 
 class OnlineRacer {
  public:

@@ -27,8 +27,11 @@ synthesize:
   eval_dpp_size: 5      # two more, fresh for the head-to-head races: 5 egos, 5 non-GT opponents
 enumerate:
   segments: 3           # m: 2 simultaneous decisions, 1 + 16 + 256 = 273 segments per tree
-  step: 1.0             # epsilon: an action moves V by +-1 on one axis
-  horizon_s: 6.0        # T: 2-s segments (the paper: m = 4, T = 32 s)
+  step: 1.0             # epsilon: an action moves V by +-1 (one scale) on one axis
+  horizon_s: 12.0       # T: 4-s segments (the paper: m = 4, T = 32 s). Measured at run.seed 1 (README):
+                        # the GT ego's outcome differs from the non-GT ego's in 8-14 % of starts with
+                        # 2-s segments, 13-19 % with 4-s, 13-31 % with 8-s; the model beats the
+                        # per-action constant by 0.045, 0.117 and 0.052 in held-out agreement
   lidar_hz: 40.0
   gap_m: 4.0            # the second car starts this far ahead (which one: drawn per pair)
   start_speed_mps: 3.0

@@ -11,6 +11,11 @@ if(TARGET gtos-coordinator)
   add_test(NAME golden.pipeline_hashes
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_hashes.sh check ${GTOS_TINY_RUN} ${GTOS_TEST_DATA}/pipeline_hashes.txt)
   set_tests_properties(golden.pipeline_hashes PROPERTIES FIXTURES_REQUIRED tiny_run TIMEOUT 60 LABELS "golden")
+  add_test(NAME golden.raw_reproduces_before_issue13
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_hashes.sh raw $<TARGET_FILE_DIR:gtos-coordinator> ${GTOS_DEPLOY_DIR}
+      ${CMAKE_BINARY_DIR}/tests/tiny_raw_run ${GTOS_TEST_DATA}/pipeline_hashes_raw.txt)
+  set_tests_properties(golden.raw_reproduces_before_issue13 PROPERTIES TIMEOUT 600 LABELS "golden"
+    ENVIRONMENT "GTOS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
   add_custom_target(update-pipeline-hashes
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_hashes.sh update $<TARGET_FILE_DIR:gtos-coordinator> ${GTOS_DEPLOY_DIR}
       ${GTOS_TEST_DATA}/pipeline_hashes.txt

@@ -71,5 +71,23 @@ case ${1:-} in
     } >"$want.tmp" && mv "$want.tmp" "$want"
     echo "recorded $want"
     ;;
-  *) echo "usage: $0 run|check|update ..."; exit 2 ;;
+  raw)  # raw BIN DEPLOY DIR HASH_FILE: tiny_raw.yaml's outputs against the pre-issue-13 hashes
+    bin=$2 deploy=$3 dir=$4 want=$5
+    rm -rf "$dir"
+    mkdir -p "$(dirname "$dir")"
+    export GTOS_CACHE_DIR=${GTOS_CACHE_DIR:-$(dirname "$dir")/golden-cache}
+    timeout 600 "$bin/gtos-coordinator" run --config "$here/tiny_raw.yaml" --run-dir "$dir" \
+      --stages synthesize,enumerate,train --executor local --workers 2 --deploy-dir "$deploy" --quiet \
+      >"$dir.log" 2>&1 || { echo "FAIL: the raw tiny pipeline run failed:"; tail -n 5 "$dir.log"; exit 1; }
+    bad=0 n=0
+    while read -r sha f; do
+      [[ -z ${sha:-} || $sha == \#* ]] && continue
+      n=$((n + 1))
+      now=$(cd "$dir" && sha256sum "$f" | cut -d' ' -f1)
+      [[ $now == "$sha" ]] || { echo "DIFFERS: $f: before issue 13 ${sha:0:16}..., now ${now:0:16}..."; bad=1; }
+    done <"$want"
+    [[ $bad == 0 && $n == 6 ]] || { echo "FAIL: raw units no longer reproduce the outputs before issue 13"; exit 1; }
+    echo "PASS: raw units reproduce the $n outputs of the code before issue 13"
+    ;;
+  *) echo "usage: $0 run|check|update|raw ..."; exit 2 ;;
 esac

@@ -12,6 +12,7 @@
 
 #include "common/config/run_config.h"
 #include "common/core/error.h"
+#include "common/report/replay_figure.h"
 #include "common/tasks/race_task.h"
 #include "common/viz/map_canvas.h"
 #include "common/io/hash_manifest.h"
@@ -30,11 +31,6 @@ struct ReplayArgs {
   bool json = false;
 };
 
-const char* ActionName(int a) {
-  static const char* kNames[] = {"f_agg+eps", "f_agg-eps", "f_res+eps", "f_res-eps"};
-  return a >= 0 && a < 4 ? kNames[a] : "?";
-}
-
 nlohmann::json RaceJson(const objective::OnlineRaceResult& r) {
   nlohmann::json j;
   j["gap_m"] = r.gap_m;
@@ -43,7 +39,7 @@ nlohmann::json RaceJson(const objective::OnlineRaceResult& r) {
   j["segments_played"] = r.segments_played;
   j["segment_end_s"] = r.segment_end_s;
   nlohmann::json actions = nlohmann::json::array(), ego = nlohmann::json::array(), opp = nlohmann::json::array();
-  for (int a : r.ego.actions) actions.push_back(ActionName(a));
+  for (int a : r.ego.actions) actions.push_back(objective::ActionName(a));
   for (const auto& v : r.ego.v) ego.push_back({v.v[0], v.v[1]});
   for (const auto& v : r.ego.opp_located) opp.push_back({v.v[0], v.v[1]});
   j["actions"] = actions;
@@ -52,68 +48,6 @@ nlohmann::json RaceJson(const objective::OnlineRaceResult& r) {
   j["predicted_regret"] = r.ego.predicted;
   j["segment_gap_m"] = r.segment_gap;
   return j;
-}
-
-// A square window around every pose of both races (a race covers a few corners, not the track).
-std::unique_ptr<MapCanvas> RaceWindow(const tasks::RaceReplay& r, const TrackModel& track) {
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (const auto* race : {&r.gt, &r.non_gt}) {
-    for (const auto& car : race->trajectories) {
-      for (const PoseSample& p : car) {
-        x0 = std::min(x0, p.x);
-        x1 = std::max(x1, p.x);
-        y0 = std::min(y0, p.y);
-        y1 = std::max(y1, p.y);
-      }
-    }
-  }
-  if (x0 > x1) return std::make_unique<MapCanvas>(track);
-  const double half = 0.5 * std::max(x1 - x0, y1 - y0) + 4.0;
-  return std::make_unique<MapCanvas>(track, 0.5 * (x0 + x1), 0.5 * (y0 + y1), half, 1100);
-}
-
-void Render(const tasks::RaceReplay& r, const TrackModel& track, const std::string& path) {
-  const std::unique_ptr<MapCanvas> window = RaceWindow(r, track);
-  MapCanvas& canvas = *window;
-  const Rgb gt{220, 40, 40}, non_gt{240, 150, 20}, opp{40, 90, 220};
-  auto draw = [&](const std::vector<PoseSample>& poses, Rgb color, int width) {
-    std::vector<double> x, y;
-    for (const PoseSample& p : poses) {
-      x.push_back(p.x);
-      y.push_back(p.y);
-    }
-    canvas.DrawPolyline(x, y, color, width, false);
-    if (!x.empty()) canvas.DrawMarker(x.back(), y.back(), color, 6);
-  };
-  draw(r.non_gt.trajectories[0], non_gt, 2);
-  draw(r.gt.trajectories[1], opp, 2);
-  draw(r.gt.trajectories[0], gt, 3);
-  // The GT ego's decision points: its pose at the end of each segment before a decision.
-  const auto& poses = r.gt.trajectories[0];
-  for (std::size_t d = 0; d < r.gt.ego.actions.size() && d < r.gt.segment_end_s.size(); ++d) {
-    const double t = r.gt.segment_end_s[d];
-    const PoseSample* best = nullptr;
-    for (const PoseSample& p : poses) {
-      if (!best || std::abs(p.t - t) < std::abs(best->t - t)) best = &p;
-    }
-    if (best) canvas.DrawMarker(best->x, best->y, {0, 0, 0}, 4);
-  }
-  canvas.DrawLegendEntry("GT ego", gt, 0);
-  canvas.DrawLegendEntry("non-GT ego", non_gt, 1);
-  canvas.DrawLegendEntry("opponent (GT race)", opp, 2);
-  canvas.DrawLegendEntry("GT decisions", {0, 0, 0}, 3);
-  char buf[240];
-  std::snprintf(buf, sizeof(buf), "start %d vs %s #%d, ego %s: GT gap %+.2f m%s, non-GT gap %+.2f m%s", r.start,
-                r.opponent_kind.c_str(), r.opp_id, r.side == 1 ? "ahead" : "behind", r.gt.gap_m,
-                r.gt.collision ? " (collision)" : "", r.non_gt.gap_m, r.non_gt.collision ? " (collision)" : "");
-  canvas.DrawText(buf, 0);
-  std::string acts = "GT decisions:";
-  for (std::size_t d = 0; d < r.gt.ego.actions.size(); ++d) {
-    acts += " ";
-    acts += std::to_string(d + 1) + ". " + ActionName(r.gt.ego.actions[d]);
-  }
-  canvas.DrawText(acts, 1);
-  canvas.Save(path);
 }
 
 int RunReplay(const ReplayArgs& a) {
@@ -145,7 +79,7 @@ int RunReplay(const ReplayArgs& a) {
   const tasks::RaceReplay r =
       tasks::ReplayRaceStart(config, run / "population.csv", track_dir, {}, model, a.start, 2, observer);
   if (video) video->Finish();
-  if (!a.render.empty()) Render(r, TrackModel::Load(r.track_dir), a.render);
+  if (!a.render.empty()) report::RenderRaceReplay(r, TrackModel::Load(r.track_dir), a.render);
   nlohmann::json j;
   j["start"] = r.start;
   j["opponent_kind"] = r.opponent_kind;

@@ -29,11 +29,6 @@
 namespace gtos::cli {
 namespace {
 
-const char* ActionName(int a) {
-  static const char* kNames[] = {"f_agg+eps", "f_agg-eps", "f_res+eps", "f_res-eps"};
-  return a >= 0 && a < 4 ? kNames[a] : "none";
-}
-
 objective::RacerBundle LoadBundle(const std::string& file, const std::string& pull, const std::string& run,
                                   double timeout_s) {
   if (!file.empty()) return objective::LoadRacerBundle(file);
@@ -51,7 +46,7 @@ nlohmann::json Trace(const objective::RacerTrace& t, const objective::ObjectiveS
     decisions.push_back({{"decision", k + 1},
                          {"located_opponent_v", V(t.opp_located[k])},
                          {"predicted_regret", t.predicted[k]},
-                         {"action", ActionName(t.actions[k])},
+                         {"action", objective::ActionName(t.actions[k])},
                          {"v", V(t.v[k + 1])},
                          {"population_id", id},
                          {"theta", space.population().archive[id].theta}});
@@ -59,14 +54,6 @@ nlohmann::json Trace(const objective::RacerTrace& t, const objective::ObjectiveS
   return {{"start_v", t.v.empty() ? nlohmann::json(nullptr) : V(t.v.front())},
           {"start_population_id", t.inverse_ids.empty() ? -1 : t.inverse_ids.front()},
           {"decisions", decisions}};
-}
-
-std::string Caption(const objective::RacerTrace& t, std::size_t k) {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "decision %zu: opponent located at (%.2f, %.2f) -> %s, V = (%.2f, %.2f), planner #%d",
-                k + 1, t.opp_located[k].v[0], t.opp_located[k].v[1], ActionName(t.actions[k]), t.v[k + 1].v[0],
-                t.v[k + 1].v[1], t.inverse_ids[k + 1]);
-  return buf;
 }
 
 }  // namespace
@@ -154,7 +141,7 @@ int RunRacerRace(const RacerRaceArgs& a) {
     const double seg = cfg.game.segment_seconds();
     const StepObserver observer = [&](const World& w, const RaceSnapshot& s, const PlannerScratch& sc) {
       const auto k = static_cast<std::size_t>(std::floor((w.state().time + 1e-9) / seg));
-      video.SetCaption(k >= 1 && k - 1 < r.ego.actions.size() ? Caption(r.ego, k - 1) : "observing the opponent");
+      video.SetCaption(k >= 1 && k - 1 < r.ego.actions.size() ? objective::DecisionCaption(r.ego, k - 1) : "observing the opponent");
       video.Frame(w, s, sc);
     };
     Race again = world.NewRace();
@@ -182,7 +169,7 @@ int RunRacerRace(const RacerRaceArgs& a) {
         if (!best || std::abs(p.t - r.segment_end_s[k]) < std::abs(best->t - r.segment_end_s[k])) best = &p;
       }
       if (best) canvas.DrawMarker(best->x, best->y, {0, 0, 0}, 4);
-      canvas.DrawText(Caption(r.ego, k), static_cast<int>(k) + 1);
+      canvas.DrawText(objective::DecisionCaption(r.ego, k), static_cast<int>(k) + 1);
     }
     canvas.DrawLegendEntry("GT racer", colors[0], 0);
     canvas.DrawLegendEntry("opponent", colors[1], 1);
@@ -209,7 +196,7 @@ int RunRacerRace(const RacerRaceArgs& a) {
     std::printf("%s\n", j.dump().c_str());
   } else {
     for (std::size_t k = 0; k < r.ego.actions.size(); ++k) {
-      std::fprintf(stderr, "gtos race: %s; predicted regret", Caption(r.ego, k).c_str());
+      std::fprintf(stderr, "gtos race: %s; predicted regret", objective::DecisionCaption(r.ego, k).c_str());
       for (float p : r.ego.predicted[k]) std::fprintf(stderr, " %.3f", p);
       std::fprintf(stderr, "\n");
     }
