@@ -1,14 +1,18 @@
 #include "coordinator/stages.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/io/hash_manifest.h"
+#include "common/report/tables.h"
 #include "coordinator/enumerate.h"
 #include "coordinator/race_stage.h"
+#include "coordinator/single_stage.h"
 #include "coordinator/synthesize.h"
 #include "coordinator/train_stage.h"
 
@@ -49,7 +53,15 @@ void Synthesize(const StageContext& c) {
                c.run_dir.c_str());
 }
 
+// The run's population.csv, checked against the SHA-256 the synthesize stage recorded before a
+// later stage uses it (common/io/hash_manifest.h).
+void VerifyPopulation(const StageContext& c) {
+  io::VerifyFileHash(c.run_dir, "population.csv",
+                     "rerun --stages synthesize (it rewrites the file from synthesize/state.json)");
+}
+
 void Enumerate(const StageContext& c) {
+  VerifyPopulation(c);
   const EnumerationSummary s = RunEnumeration(*c.config, WithTrack<EnumerationOptions>(c));
   std::fprintf(stderr,
                "enumerate: %d trees, %lld games, %lld segments simulated (full replay: %lld), NashConv mean "
@@ -77,25 +89,58 @@ void Train(const StageContext& c) {
 }
 
 void Race(const StageContext& c) {
+  VerifyPopulation(c);
   RaceStageOptions o = WithTrack<RaceStageOptions>(c);
   o.model = c.model;
   o.track = c.race_track;
-  const nlohmann::json r = RunRaceStage(*c.config, o);
-  for (const auto& [kind, k] : r["per_opponent_kind"].items()) {
-    const nlohmann::json& t = k["win_ttest_paired"];
-    std::fprintf(stderr,
-                 "race vs %s: %d paired starts; win rate GT %.3f, non-GT %.3f (gain %+.3f, paired t-test p = %s); "
-                 "mean gap GT %+.2f m, non-GT %+.2f m; collisions GT %.3f, non-GT %.3f\n",
-                 kind.c_str(), k["games"].get<int>(), k["gt_win_rate"].get<double>(), k["non_gt_win_rate"].get<double>(),
-                 k["win_rate_gain"].get<double>(),
-                 t.is_object() && t["p_two_sided"].is_number() ? std::to_string(t["p_two_sided"].get<double>()).c_str()
-                                                                : "n/a",
-                 k["gt_mean_gap_m"].get<double>(), k["non_gt_mean_gap_m"].get<double>(),
-                 k["gt_collision_rate"].get<double>(), k["non_gt_collision_rate"].get<double>());
+  const nlohmann::json all = RunRaceStage(*c.config, o);
+  for (const nlohmann::json& r : all["tracks"]) {
+    for (const auto& [kind, k] : r["per_opponent_kind"].items()) {
+      const nlohmann::json& t = k["win_ttest_over_variants"];
+      const nlohmann::json& gt = k["gt_win_rate_by_variant"];
+      const nlohmann::json& ng = k["non_gt_win_rate_by_variant"];
+      auto num = [](const nlohmann::json& j, const char* key) {
+        return j.is_object() && j[key].is_number() ? j[key].get<double>() : std::nan("");
+      };
+      std::fprintf(stderr,
+                   "race %s vs %s: %d starts, %d ego variants; win rate GT %.3f ± %.3f, non-GT %.3f ± %.3f "
+                   "(Δ %+.3f, paired t-test over variants p = %.3g); θ differs in %.0f %% of starts, the outcome in "
+                   "%.0f %%; collisions GT %.3f, non-GT %.3f\n",
+                   r["track"].get<std::string>().c_str(), kind.c_str(), k["games"].get<int>(),
+                   k["ego_variants"].get<int>(), num(gt, "mean"), num(gt, "sd"), num(ng, "mean"), num(ng, "sd"),
+                   num(t, "mean_diff"), num(t, "p_two_sided"), 100 * k["theta_differs_rate"].get<double>(),
+                   100 * k["outcome_differs_rate"].get<double>(), k["gt_collision_rate"].get<double>(),
+                   k["non_gt_collision_rate"].get<double>());
+    }
+    std::fprintf(stderr, "race (%s): %d races in %.1f s; outputs in %s/%s and %s/figures\n",
+                 r["track"].get<std::string>().c_str(), r["races"].get<int>(), r["wall_s"].get<double>(),
+                 c.run_dir.c_str(), r["folder"].get<std::string>().c_str(), c.run_dir.c_str());
   }
-  std::fprintf(stderr, "race (%s): %d races in %.1f s; outputs in %s/%s and %s/figures\n",
-               r["track"].get<std::string>().c_str(), r["races"].get<int>(), r["wall_s"].get<double>(),
-               c.run_dir.c_str(), RaceStageFolder(*c.config, o).c_str(), c.run_dir.c_str());
+  report::WriteRunReport(c.run_dir);
+  std::fprintf(stderr, "report: %s/report.md and report.json (Table 2 laid out as the paper's)\n", c.run_dir.c_str());
+}
+
+void Single(const StageContext& c) {
+  VerifyPopulation(c);
+  SingleStageOptions o = WithTrack<SingleStageOptions>(c);
+  const nlohmann::json r = RunSingleStage(*c.config, o);
+  for (const nlohmann::json& row : r["rows"]) {
+    std::string cells;
+    for (const nlohmann::json& t : row["per_track"]) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s%s %d/%d", cells.empty() ? "" : ", ", t["track"].get<std::string>().c_str(),
+                    t["successes"].get<int>(), t["trials"].get<int>());
+      cells += buf;
+      if (t["time_mean_s"].is_number()) {
+        std::snprintf(buf, sizeof buf, " in %.1f s", t["time_mean_s"].get<double>());
+        cells += buf;
+      }
+    }
+    std::fprintf(stderr, "single %s: %s\n", row["agent"].get<std::string>().c_str(), cells.c_str());
+  }
+  report::WriteRunReport(c.run_dir);
+  std::fprintf(stderr, "single: %.1f s; Table 1 in %s/single/report.json and report.md\n", r["wall_s"].get<double>(),
+               c.run_dir.c_str());
 }
 
 }  // namespace
@@ -106,6 +151,7 @@ const std::vector<Stage>& Stages() {
       {"enumerate", "every game of every P_DPP1 x P_DPP2 pair, CFR, the regret dataset", Enumerate},
       {"train", "the regret MLP on the dataset (a gtos-trainer with --executor dds)", Train},
       {"race", "GT vs non-GT ego head-to-head, win rates and paired t-tests", Race},
+      {"single", "Table 1: each agent alone (lattice without CFR, PPO, Frenet), success rate and 2-lap time", Single},
   };
   return stages;
 }

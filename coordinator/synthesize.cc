@@ -13,8 +13,12 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
 #include "common/core/random.h"
 #include "common/io/atomic_file.h"
+#include "common/io/hash_manifest.h"
+#include "common/io/json_file.h"
+#include "common/io/sha256.h"
 #include "common/opt/archive.h"
 #include "common/opt/bounds.h"
 #include "common/opt/exact_json.h"
@@ -23,6 +27,7 @@
 #include "common/config/seeds.h"
 #include "common/jobs/runtime.h"
 #include "common/objective/population_file.h"
+#include "common/objective/space.h"
 #include "common/tasks/synthesize_task.h"
 #include "common/viz/plot.h"
 
@@ -35,15 +40,11 @@ using config::SynthesizeSection;
 
 namespace {
 
-constexpr int kStateVersion = 1;
+// Version 2: the state carries the SHA-256 of its own content ("sha256", over the JSON without
+// that field), checked before a resume uses it.
+constexpr int kStateVersion = 2;
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw Error(p.string() + ": cannot read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadText(const fs::path& p) { return ReadRegularFile(p, "synthesis state", kMaxInputFileBytes); }
 
 opt::MoCmaesOptions OptimizerOptions(const RunConfig& c) {
   const SynthesizeSection& s = c.synthesize;
@@ -78,10 +79,23 @@ opt::Archive ArchiveFromJson(const json& recs, const std::string& where) {
   opt::Archive a;
   if (!recs.is_array()) throw Error(where + ": 'archive' must be an array");
   for (const json& j : recs) {
+    if (!j.is_object()) throw Error(where + ": archive record " + std::to_string(a.size()) + " must be an object");
     opt::GenomeRecord r;
     r.generation = static_cast<int>(ej::ReadInt(ej::Field(j, "generation", where), "generation"));
     r.index = static_cast<int>(ej::ReadInt(ej::Field(j, "index", where), "index"));
     r.theta = ej::ReadDoubles(ej::Field(j, "theta", where), "theta");
+    // A short θ row would be written into population.csv under a header of 8 θ columns.
+    if (r.theta.size() != static_cast<std::size_t>(AgentParams::kDim)) {
+      throw Error(where + ": archive record " + std::to_string(a.size()) + " has " + std::to_string(r.theta.size()) +
+                  " theta values, expected " + std::to_string(AgentParams::kDim));
+    }
+    for (int k = 0; k < AgentParams::kDim; ++k) {
+      const double x = r.theta[static_cast<std::size_t>(k)];
+      if (!(x >= AgentParams::Lower(k) && x <= AgentParams::Upper(k))) {
+        throw Error(where + ": archive record " + std::to_string(a.size()) + ": theta[" + std::to_string(k) +
+                    "] is outside the planner's box");
+      }
+    }
     const std::vector<double> v = ej::ReadDoubles(ej::Field(j, "v", where), "v");
     if (v.size() != 2) throw Error(where + ": archive record 'v' must have 2 entries");
     r.v = {v[0], v[1]};
@@ -92,13 +106,90 @@ opt::Archive ArchiveFromJson(const json& recs, const std::string& where) {
   return a;
 }
 
+// The Objective Space's scale once generation 0 fixed it (common/objective/space.h).
+struct ScaleState {
+  bool known = false;
+  objective::ObjectiveScale scale;
+};
+
 void SaveState(const fs::path& path, const std::string& config_hash, const opt::MoCmaes& optimizer,
-               const opt::Archive& archive) {
+               const opt::Archive& archive, const ScaleState& scale) {
   json j = {{"version", kStateVersion},
             {"config_sha256", config_hash},
             {"optimizer", json::parse(optimizer.SaveState())},
             {"archive", ArchiveToJson(archive)}};
+  if (scale.known) j["objective_scale"] = {{"f_agg_m", ej::Double(scale.scale.agg)}, {"f_res_s", ej::Double(scale.scale.res)}};
+  j["sha256"] = io::Sha256Hex(j.dump());  // of the state without this field (RestoreChecked)
   io::WriteFileAtomic(path, j.dump() + "\n");
+}
+
+// The saved state of `config`, checked before it is used: its own SHA-256, the version, the
+// config hash, every field's type (a wrong one is a one-line error naming the file), the
+// optimizer's settings against the config, the archive's shape (population x generations
+// records of 8 θ values in generation order).
+void RestoreChecked(const fs::path& state_path, const RunConfig& config, const std::string& hash,
+                    objective::Units units, opt::MoCmaes* optimizer, opt::Archive* archive, ScaleState* scale) {
+  const std::string where = state_path.string();
+  const std::string fix = "; delete it to restart the stage, or use a new --run-dir";
+  json j = io::ParseJsonStrict(ReadText(state_path), where);
+  const io::JsonView v(j, where);
+  if (!j.is_object()) throw Error(where + ": not a synthesis state (a JSON object)" + fix);
+  const std::int64_t version = v.Int("version", 0, 1000);
+  if (version != kStateVersion) {
+    throw Error(where + ": state version " + std::to_string(version) + ", this gtos writes " +
+                std::to_string(kStateVersion) + fix);
+  }
+  const std::string recorded = v.String("sha256");
+  j.erase("sha256");
+  if (io::Sha256Hex(j.dump()) != recorded) {
+    throw Error(where + ": content does not match the SHA-256 the run recorded in it (the file was changed)" + fix);
+  }
+  if (v.String("config_sha256") != hash) throw Error(where + ": state of another config; use a new --run-dir");
+  try {
+    *optimizer = opt::MoCmaes::RestoreState(ej::Field(j, "optimizer", where).dump());
+    *archive = ArchiveFromJson(ej::Field(j, "archive", where), where);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    throw Error(what.rfind(where, 0) == 0 ? what + fix : where + ": " + what + fix);
+  } catch (const std::exception& e) {  // nlohmann type errors, a broken invariant of the saved optimizer
+    throw Error(where + ": damaged synthesis state (" + OneLine(e.what()) + ")" + fix);
+  }
+  if (j.contains("objective_scale")) {
+    const json& o = ej::Field(j, "objective_scale", where);
+    scale->known = true;
+    scale->scale.agg = ej::ReadDouble(ej::Field(o, "f_agg_m", where), where + ": objective_scale.f_agg_m");
+    scale->scale.res = ej::ReadDouble(ej::Field(o, "f_res_s", where), where + ": objective_scale.f_res_s");
+    if (!(scale->scale.agg > 0.0) || !(scale->scale.res > 0.0) || !std::isfinite(scale->scale.agg) ||
+        !std::isfinite(scale->scale.res)) {
+      throw Error(where + ": objective_scale: both scales must be positive" + fix);
+    }
+  } else if (optimizer->generation() > 0 && units == objective::Units::kNormalized) {
+    throw Error(where + ": a state of generation " + std::to_string(optimizer->generation()) +
+                " without its objective scale (written by another version)" + fix);
+  }
+  opt::MoCmaesOptions want = OptimizerOptions(config);
+  const opt::MoCmaesOptions got = optimizer->options();
+  if (units == objective::Units::kNormalized && optimizer->generation() > 0) {  // set after generation 0
+    want.reference_point = {want.reference_point[0] / scale->scale.agg, want.reference_point[1] / scale->scale.res};
+  }
+  if (got.mu != want.mu || got.lower != want.lower || got.upper != want.upper || got.sigma0 != want.sigma0 ||
+      got.seed != want.seed || got.reference_point != want.reference_point) {
+    throw Error(where + ": the optimizer's settings (population, box, sigma0, seed, reference point) are not this "
+                "config's" + fix);
+  }
+  const int pop = config.synthesize.population;
+  if (optimizer->generation() < 0 || optimizer->generation() > config.synthesize.generations ||
+      archive->size() != optimizer->generation() * pop) {
+    throw Error(where + ": the archive holds " + std::to_string(archive->size()) + " records, expected " +
+                std::to_string(pop) + " per finished generation (" + std::to_string(optimizer->generation()) + ")" + fix);
+  }
+  for (int r = 0; r < archive->size(); ++r) {
+    if ((*archive)[r].generation != r / pop || (*archive)[r].index != r % pop) {
+      throw Error(where + ": archive record " + std::to_string(r) + " is (generation " +
+                  std::to_string((*archive)[r].generation) + ", index " + std::to_string((*archive)[r].index) +
+                  "), expected (" + std::to_string(r / pop) + ", " + std::to_string(r % pop) + ")" + fix);
+    }
+  }
 }
 
 // --- progress ------------------------------------------------------------------------------
@@ -201,9 +292,15 @@ std::vector<GenerationStats> History(const opt::Archive& archive, const opt::MoC
   return out;
 }
 
+// The Objective Space figures are drawn in the run's units (normalized: V / scale, the scale
+// given in the axis label; raw: metres and seconds); the per-generation means stay raw.
 void WriteFigures(const fs::path& dir, const opt::Archive& archive, const opt::PopulationSets& sets,
-                  const std::vector<GenerationStats>& hist) {
+                  const std::vector<GenerationStats>& hist, const objective::SpaceSpec& space) {
   fs::create_directories(dir);
+  const bool raw = space.units == objective::Units::kRaw;
+  char label_agg[96], label_res[96];
+  std::snprintf(label_agg, sizeof label_agg, "f_agg / %.3g m (normalized)", space.scale.agg);
+  std::snprintf(label_res, sizeof label_res, "f_res / %.3g s (normalized)", space.scale.res);
   std::vector<double> g, ma, ba, mr, br, cr, ov, hv;
   for (const GenerationStats& s : hist) {
     g.push_back(s.generation);
@@ -231,18 +328,19 @@ void WriteFigures(const fs::path& dir, const opt::Archive& archive, const opt::P
   rates.Line("overtake rate", g, ov, green);
   rates.SetYRange(0.0, 1.0);
   panels.push_back(rates);
-  Plot hvp("Hypervolume of the front of P_all", "generation", "hypervolume (m*s)");
+  Plot hvp("Hypervolume of the front of P_all", "generation", raw ? "hypervolume (m*s)" : "hypervolume (normalized V)");
   hvp.Line("front of P_all", g, hv, purple);
   panels.push_back(hvp);
   SavePlots(dir / "cmaes_progress.png", panels, 2, 760, 520);
 
   auto xy = [&](const std::vector<int>& ids, std::vector<double>* x, std::vector<double>* y) {
     for (int i : ids) {
-      x->push_back(archive[i].v[0]);
-      y->push_back(archive[i].v[1]);
+      x->push_back(archive[i].v[0] / space.scale.agg);
+      y->push_back(archive[i].v[1] / space.scale.res);
     }
   };
-  Plot os("Objective Space: P_all, P_no, P_pf, DPP subsets", "f_agg (m)", "f_res (s)");
+  Plot os("Objective Space: P_all, P_no, P_pf, DPP subsets", raw ? "f_agg (m)" : label_agg,
+          raw ? "f_res (s)" : label_res);
   std::vector<int> all(static_cast<std::size_t>(archive.size()));
   for (int i = 0; i < archive.size(); ++i) all[static_cast<std::size_t>(i)] = i;
   std::vector<double> x, y;
@@ -256,8 +354,8 @@ void WriteFigures(const fs::path& dir, const opt::Archive& archive, const opt::P
   y.clear();
   xy(sets.pareto, &x, &y);
   os.Scatter("P_pf (" + std::to_string(sets.pareto.size()) + ")", x, y, red, 4);
-  const Rgb dpp_colors[2] = {green, orange};
-  for (std::size_t s = 0; s < sets.dpp.size() && s < 2; ++s) {
+  const Rgb dpp_colors[4] = {green, orange, purple, Rgb{140, 86, 75}};
+  for (std::size_t s = 0; s < sets.dpp.size() && s < 4; ++s) {
     x.clear();
     y.clear();
     xy(sets.dpp[s], &x, &y);
@@ -303,20 +401,16 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   const fs::path state_path = stage_dir / "state.json";
 
   const fs::path track_dir = config::ResolveTrack(config.run.track, options.deploy_dir);
-  const objective::BonusWeights bonus{sc.overtake_agg_bonus, sc.crash_agg_bonus, sc.crash_res_bonus};
+  const objective::Units units = objective::ParseUnits(config.objective.units, "objective.units");
 
   // Fresh start or resume.
   opt::MoCmaes optimizer(OptimizerOptions(config));
   opt::Archive archive;
-  if (fs::exists(state_path)) {
-    const std::string where = state_path.string();
-    const json j = ej::Parse(ReadText(state_path), where);
-    if (ej::ReadInt(ej::Field(j, "version", where), "version") != kStateVersion) throw Error(where + ": unsupported state version");
-    if (ej::Field(j, "config_sha256", where).get<std::string>() != hash) {
-      throw Error(where + ": state of another config; use a new --run-dir");
-    }
-    optimizer = opt::MoCmaes::RestoreState(ej::Field(j, "optimizer", where).dump());
-    archive = ArchiveFromJson(ej::Field(j, "archive", where), where);
+  ScaleState scale;
+  if (units == objective::Units::kRaw) scale.known = true;  // (1, 1)
+  std::error_code exists_ec;
+  if (fs::exists(fs::symlink_status(state_path, exists_ec))) {
+    RestoreChecked(state_path, config, hash, units, &optimizer, &archive, &scale);
   }
 
   SynthesisSummary summary;
@@ -357,13 +451,31 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
     for (const objective::EvalTask& t : tasks) payloads.push_back(tasks::EncodeEvalTask(t));
     const std::vector<std::string> raw = executor->Run(tasks::SynthesizeJob(config, options.run_id, track_dir, g), payloads,
                                                        [&](int done, int total) { bar.Update(done, total); });
+    std::vector<objective::EvalResult> results;
     for (int i = 0; i < sc.population; ++i) {
-      const objective::EvalResult r = tasks::DecodeEvalResult(raw.at(static_cast<std::size_t>(i)));
+      results.push_back(tasks::DecodeEvalResult(raw.at(static_cast<std::size_t>(i))));
+      const objective::EvalResult& r = results.back();
       if (r.generation != g || r.genome != i || r.outcomes.size() != all_scenarios.size()) {
         throw Error("synthesize: executor returned a result for (generation " + std::to_string(r.generation) +
                     ", genome " + std::to_string(r.genome) + ") in place of (" + std::to_string(g) + ", " +
                     std::to_string(i) + ")");
       }
+    }
+    if (!scale.known) {
+      // Generation 0 fixes the units: the spread of its genomes' raw V (before the bonus).
+      std::vector<opt::Point2> raw_v;
+      for (const objective::EvalResult& r : results) {
+        const objective::GenomeScore s = objective::Score(r, objective::BonusWeights{0.0, 0.0, 0.0});
+        raw_v.push_back({s.v[0], s.v[1]});
+      }
+      scale.scale = objective::SpreadScale(raw_v);
+      scale.known = true;
+      optimizer.SetReferencePoint({-sc.ref_agg_m / scale.scale.agg, -sc.ref_res_s / scale.scale.res});
+    }
+    // The bonus in the space's units: "+1 restraint" is one scale of f_res (one second when raw).
+    const objective::BonusWeights bonus{sc.overtake_agg_bonus, sc.crash_agg_bonus, sc.crash_res_bonus * scale.scale.res};
+    for (int i = 0; i < sc.population; ++i) {
+      const objective::EvalResult& r = results[static_cast<std::size_t>(i)];
       const objective::GenomeScore s = objective::Score(r, bonus);
       opt::GenomeRecord rec;
       rec.generation = g;
@@ -374,9 +486,9 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
       rec.crash_rate = s.crash_rate;
       rec.overtake_rate = s.overtake_rate;
       archive.Add(std::move(rec));
-      optimizer.Tell(g, i, {-s.v[0], -s.v[1]});
+      optimizer.Tell(g, i, {-s.v[0] / scale.scale.agg, -s.v[1] / scale.scale.res});
     }
-    SaveState(state_path, hash, optimizer, archive);
+    SaveState(state_path, hash, optimizer, archive, scale);
     ++summary.generations_run;
     const std::vector<GenerationStats> hist = History(archive, optimizer);
     bar.Finish(sc.population, hist.back().archive_hypervolume, hist.back());
@@ -385,11 +497,18 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   summary.history = History(archive, optimizer);
   if (optimizer.generation() < sc.generations) return summary;
 
-  // Sets and outputs.
+  // Sets and outputs, in the space's units.
+  objective::SpaceSpec space;
+  space.units = units;
+  space.inverse_over = objective::ParseInverseOver(config.objective.inverse_over, "objective.inverse_over");
+  space.scale = scale.scale;
   opt::SetsOptions so;
   so.d_near = sc.d_near;
+  so.scaling = opt::VScaling::kGiven;
+  so.scale = {space.scale.agg, space.scale.res};
   so.dpp.k = sc.dpp_size;
   so.dpp.count = 2;
+  if (sc.eval_dpp_size > 0) so.dpp.extra_sizes = {sc.eval_dpp_size, sc.eval_dpp_size};
   so.seed = DeriveSeed(config::StageSeed(config.run.seed, config::StageStream::kSynthesize), 0xD99ULL);
   opt::PopulationSets sets;
   std::string sets_error;
@@ -397,13 +516,16 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
     sets = opt::ComputeSets(archive, so);
   } catch (const Error& e) {
     sets_error = e.what();
-    const Eigen::MatrixXd v = archive.ObjectiveSpace();
+    const Eigen::MatrixXd v = opt::ScaledObjectiveSpace(archive, so.scaling, so.scale);
     sets.pareto = opt::ParetoFront(-v);
     sets.near_optimal = opt::NearOptimal(v, sets.pareto, sc.d_near);
     sets.dpp.clear();
   }
+  objective::WriteSpaceSpec(options.run_dir / "objective_space.json", space);
   objective::WritePopulationCsv(options.run_dir / "population.csv", archive, sets);
-  WriteFigures(options.run_dir / "figures", archive, sets, summary.history);
+  io::RecordFileHash(options.run_dir, "population.csv");  // checked before the later stages read it
+  io::RecordFileHash(options.run_dir, "objective_space.json");
+  WriteFigures(options.run_dir / "figures", archive, sets, summary.history, space);
   WriteSummary(stage_dir / "summary.json", summary.history, archive, sets, sets_error);
   summary.p_all = archive.size();
   summary.p_pf = static_cast<int>(sets.pareto.size());
@@ -411,9 +533,10 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   for (const auto& d : sets.dpp) summary.dpp_sizes.push_back(static_cast<int>(d.size()));
   if (!sets_error.empty()) {
     throw Error("synthesize: no DPP subsets (P_no has " + std::to_string(sets.near_optimal.size()) + " points, 2 x " +
-                "synthesize.dpp_size = " + std::to_string(2 * sc.dpp_size) + " needed; raise synthesize.d_near or " +
-                "synthesize.generations, or lower synthesize.dpp_size); population.csv and figures written " +
-                "without them [" + sets_error + "]");
+                "synthesize.dpp_size + 2 x synthesize.eval_dpp_size = " +
+                std::to_string(2 * sc.dpp_size + 2 * sc.eval_dpp_size) + " needed; raise synthesize.d_near or " +
+                "synthesize.generations, or lower synthesize.dpp_size / eval_dpp_size); population.csv and figures " +
+                "written without them [" + sets_error + "]");
   }
   summary.finished = true;
   return summary;

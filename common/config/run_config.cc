@@ -1,13 +1,14 @@
 #include "common/config/run_config.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <vector>
 
 #include "common/core/error.h"
+#include "common/core/file.h"
+#include "common/core/strict_yaml.h"
 #include "common/io/sha256.h"
 
 namespace gtos::config {
@@ -20,6 +21,12 @@ template <class V>
 void VisitRun(RunSection& s, V& v) {
   v.U64("seed", &s.seed);
   v.String("track", &s.track);
+}
+
+template <class V>
+void VisitObjective(ObjectiveSection& s, V& v) {
+  v.String("units", &s.units);
+  v.String("inverse_over", &s.inverse_over);
 }
 
 template <class V>
@@ -40,6 +47,7 @@ void VisitSynthesize(SynthesizeSection& s, V& v) {
   v.Double("ref_res_s", &s.ref_res_s, -1000.0, 1000.0);
   v.Double("d_near", &s.d_near, 0.0, 1000.0);
   v.Int("dpp_size", &s.dpp_size, 1, 10000);
+  v.Int("eval_dpp_size", &s.eval_dpp_size, 0, 10000);
 }
 
 template <class V>
@@ -56,22 +64,39 @@ void VisitEnumerate(EnumerateSection& s, V& v) {
   v.Int("max_iterations", &s.max_iterations, 1, 10000000);
   v.Double("target_nash_conv", &s.target_nash_conv, 0.0, 1000.0);
   v.Int("max_pairs", &s.max_pairs, 0, 1000000);
+  v.String("features", &s.features);
 }
 
 template <class V>
 void VisitRace(RaceSection& s, V& v) {
   v.Int("lines", &s.lines, 1, 100000);
   v.Int("sides", &s.sides, 1, 2);
+  v.String("start", &s.start);
+  v.Double("lateral_m", &s.lateral_m, 0.0, 5.0);
+  v.Int("decisions", &s.decisions, 0, 6);
   v.String("opponents", &s.opponents);
+  v.String("unseen", &s.unseen);
   v.Int("max_pairings", &s.max_pairings, 0, 1000000);
+  v.OptionalString("tracks", &s.tracks);
+}
+
+template <class V>
+void VisitSingle(SingleSection& s, V& v) {
+  v.Int("trials", &s.trials, 1, 100000);
+  v.Int("laps", &s.laps, 1, 16);
+  v.Int("egos", &s.egos, 0, 10000);
+  v.Int("ppo_steps", &s.ppo_steps, 7000, 100000000);
+  v.OptionalString("ppo_modes", &s.ppo_modes);
 }
 
 template <class V>
 void VisitSections(RunConfig& c, V& v) {
   v.Section("run", [&] { VisitRun(c.run, v); });
+  v.Section("objective", [&] { VisitObjective(c.objective, v); });
   v.Section("synthesize", [&] { VisitSynthesize(c.synthesize, v); });
   v.Section("enumerate", [&] { VisitEnumerate(c.enumerate, v); });
   v.Section("race", [&] { VisitRace(c.race, v); });
+  v.Section("single", [&] { VisitSingle(c.single, v); });
 }
 
 std::string Num(double x) {
@@ -104,6 +129,7 @@ struct Checker {
   void String(const char* key, std::string* v) const {
     if (v->empty()) throw Error(Key(key) + " must not be empty");
   }
+  void OptionalString(const char*, std::string*) const {}
 };
 
 // Strict YAML reader: sections and keys must be known, values of the right type and in range.
@@ -135,7 +161,7 @@ struct Reader {
         if (!ok) {
           std::string list;
           for (const std::string& k : known_keys) list += (list.empty() ? "" : ", ") + k;
-          throw Error(Key(key) + ": unknown key (known: " + list + ")");
+          throw Error(Key(yaml::Quote(key)) + ": unknown key (known: " + list + ")");
         }
       }
     }
@@ -154,7 +180,7 @@ struct Reader {
     try {
       *out = v.as<int>();
     } catch (const YAML::Exception&) {
-      throw Error(Key(key) + ": expected an integer, got '" + v.Scalar() + "'");
+      throw Error(Key(key) + ": expected an integer, got '" + yaml::Quote(v.Scalar()) + "'");
     }
     checker.Int(key, out, lo, hi);
   }
@@ -164,7 +190,7 @@ struct Reader {
     try {
       *out = v.as<double>();
     } catch (const YAML::Exception&) {
-      throw Error(Key(key) + ": expected a number, got '" + v.Scalar() + "'");
+      throw Error(Key(key) + ": expected a number, got '" + yaml::Quote(v.Scalar()) + "'");
     }
     checker.Double(key, out, lo, hi);
   }
@@ -174,7 +200,7 @@ struct Reader {
     const std::string t = v.Scalar();
     bool ok = !t.empty() && t.size() <= 19;
     for (char ch : t) ok = ok && ch >= '0' && ch <= '9';
-    if (!ok) throw Error(Key(key) + ": expected an integer in [0, 9223372036854775807], got '" + t + "'");
+    if (!ok) throw Error(Key(key) + ": expected an integer in [0, 9223372036854775807], got '" + yaml::Quote(t) + "'");
     *out = std::stoull(t);
   }
   void String(const char* key, std::string* out) {
@@ -182,6 +208,23 @@ struct Reader {
     if (!v) return;
     *out = v.Scalar();
     checker.String(key, out);
+  }
+  // A scalar (a comma-separated list) or a YAML sequence of scalars, kept as "a,b,c".
+  void OptionalString(const char* key, std::string* out) {
+    known_keys.emplace_back(key);
+    if (!node) return;
+    const YAML::Node v = (*node)[key];
+    if (!v || v.IsNull()) return;
+    if (v.IsScalar()) {
+      *out = v.Scalar();
+      return;
+    }
+    if (!v.IsSequence()) throw Error(Key(key) + ": expected a list of names");
+    out->clear();
+    for (const auto& item : v) {
+      if (!item.IsScalar()) throw Error(Key(key) + ": expected a list of names");
+      *out += (out->empty() ? "" : ",") + item.Scalar();
+    }
   }
 };
 
@@ -195,17 +238,44 @@ struct Writer {
   void Double(const char* key, double* v, double, double) { out += "  " + std::string(key) + ": " + Num(*v) + "\n"; }
   void U64(const char* key, std::uint64_t* v) { out += "  " + std::string(key) + ": " + std::to_string(*v) + "\n"; }
   void String(const char* key, std::string* v) {
-    // Double-quoted YAML scalar: escape the two characters that need it.
+    // Double-quoted YAML scalar: quotes and backslashes escaped, control characters as \xHH.
     std::string q;
     for (char ch : *v) {
-      if (ch == '"' || ch == '\\') q += '\\';
-      q += ch;
+      if (ch == '"' || ch == '\\') {
+        q += '\\';
+        q += ch;
+      } else if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F) {
+        char buf[8];  // a control character (a line break would fold): YAML's \xHH escape
+        std::snprintf(buf, sizeof buf, "\\x%02X", static_cast<unsigned char>(ch));
+        q += buf;
+      } else {
+        q += ch;
+      }
     }
     out += "  " + std::string(key) + ": \"" + q + "\"\n";
   }
+  void OptionalString(const char* key, std::string* v) { String(key, v); }
 };
 
+void OneOf(const std::string& where, const char* key, const std::string& v, std::initializer_list<const char*> known) {
+  std::string list;
+  for (const char* k : known) {
+    if (v == k) return;
+    list += (list.empty() ? "\"" : ", \"") + std::string(k) + "\"";
+  }
+  throw Error(where + ": " + key + " = \"" + v + "\": expected " + list);
+}
+
 void CrossChecks(const RunConfig& c, const std::string& where) {
+  OneOf(where, "objective.units", c.objective.units, {"normalized", "raw"});
+  OneOf(where, "objective.inverse_over", c.objective.inverse_over, {"p_no", "p_all"});
+  OneOf(where, "enumerate.features", c.enumerate.features, {"paper", "race_gap"});
+  OneOf(where, "race.start", c.race.start, {"side_by_side", "staggered"});
+  OneOf(where, "race.unseen", c.race.unseen, {"frenet", "pursuit"});
+  if (c.race.decisions > c.enumerate.segments) {
+    throw Error(where + ": race.decisions = " + std::to_string(c.race.decisions) + " exceeds enumerate.segments = " +
+                std::to_string(c.enumerate.segments) + " (the regret features hold m segments of history)");
+  }
   const SynthesizeSection& s = c.synthesize;
   if (s.gap_min_m > s.gap_max_m) {
     throw Error(where + ": synthesize.gap_min_m = " + Num(s.gap_min_m) + " exceeds synthesize.gap_max_m = " +
@@ -217,12 +287,67 @@ void CrossChecks(const RunConfig& c, const std::string& where) {
   }
   try {
     RaceOpponentKinds(c.race);
+    SinglePpoModes(c.single);
+    RaceTracks(c);
   } catch (const Error& err) {
     throw Error(where + ": " + err.what());
+  }
+  // Sizes and their products before anything is allocated (the memory budget, run_config.h).
+  const MemoryEstimate m = EstimateMemory(c);
+  const double budget = MemoryBudgetBytes();
+  auto refuse = [&](const char* stage, double need, const std::string& keys) {
+    throw Error(where + ": the " + std::string(stage) + " stage of this config needs about " + BytesText(need) +
+                ", more than the memory budget of " + BytesText(budget) +
+                " ($GTOS_MEMORY_BUDGET_GIB or this host's memory); lower " + keys);
+  };
+  if (m.synthesize > budget) {
+    refuse("synthesize", m.synthesize,
+           "synthesize.population x synthesize.scenarios (now " + std::to_string(s.population) + " x " +
+               std::to_string(s.scenarios) + ") or synthesize.generations x synthesize.population (now " +
+               std::to_string(s.generations) + " x " + std::to_string(s.population) + ")");
+  }
+  if (m.enumerate > budget) {
+    refuse("enumerate", m.enumerate,
+           "synthesize.dpp_size (now " + std::to_string(s.dpp_size) + ", trees = its square), enumerate.max_pairs or "
+           "enumerate.segments (now " + std::to_string(e.segments) + ")");
+  }
+  if (m.train > budget) {
+    refuse("train", m.train, "the dataset (synthesize.dpp_size, enumerate.max_pairs, enumerate.segments) or train.hidden");
+  }
+  if (m.race > budget) {
+    refuse("race", m.race,
+           "race.lines x race.sides (now " + std::to_string(c.race.lines) + " x " + std::to_string(c.race.sides) +
+               ") or race.max_pairings");
   }
 }
 
 }  // namespace
+
+MemoryEstimate EstimateMemory(const RunConfig& c) {
+  // Doubles: the products of in-range values would overflow 64-bit integers (1e5^4).
+  const SynthesizeSection& s = c.synthesize;
+  const EnumerateSection& e = c.enumerate;
+  MemoryEstimate m;
+  const double p_all = static_cast<double>(s.generations) * s.population;
+  m.synthesize = 256.0 * s.population * s.scenarios + 2048.0 * p_all + 16.0 * p_all * p_all;
+  const double pairs = static_cast<double>(s.dpp_size) * s.dpp_size;
+  const double trees = e.max_pairs > 0 ? std::min<double>(e.max_pairs, pairs) : pairs;
+  const double games = std::pow(16.0, e.segments - 1);
+  const double rows = trees * 8.0 * (games - 1.0) / 15.0;  // 8 x sum_{d < m-1} 16^d per tree
+  const double dataset = rows * 300.0;
+  m.enumerate = trees * games * 64.0 + dataset;
+  m.train = 3.0 * dataset + EstimateModelBytes(c.train, 9 * e.segments + 4);
+  std::size_t kinds = 1;
+  for (char ch : c.race.opponents) kinds += ch == ',' ? 1 : 0;
+  // The races' egos x opponents: the fresh evaluation subsets when drawn, else the trees' pairs.
+  const double race_pairs = s.eval_dpp_size > 0 ? static_cast<double>(s.eval_dpp_size) * s.eval_dpp_size : pairs;
+  const double pairings = c.race.max_pairings > 0 ? std::min<double>(c.race.max_pairings, race_pairs * static_cast<double>(kinds))
+                                                  : race_pairs * static_cast<double>(kinds);
+  double maps = 1.0;
+  for (char ch : c.race.tracks) maps += ch == ',' ? 1.0 : 0.0;
+  m.race = 4096.0 * pairings * c.race.sides * c.race.lines * maps;
+  return m;
+}
 
 std::vector<std::string> RaceOpponentKinds(const RaceSection& race) {
   std::vector<std::string> out;
@@ -245,6 +370,52 @@ std::vector<std::string> RaceOpponentKinds(const RaceSection& race) {
   return out;
 }
 
+std::vector<std::string> SinglePpoModes(const SingleSection& single) {
+  std::vector<std::string> out;
+  std::string item;
+  for (std::size_t i = 0; i <= single.ppo_modes.size(); ++i) {
+    if (i == single.ppo_modes.size() || single.ppo_modes[i] == ',') {
+      if (!item.empty()) {
+        if (item != "discrete" && item != "continuous") {
+          throw Error("single.ppo_modes = \"" + single.ppo_modes + "\": '" + item + "' (known: discrete, continuous)");
+        }
+        for (const std::string& m : out) {
+          if (m == item) throw Error("single.ppo_modes = \"" + single.ppo_modes + "\": '" + item + "' is listed twice");
+        }
+        out.push_back(item);
+      }
+      item.clear();
+    } else if (single.ppo_modes[i] != ' ') {
+      item += single.ppo_modes[i];
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> RaceTracks(const RunConfig& config) {
+  if (config.race.tracks.empty()) return {config.run.track};
+  std::vector<std::string> out;
+  std::string item;
+  const std::string& list = config.race.tracks;
+  for (std::size_t i = 0; i <= list.size(); ++i) {
+    if (i == list.size() || list[i] == ',') {
+      if (item.empty()) throw Error("race.tracks = \"" + list + "\": an empty track name");
+      if (std::find(out.begin(), out.end(), item) != out.end()) {
+        throw Error("race.tracks = \"" + list + "\": '" + item + "' is listed twice");
+      }
+      out.push_back(item);
+      item.clear();
+    } else if (list[i] != ' ') {
+      item += list[i];
+    }
+  }
+  return out;
+}
+
+int RaceDecisions(const RunConfig& config) {
+  return config.race.decisions > 0 ? config.race.decisions : config.enumerate.segments;
+}
+
 void RunConfig::Validate(const std::string& where) const {
   RunConfig copy = *this;
   Checker checker{where, ""};
@@ -254,13 +425,10 @@ void RunConfig::Validate(const std::string& where) const {
 
 RunConfig ParseConfig(const std::string& yaml_text, const std::string& where) {
   Reader r{where, {}, nullptr, {}, {}, {}};
-  try {
-    r.root.reset(YAML::Load(yaml_text));
-  } catch (const YAML::Exception& e) {
-    throw Error(where + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  // Strict YAML (common/core/strict_yaml.h): one document, unique plain keys, bounded size.
+  r.root.reset(yaml::Parse(yaml_text, where).root);
   if (r.root.IsNull()) r.root.reset(YAML::Node(YAML::NodeType::Map));
-  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, synthesize, enumerate)");
+  if (!r.root.IsMap()) throw Error(where + ": expected a mapping of sections (run, objective, synthesize, enumerate, train, race, single)");
   RunConfig c;
   VisitSections(c, r);
   r.known_sections.emplace_back("train");
@@ -279,22 +447,16 @@ RunConfig ParseConfig(const std::string& yaml_text, const std::string& where) {
       ok = ok || k == name;
       list += (list.empty() ? "" : ", ") + k;
     }
-    if (!ok) throw Error(where + ": unknown section '" + name + "' (known: " + list + ")");
+    if (!ok) throw Error(where + ": unknown section '" + yaml::Quote(name) + "' (known: " + list + ")");
   }
   CrossChecks(c, where);
   return c;
 }
 
 RunConfig LoadConfig(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::FILE* f = std::fopen(file.c_str(), "rb");
-  if (!f) throw Error(file + ": config file not found or not readable");
-  std::string text;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) text.append(buf, n);
-  std::fclose(f);
-  return ParseConfig(text, file);
+  // A regular file only: a directory is refused (it used to read as an empty file, i.e. the
+  // paper's defaults), a FIFO does not block.
+  return ParseConfig(ReadRegularFile(path, "config file", yaml::kMaxYamlBytes), path.string());
 }
 
 TrainConfig LoadTrainConfig(const std::filesystem::path& path) { return LoadConfig(path).train; }
@@ -308,6 +470,12 @@ std::string ToYaml(const RunConfig& config) {
 }
 
 std::string ConfigHash(const RunConfig& config) { return io::Sha256Hex(ToYaml(config)); }
+
+std::string DefaultRunId(const RunConfig& config, const std::filesystem::path& run_dir) {
+  std::string abs = std::filesystem::absolute(run_dir).lexically_normal().string();
+  while (abs.size() > 1 && abs.back() == '/') abs.pop_back();  // "runs/q/" and "runs/q" are one run
+  return io::Sha256Hex(ConfigHash(config) + "\n" + abs).substr(0, 16);
+}
 
 std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir) {
   const std::filesystem::path p(track);

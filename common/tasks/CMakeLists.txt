@@ -8,9 +8,14 @@ target_link_libraries(gtos_task_enumerate PUBLIC gtos_jobs gtos_objective gtos_c
 add_library(gtos_task_race STATIC race_task.cc)
 target_link_libraries(gtos_task_race PUBLIC gtos_jobs gtos_objective gtos_config gtos_task_enumerate gtos_control PRIVATE gtos_io nlohmann_json::nlohmann_json gtos_options)
 add_library(gtos_task_train STATIC train_task.cc)
-target_link_libraries(gtos_task_train PUBLIC gtos_jobs gtos_config PRIVATE gtos_regret gtos_io nlohmann_json::nlohmann_json gtos_options)
+target_link_libraries(gtos_task_train PUBLIC gtos_jobs gtos_config PRIVATE gtos_regret gtos_space gtos_io nlohmann_json::nlohmann_json gtos_options)
+# Table 1 (issue 15): the single-agent trials (worker) and the PPO training (trainer; no planner).
+add_library(gtos_task_single STATIC single_task.cc)
+target_link_libraries(gtos_task_single PUBLIC gtos_jobs gtos_planner PRIVATE gtos_objective gtos_rl nlohmann_json::nlohmann_json gtos_options)
+add_library(gtos_task_ppo STATIC ppo_task.cc)
+target_link_libraries(gtos_task_ppo PUBLIC gtos_jobs PRIVATE gtos_rl gtos_io nlohmann_json::nlohmann_json gtos_options)
 # RegisterWorkerTasks (gtos-worker) and RegisterAllTasks (the coordinator).
 add_library(gtos_tasks_worker STATIC register_worker.cc)
-target_link_libraries(gtos_tasks_worker PUBLIC gtos_task_synthesize gtos_task_enumerate gtos_task_race PRIVATE gtos_options)
+target_link_libraries(gtos_tasks_worker PUBLIC gtos_task_synthesize gtos_task_enumerate gtos_task_race gtos_task_single PRIVATE gtos_options)
 add_library(gtos_tasks_all STATIC register_all.cc)
-target_link_libraries(gtos_tasks_all PUBLIC gtos_tasks_worker gtos_task_train PRIVATE gtos_options)
+target_link_libraries(gtos_tasks_all PUBLIC gtos_tasks_worker gtos_task_train gtos_task_ppo PRIVATE gtos_options)

@@ -33,6 +33,12 @@ struct MapMetadata {
   double free_thresh = 0.196;
 };
 
+// The largest map image: checked from the PNG/PGM header before the image is decoded (a
+// 400 KB PNG can declare 20000 x 20000 pixels; tracks reach every worker as assets). The
+// shipped maps are 2000 x 2000.
+inline constexpr std::uint64_t kMaxMapPixels = std::uint64_t{4096} * 4096;
+inline constexpr std::uint64_t kMaxMapSide = 16384;
+
 // Parses and validates a map YAML. Throws gtos::Error naming the file and key.
 MapMetadata ReadMapYaml(const std::filesystem::path& yaml_path);
 
@@ -88,6 +94,19 @@ class OccupancyMap {
   // Raw arrays: width*height entries plus one sentinel (occupied, distance 0) at the end.
   const float* edt_cells() const { return edt_cells_.data(); }
   const std::uint8_t* occupied() const { return occupied_.data(); }
+  // Compact copies for the footprint tests (a plan's few square metres of them stay in cache):
+  // the distance transform in quarter cells rounded down, floor(4 D), saturated at 255
+  // (width*height entries plus the sentinel, 0; 0 only in obstacles, free cells have D >= 1);
+  // and the obstacle cells as bits in 64 x 8 blocks, one 64-byte cache line each: the word of
+  // row r and columns 64 w .. 64 w + 63 is ObstacleWord(r, w) (bit c % 64 for column c), so the
+  // rows of a footprint share a few cache lines.
+  const std::uint8_t* clearance_quarters() const { return clearance_.data(); }
+  std::uint64_t ObstacleWord(int row, int w) const {
+    return obstacle_bits_[(static_cast<std::size_t>(row >> 3) * bit_words_ + w) * 8 + (row & 7)];
+  }
+  int bit_words_per_row() const { return bit_words_; }
+  double origin_cos() const { return cos_yaw_; }
+  double origin_sin() const { return sin_yaw_; }
 
  private:
   void Finish();  // computes the distance transform and the sentinel
@@ -99,6 +118,9 @@ class OccupancyMap {
   double cos_yaw_ = 1.0, sin_yaw_ = 0.0;
   std::vector<std::uint8_t> occupied_;
   std::vector<float> edt_cells_;
+  std::vector<std::uint8_t> clearance_;
+  std::vector<std::uint64_t> obstacle_bits_;
+  int bit_words_ = 0;
 };
 
 }  // namespace gtos
