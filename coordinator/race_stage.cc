@@ -37,6 +37,12 @@ nlohmann::json TTestJson(const std::vector<double>& a, const std::vector<double>
           {"ci95", {Finite(t.ci_low), Finite(t.ci_high)}}};
 }
 
+std::string Num17(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+
 nlohmann::json MeanSd(const std::vector<double>& x) {
   if (x.empty()) return nullptr;
   return {{"mean", stats::Mean(x)}, {"sd", x.size() >= 2 ? Finite(stats::SampleStdDev(x)) : nlohmann::json(nullptr)}};
@@ -46,6 +52,8 @@ nlohmann::json MeanSd(const std::vector<double>& x) {
 struct Acc {
   std::vector<double> gt_win, ng_win, gt_gap, ng_gap;  // per start
   std::vector<double> gt_variant_wins, ng_variant_wins, variant_starts;  // per ego variant
+  std::vector<double> ctl_win, ctl_variant_wins;  // the control ego (race.control_action), when raced
+  int ctl_coll = 0;
   int gt_coll = 0, ng_coll = 0, theta_differs = 0, outcome_differs = 0;
   std::array<int, 8> actions{};
 };
@@ -70,7 +78,23 @@ nlohmann::json KindJson(const Acc& a, int num_actions) {
   }
   nlohmann::json actions = nlohmann::json::array();
   for (int x = 0; x < num_actions; ++x) actions.push_back(a.actions[static_cast<std::size_t>(x)]);
+  nlohmann::json control = nullptr;
+  if (!a.ctl_win.empty()) {
+    std::vector<double> ctl_rate;
+    for (std::size_t i = 0; i < a.variant_starts.size(); ++i) {
+      if (a.variant_starts[i] > 0) ctl_rate.push_back(a.ctl_variant_wins[i] / a.variant_starts[i]);
+    }
+    control = {{"win_rate_by_variant", MeanSd(ctl_rate)},
+               {"variant_win_rates", ctl_rate},
+               {"gt_vs_control_ttest_over_variants", TTestJson(gt_rate, ctl_rate)},
+               {"control_vs_non_gt_ttest_over_variants", TTestJson(ctl_rate, ng_rate)},
+               {"win_rate", stats::Mean(a.ctl_win)},
+               {"collision_rate", games > 0 ? a.ctl_coll / games : 0.0}};
+  }
   return {{"games", a.gt_win.size()},
+          // The control ego (race.control_action at every decision): is the GT ego better than a
+          // trivially moving one?
+          {"control", control},
           {"ego_variants", gt_rate.size()},
           // The paper's statistics: per ego variant win rate, mean ± SD over variants, paired
           // t-test over variants (n = variants).
@@ -225,7 +249,7 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
   std::string csv =
       "opponent_kind,ego_index,ego_id,opp_index,opp_id,side,line,start_s_m,gt_gap_m,gt_win,gt_collision,"
       "non_gt_gap_m,non_gt_win,non_gt_collision,gt_actions,gt_gap_tree_m,gt_win_tree,non_gt_gap_tree_m,"
-      "non_gt_win_tree,theta_differs\n";
+      "non_gt_win_tree,theta_differs,control_gap_m,control_win\n";
   std::map<std::pair<std::string, int>, Acc> acc;  // (kind, decisions)
   char buf[640];
   const std::size_t n_egos = model.egos.size();
@@ -239,6 +263,7 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
         a.variant_starts.assign(n_egos, 0.0);
         a.gt_variant_wins.assign(n_egos, 0.0);
         a.ng_variant_wins.assign(n_egos, 0.0);
+        a.ctl_variant_wins.assign(n_egos, 0.0);
       }
       const double gg = o.gt.GapAfter(d), ng = o.non_gt.GapAfter(d);
       const bool gw = gg > 0.0, nw = ng > 0.0;
@@ -254,6 +279,12 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
       a.variant_starts[i] += 1.0;
       a.gt_variant_wins[i] += gw ? 1.0 : 0.0;
       a.ng_variant_wins[i] += nw ? 1.0 : 0.0;
+      if (o.has_control) {
+        const bool cw = o.control.GapAfter(d) > 0.0;
+        a.ctl_win.push_back(cw ? 1.0 : 0.0);
+        a.ctl_variant_wins[i] += cw ? 1.0 : 0.0;
+        a.ctl_coll += o.control.CollisionBy(d);
+      }
       for (std::size_t x = 0; x < o.gt.ego.actions.size() && static_cast<int>(x) < d; ++x) {
         const int act = o.gt.ego.actions[x];
         if (act >= 0 && act < 8) ++a.actions[static_cast<std::size_t>(act)];
@@ -264,12 +295,13 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
       if (!acts.empty()) acts += ' ';
       acts += std::to_string(x);
     }
-    std::snprintf(buf, sizeof(buf), "%s,%d,%d,%d,%d,%d,%d,%.17g,%.17g,%d,%d,%.17g,%d,%d,%s,%.17g,%d,%.17g,%d,%d\n",
+    std::snprintf(buf, sizeof(buf), "%s,%d,%d,%d,%d,%d,%d,%.17g,%.17g,%d,%d,%.17g,%d,%d,%s,%.17g,%d,%.17g,%d,%d,%s,%s\n",
                   kind.c_str(), task.ego, model.EgoId(task), task.opp, model.OpponentId(task), task.side, task.line,
                   model.line_s[static_cast<std::size_t>(task.line)], o.gt.gap_m, o.gt.win() ? 1 : 0,
                   o.gt.collision ? 1 : 0, o.non_gt.gap_m, o.non_gt.win() ? 1 : 0, o.non_gt.collision ? 1 : 0,
                   acts.c_str(), o.gt.GapAfter(tree), o.gt.GapAfter(tree) > 0 ? 1 : 0, o.non_gt.GapAfter(tree),
-                  o.non_gt.GapAfter(tree) > 0 ? 1 : 0, ThetaDiffers(o, decisions) ? 1 : 0);
+                  o.non_gt.GapAfter(tree) > 0 ? 1 : 0, ThetaDiffers(o, decisions) ? 1 : 0,
+                  o.has_control ? Num17(o.control.gap_m).c_str() : "", o.has_control ? (o.control.win() ? "1" : "0") : "");
     csv += buf;
   }
   nlohmann::json per_kind = nlohmann::json::object();
@@ -299,6 +331,7 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
       {"agents", fresh ? "egos P_DPP3, non-GT opponents P_DPP4 (not used by the training trees)"
                        : "egos P_DPP1, non-GT opponents P_DPP2 (the training trees' agents)"},
       {"unseen_opponent", config.race.unseen},
+      {"control_action", config.race.control_action},
       {"objective_space", {{"units", config.objective.units}, {"inverse_over", config.objective.inverse_over},
                            {"scale_f_agg_m", model.space.spec().scale.agg}, {"scale_f_res_s", model.space.spec().scale.res}}},
       {"features", config.enumerate.features},

@@ -16,6 +16,7 @@
 //
 // Outputs per track (race/ for run.track, race_<track>/ for another):
 //   games.csv     one row per start: kind, i, j, side, line, both races' gap, win and collision
+//                 (and the control ego's gap and win: race.control_action at every decision)
 //                 after race.decisions, the GT actions, the same after m − 1 decisions, θ differs
 //   report.json   the statistics per opponent kind (and by_decisions for both cuts)
 //   figures/<folder>_win_rates.png (mean ± SD over variants), figures/<folder>_decisions.png

@@ -77,6 +77,7 @@ void VisitRace(RaceSection& s, V& v) {
   v.String("opponents", &s.opponents);
   v.String("unseen", &s.unseen);
   v.Int("max_pairings", &s.max_pairings, 0, 1000000);
+  v.Int("control_action", &s.control_action, -1, 3);
   v.OptionalString("tracks", &s.tracks);
 }
 

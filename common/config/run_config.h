@@ -125,6 +125,11 @@ struct RaceSection {
   std::string opponents = "non_gt,random,unseen";
   std::string unseen = "frenet";
   int max_pairings = 0;                  // 0: all egos x opponents; else the first ones
+  // A control arm: a third ego from every start that takes this action at every decision
+  // (0 = f_agg + ε, the per-action constant the train stage reports as the best in every run
+  // measured; see README), so the GT ego is compared with a trivially moving ego as well as
+  // with the one that keeps its policy. -1: no control race.
+  int control_action = 0;
   // The tracks raced on (comma-separated names or folders): empty = run.track only; a track
   // other than run.track is an unseen map (outputs in race_<name>/).
   std::string tracks;

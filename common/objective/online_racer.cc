@@ -57,6 +57,8 @@ OnlineRacer::OnlineRacer(Race* race, const GtPolicy& ego, const OnlineRaceConfig
   }
   CheckPolicy(ego_, layout_, "ego");
   const int na = config_.game.num_actions();
+  if (ego_.fixed_action >= na) throw Error("online race: fixed action " + std::to_string(ego_.fixed_action) + " of " +
+                                           std::to_string(na) + " actions");
   rows_.assign(static_cast<std::size_t>(na * layout_.size()), 0.0f);
   out_.assign(static_cast<std::size_t>(na), 0.0f);
 }
@@ -104,9 +106,9 @@ OnlineRaceResult OnlineRacer::Run(const RaceSnapshot& start, const game::Objecti
   RaceSnapshot s = start;
   game::ObjectivePoint v = ego_v0, v_opp = opp.racer_v0;
   for (int seg = 0; seg <= config_.Decisions(); ++seg) {
-    if (seg > 0 && ego_.predictor) {
+    if (seg > 0 && (ego_.predictor || ego_.fixed_action >= 0)) {
       std::vector<float> p;
-      const int a = Decide(ego_, seg - 1, r.ego, gaps, &p);
+      const int a = ego_.predictor ? Decide(ego_, seg - 1, r.ego, gaps, &p) : ego_.fixed_action;
       r.ego.actions.push_back(a);
       r.ego.predicted.push_back(std::move(p));
       v = game::ApplyAction(v, a, g);

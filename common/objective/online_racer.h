@@ -48,7 +48,9 @@ struct OnlineRaceConfig {
 // A game-theoretic decision maker: its Objective Space and regret model (both not owned).
 struct GtPolicy {
   const ObjectiveSpace* space = nullptr;
-  nn::Predictor* predictor = nullptr;  // null: keeps its start V (the non-GT agent)
+  nn::Predictor* predictor = nullptr;  // null: keeps its start V (the non-GT agent)...
+  int fixed_action = -1;               // ... or, when >= 0, takes this action at every decision
+                                       // (a control: a trivially moving ego)
 };
 
 // Who drives the opponent (car 1); the first that is set.

@@ -9,6 +9,7 @@
 #include "common/config/run_config.h"
 #include "common/core/csv.h"
 #include "common/core/error.h"
+#include "common/stats/ttest.h"
 #include "common/io/atomic_file.h"
 
 namespace gtos::report {
@@ -43,6 +44,17 @@ std::string Fmt(const char* format, double x) {
   return buf;
 }
 
+// The control ego's side of a cell (race.control_action at every decision), null when not raced.
+json ControlCell(const json& k) {
+  if (!k.contains("control") || !k["control"].is_object()) return nullptr;
+  const json& c = k["control"];
+  const json& t = c["gt_vs_control_ttest_over_variants"];
+  return {{"win", c["win_rate_by_variant"]},
+          {"variant_win_rates", c["variant_win_rates"]},
+          {"gt_minus_control", t.is_object() ? t["mean_diff"] : json(nullptr)},
+          {"p", t.is_object() ? t["p_two_sided"] : json(nullptr)}};
+}
+
 // One cell of Table 2 from one track report's opponent kind, at `decisions` (0: the race's own).
 json Cell(const json& track, const std::string& kind, int decisions) {
   const json& per = track["per_opponent_kind"];
@@ -63,8 +75,18 @@ json Cell(const json& track, const std::string& kind, int decisions) {
             {"p", t.is_object() ? t["p_two_sided"] : json(nullptr)},
             {"theta_differs_rate", k["theta_differs_rate"]},
             {"outcome_differs_rate", k["outcome_differs_rate"]},
+            {"variant_win_rates", k.contains("variant_win_rates") ? k["variant_win_rates"] : json(nullptr)},
+            {"control", ControlCell(k)},
             {"per_start", {{"gt", k["gt_win_rate"]}, {"non_gt", k["non_gt_win_rate"]}, {"p", k["win_ttest_paired"].is_object() ? k["win_ttest_paired"]["p_two_sided"] : json(nullptr)}}}};
   return c;
+}
+
+std::string PooledCell(const json& p) {
+  if (!p.is_object()) return "n/a";
+  std::string ci;
+  if (p["ci95"].is_array()) ci = " [" + Fmt("%+.3f", p["ci95"][0].get<double>()) + ", " + Fmt("%+.3f", p["ci95"][1].get<double>()) + "]";
+  return Fmt("%+.3f", Num(p, "diff")) + ci + " (" + (p["p"].is_number() ? Fmt("%.2g", p["p"].get<double>()) : "n/a") + ", " +
+         std::to_string(p["n"].get<int>()) + ")";
 }
 
 std::string MeanSd(const json& j) {
@@ -93,6 +115,7 @@ json RunReport(const fs::path& run_dir) {
     r["objective"] = {{"units", c.objective.units}, {"inverse_over", c.objective.inverse_over}};
     r["features"] = c.enumerate.features;
     r["game"] = {{"segments", c.enumerate.segments}, {"horizon_s", c.enumerate.horizon_s}, {"step", c.enumerate.step}};
+    r["race_start"] = c.race.start;
   }
   std::vector<json> tracks;
   for (const auto& e : fs::directory_iterator(run_dir)) {
@@ -110,6 +133,16 @@ json RunReport(const fs::path& run_dir) {
     return a.value("track", std::string()) < b.value("track", std::string());
   });
   r["race_tracks"] = tracks;
+  // The regret model's held-out figures (the train stage's sidecar), when the run has one.
+  const fs::path sidecar = run_dir / "model" / "regret_mlp.json";
+  if (fs::is_regular_file(sidecar, ec)) {
+    const json m = ReadJson(sidecar);
+    auto agreement = [](const json& j) { return j.is_object() ? j.value("argmax_agreement", std::nan("")) : std::nan(""); };
+    const json b = m.value("baselines", json::object());
+    r["model"] = {{"argmax_agreement", agreement(m.value("validation", json::object()))},
+                  {"constant_per_action", agreement(b.value("constant_per_action", json::object()))},
+                  {"uniform_random", agreement(b.value("uniform_random", json::object()))}};
+  }
   const fs::path single = run_dir / "single" / "report.json";
   if (fs::is_regular_file(single, ec)) r["table1"] = ReadJson(single);
   return r;
@@ -146,8 +179,40 @@ json Summary(const std::vector<json>& runs, int decisions) {
         pos += d > 0;
         neg += d < 0;
       }
+      // Pooled over the runs: every run's ego variants are an independent sample of the same
+      // population of egos, so their paired win rates pool into one test (n = all variants).
+      std::vector<double> pooled_gt, pooled_non_gt;
+      for (const json& c : cells) {
+        if (!c.is_object() || !c["variant_win_rates"].is_object()) continue;
+        for (const json& x : c["variant_win_rates"]["gt"]) pooled_gt.push_back(x.get<double>());
+        for (const json& x : c["variant_win_rates"]["non_gt"]) pooled_non_gt.push_back(x.get<double>());
+      }
+      std::vector<double> pooled_ctl, pooled_gt_ctl;  // runs with a control race
+      for (const json& c : cells) {
+        if (!c.is_object() || !c["control"].is_object() || !c["variant_win_rates"].is_object()) continue;
+        for (const json& x : c["control"]["variant_win_rates"]) pooled_ctl.push_back(x.get<double>());
+        for (const json& x : c["variant_win_rates"]["gt"]) pooled_gt_ctl.push_back(x.get<double>());
+      }
+      json pooled_control = nullptr;
+      if (runs.size() > 1 && pooled_ctl.size() == pooled_gt_ctl.size() && pooled_ctl.size() >= 2) {
+        const stats::PairedTTestResult t = stats::PairedTTest(pooled_gt_ctl, pooled_ctl);
+        pooled_control = {{"n", t.n},
+                          {"diff", t.mean_diff},
+                          {"ci95", std::isfinite(t.ci_low) ? json::array({t.ci_low, t.ci_high}) : json(nullptr)},
+                          {"p", std::isfinite(t.p_two_sided) ? json(t.p_two_sided) : json(nullptr)}};
+      }
+      json pooled = nullptr;
+      if (runs.size() > 1 && pooled_gt.size() == pooled_non_gt.size() && pooled_gt.size() >= 2) {
+        const stats::PairedTTestResult t = stats::PairedTTest(pooled_gt, pooled_non_gt);
+        pooled = {{"n", t.n},
+                  {"diff", t.mean_diff},
+                  {"ci95", std::isfinite(t.ci_low) ? json::array({t.ci_low, t.ci_high}) : json(nullptr)},
+                  {"p", std::isfinite(t.p_two_sided) ? json(t.p_two_sided) : json(nullptr)}};
+      }
       json row = {{"opponent", kind},
                   {"map", map},
+                  {"pooled_over_runs", pooled},
+                  {"pooled_gt_minus_control", pooled_control},
                   {"seen_map", seen},
                   {"runs", cells},
                   {"mean_diff_over_runs", measured > 0 ? json(sum / measured) : json(nullptr)},
@@ -181,8 +246,8 @@ std::string Markdown(const std::vector<json>& runs, int decisions) {
   md += "### Table 2: head-to-head, GT ego vs non-GT ego\n\n";
   if (!shape.empty()) md += shape + ".\n\n";
   if (runs.size() <= 1) {
-    md += "| opponent | map | GT ego win (mean ± SD over variants) | non-GT ego win | Δμ (GT − non-GT) [95 % CI] | p (paired over variants) | θ differs | outcome differs | paper Δ |\n";
-    md += "|---|---|---|---|---|---|---|---|---|\n";
+    md += "| opponent | map | GT ego win (mean ± SD over variants) | non-GT ego win | Δμ (GT − non-GT) [95 % CI] | p (paired over variants) | θ differs | outcome differs | control ego win | GT − control Δμ (p) | paper Δ |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const json& r : rows) {
       const json& c = r["runs"][0];
       if (!c.is_object()) continue;
@@ -193,7 +258,12 @@ std::string Markdown(const std::vector<json>& runs, int decisions) {
       md += "| " + KindLabel(r["opponent"]) + " | " + r["map"].get<std::string>() + (r["seen_map"].get<bool>() ? " (seen)" : " (unseen)") +
             " | " + MeanSd(c["gt"]) + " | " + MeanSd(c["non_gt"]) + " | " + Fmt("%+.3f", Num(c, "diff")) + " " + ci + " | " +
             Fmt("%.3g", Num(c, "p")) + " | " + Fmt("%.2f", Num(c, "theta_differs_rate")) + " | " +
-            Fmt("%.2f", Num(c, "outcome_differs_rate")) + " | " + Fmt("%+.3f", r["paper_diff"].get<double>()) + " |\n";
+            Fmt("%.2f", Num(c, "outcome_differs_rate")) + " | " + (c["control"].is_object() ? MeanSd(c["control"]["win"]) : "n/a") +
+            " | " +
+            (c["control"].is_object() ? Fmt("%+.3f", Num(c["control"], "gt_minus_control")) + " (" +
+                                            Fmt("%.3g", Num(c["control"], "p")) + ")"
+                                      : "n/a") +
+            " | " + Fmt("%+.3f", r["paper_diff"].get<double>()) + " |\n";
     }
   } else {
     md += "| opponent | map |";
@@ -202,19 +272,20 @@ std::string Markdown(const std::vector<json>& runs, int decisions) {
       md += " seed " + (seed.is_number() ? std::to_string(seed.get<long long>()) : std::string("?")) + ": Δμ (p) |";
       sep += "---|";
     }
-    md += " mean Δμ | sign holds across seeds | paper Δ |\n" + sep + "---|---|---|\n";
+    md += " mean Δμ | sign holds across seeds | pooled over seeds: Δμ [95 % CI] (p, n variants) | pooled: GT − control Δμ [95 % CI] (p, n) | paper Δ |\n" +
+          sep + "---|---|---|---|---|\n";
     for (const json& r : rows) {
       md += "| " + KindLabel(r["opponent"]) + " | " + r["map"].get<std::string>() + (r["seen_map"].get<bool>() ? " (seen)" : " (unseen)") + " |";
       for (const json& c : r["runs"]) {
         md += c.is_object() ? " " + Fmt("%+.3f", Num(c, "diff")) + " (" + Fmt("%.2g", Num(c, "p")) + ") |" : " n/a |";
       }
       md += " " + (r["mean_diff_over_runs"].is_number() ? Fmt("%+.3f", r["mean_diff_over_runs"].get<double>()) : "n/a") +
-            " | " + (r["sign_holds_across_runs"].get<bool>() ? "yes" : "no") + " | " + Fmt("%+.3f", r["paper_diff"].get<double>()) +
-            " |\n";
+            " | " + (r["sign_holds_across_runs"].get<bool>() ? "yes" : "no") + " | " + PooledCell(r["pooled_over_runs"]) + " | " +
+            PooledCell(r["pooled_gt_minus_control"]) + " | " + Fmt("%+.3f", r["paper_diff"].get<double>()) + " |\n";
     }
   }
   md += "\nGT: the game-theoretic ego (argmax of the regret model's prediction, moving in the Objective Space); non-GT: the "
-        "same ego keeping its start policy. Win: further along the track at the end. Paper: " +
+        "same ego keeping its start policy; control: the same ego taking one fixed action (race.control_action) at every decision. Win: further along the track at the end. Paper: " +
         s["table2"]["paper"]["source"].get<std::string>() + ".\n";
   // Table 1, when the single-agent stage ran.
   bool any_table1 = false;
@@ -224,6 +295,50 @@ std::string Markdown(const std::vector<json>& runs, int decisions) {
       if (!run.contains("table1") || !run["table1"].contains("markdown")) continue;
       md += "\n" + run["table1"]["markdown"].get<std::string>();
     }
+  }
+  return md;
+}
+
+std::string CompareMarkdown(const std::vector<json>& runs, int decisions) {
+  std::string md =
+      "| run | seed | units | F⁻¹ over | features | start | segment (s) | mean Δμ over the rows (rows > 0) | "
+      "rows with p < 0.05 | outcome differs | mean GT − control Δμ (rows > 0) | held-out agreement (constant, random) |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const json& run : runs) {
+    const json rows = Summary({run}, decisions)["table2"]["rows"];
+    double sum = 0.0, outcome = 0.0, ctl_sum = 0.0;
+    int n = 0, positive = 0, significant = 0, ctl_n = 0, ctl_positive = 0;
+    for (const json& r : rows) {
+      const json& c = r["runs"][0];
+      const double d = Num(c, "diff"), p = Num(c, "p");
+      if (!std::isfinite(d)) continue;
+      ++n;
+      sum += d;
+      positive += d > 0;
+      significant += std::isfinite(p) && p < 0.05;
+      outcome += Num(c, "outcome_differs_rate");
+      if (c["control"].is_object() && std::isfinite(Num(c["control"], "gt_minus_control"))) {
+        ++ctl_n;
+        ctl_sum += Num(c["control"], "gt_minus_control");
+        ctl_positive += Num(c["control"], "gt_minus_control") > 0;
+      }
+    }
+    const json& g = run.value("game", json::object());
+    const double seg = g.is_object() && g.value("segments", 0) > 0 ? g.value("horizon_s", 0.0) / g["segments"].get<int>() : std::nan("");
+    const json& obj = run.value("objective", json::object());
+    const json& m = run.value("model", json::object());
+    const std::string dir = run.value("run_dir", std::string("?"));
+    md += "| " + fs::path(dir).filename().string() + " | " +
+          (run.contains("seed") ? std::to_string(run["seed"].get<long long>()) : std::string("?")) + " | " +
+          obj.value("units", std::string("?")) + " | " + obj.value("inverse_over", std::string("?")) + " | " +
+          run.value("features", std::string("?")) + " | " + run.value("race_start", std::string("?")) + " | " +
+          Fmt("%.1f", seg) + " | " + (n > 0 ? Fmt("%+.3f", sum / n) : std::string("n/a")) + " (" + std::to_string(positive) +
+          "/" + std::to_string(n) + ") | " + std::to_string(significant) + "/" + std::to_string(n) + " | " +
+          (n > 0 ? Fmt("%.2f", outcome / n) : std::string("n/a")) + " | " +
+          (ctl_n > 0 ? Fmt("%+.3f", ctl_sum / ctl_n) + " (" + std::to_string(ctl_positive) + "/" + std::to_string(ctl_n) + ")"
+                     : std::string("n/a")) +
+          " | " + Fmt("%.3f", Num(m, "argmax_agreement")) + " (" +
+          Fmt("%.3f", Num(m, "constant_per_action")) + ", " + Fmt("%.3f", Num(m, "uniform_random")) + ") |\n";
   }
   return md;
 }

@@ -2,7 +2,8 @@
 // from the stages' own JSON (race*/report.json for Table 2; single*/report.json for Table 1 when
 // that stage ran), never typed by hand. One run, or several runs of one config with different
 // run seeds: then every row shows each seed's Δ and whether its sign holds across the seeds
-// (a row counts only if it does).
+// (a row counts only if it does), and the paired t-test over the ego variants of all the runs
+// pooled (each run's variants are an independent draw of egos: n = variants x runs).
 #pragma once
 
 #include <filesystem>
@@ -28,6 +29,11 @@ nlohmann::json RunReport(const std::filesystem::path& run_dir);
 // and whether the sign holds across them. `decisions`: which cut of the races (0: the race's own).
 std::string Markdown(const std::vector<nlohmann::json>& runs, int decisions = 0);
 nlohmann::json Summary(const std::vector<nlohmann::json>& runs, int decisions = 0);
+
+// One line per run (runs of different configs): its settings (units, F⁻¹ set, features, start,
+// segment length), the mean Δμ over its Table 2 rows, how many are positive and p < 0.05, how
+// often the outcome differs, and the regret model's held-out agreement against its baselines.
+std::string CompareMarkdown(const std::vector<nlohmann::json>& runs, int decisions = 0);
 
 // Writes run_dir/report.json and run_dir/report.md (atomically) for one run.
 void WriteRunReport(const std::filesystem::path& run_dir);

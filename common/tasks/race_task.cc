@@ -165,7 +165,7 @@ void RaceModel::Starts(const RaceStart& t, CarStart out[2]) const {
 
 namespace {
 
-constexpr std::uint32_t kRaceTag = 0x52434532;  // "RCE2"
+constexpr std::uint32_t kRaceTag = 0x52434533;  // "RCE3"
 
 void PutPoints(io::ByteWriter& w, const std::vector<game::ObjectivePoint>& p) {
   std::vector<double> v;
@@ -221,6 +221,8 @@ std::string EncodeRaceOutcome(const RaceOutcome& o) {
   w.Put(kRaceTag);
   PutRace(w, o.gt);
   PutRace(w, o.non_gt);
+  w.Put<std::uint8_t>(o.has_control ? 1 : 0);
+  if (o.has_control) PutRace(w, o.control);
   return w.Take();
 }
 
@@ -230,6 +232,10 @@ RaceOutcome DecodeRaceOutcome(std::string_view bytes) {
   RaceOutcome o;
   o.gt = GetRace(rd);
   o.non_gt = GetRace(rd);
+  const auto c = rd.Get<std::uint8_t>();
+  if (c > 1) throw Error("race.h2h result: control flag " + std::to_string(c));
+  o.has_control = c == 1;
+  if (o.has_control) o.control = GetRace(rd);
   rd.ExpectEnd();
   return o;
 }
@@ -240,7 +246,7 @@ namespace {
 
 // Both races of start t: the GT ego's (with `observer`) and the non-GT ego's, from one snapshot.
 RaceOutcome PlayStart(const RaceModel& m, Race* race, objective::OnlineRacer* gt, objective::OnlineRacer* non_gt,
-                      std::uint32_t t, const StepObserver& observer = {}) {
+                      objective::OnlineRacer* control, std::uint32_t t, const StepObserver& observer = {}) {
   if (t >= m.starts.size()) {
     throw Error("race start " + std::to_string(t) + " out of range (" + std::to_string(m.starts.size()) + " starts)");
   }
@@ -253,6 +259,10 @@ RaceOutcome PlayStart(const RaceModel& m, Race* race, objective::OnlineRacer* gt
   RaceOutcome o;
   o.gt = gt->Run(start, v0, opp, observer);
   o.non_gt = non_gt->Run(start, v0, opp, {});
+  if (control != nullptr) {
+    o.has_control = true;
+    o.control = control->Run(start, v0, opp, {});
+  }
   return o;
 }
 
@@ -264,21 +274,24 @@ class RaceRunner : public jobs::TaskRunner {
         race_(m.world.NewRace()),
         predictor_(m.model, m.g.num_actions()),
         gt_(&race_, objective::GtPolicy{&m.space, &predictor_}, online),
-        non_gt_(&race_, objective::GtPolicy{&m.space, nullptr}, online) {}
+        non_gt_(&race_, objective::GtPolicy{&m.space, nullptr}, online),
+        control_(&race_, objective::GtPolicy{&m.space, nullptr, std::max(0, m.config.race.control_action)}, online) {}
   explicit RaceRunner(const RaceModel& m) : RaceRunner(m, m.online) {}
 
   std::string Run(std::string_view payload) override {
-    return EncodeRaceOutcome(PlayStart(m_, &race_, &gt_, &non_gt_, jobs::DecodeTaskIndex(payload)));
+    return EncodeRaceOutcome(PlayStart(m_, &race_, &gt_, &non_gt_, Control(), jobs::DecodeTaskIndex(payload)));
   }
   RaceOutcome Play(std::uint32_t t, const StepObserver& observer) {
-    return PlayStart(m_, &race_, &gt_, &non_gt_, t, observer);
+    return PlayStart(m_, &race_, &gt_, &non_gt_, Control(), t, observer);
   }
 
  private:
   const RaceModel& m_;
   Race race_;
+  objective::OnlineRacer* Control() { return m_.config.race.control_action >= 0 ? &control_ : nullptr; }
+
   nn::Predictor predictor_;
-  objective::OnlineRacer gt_, non_gt_;
+  objective::OnlineRacer gt_, non_gt_, control_;
 };
 
 class RaceContext : public jobs::JobContext {

@@ -1,9 +1,10 @@
 // Task kind "race.h2h" (the head-to-head experiment, DESIGN §2, Table 2): one start = the
 // game-theoretic ego's race and the non-GT ego's race from one snapshot (LiDAR seeds included),
-// against the same opponent, on one track.
+// against the same opponent, on one track, and (race.control_action >= 0) the control ego's: the
+// same ego taking that action at every decision.
 //   job spec   {"config", "track_dir", "population", "space", "model"}: the canonical YAML and
 //              asset names
-//   payload    start index (jobs::EncodeTaskIndex)  →  result RaceOutcome (tag "RCE2")
+//   payload    start index (jobs::EncodeTaskIndex)  →  result RaceOutcome (tag "RCE3")
 //
 // Agents. Egos: P_DPP3 (fresh DPP points of P_no that no training tree used), or P_DPP1 when the
 // run drew no evaluation subsets. Opponent kinds (race.opponents): non_gt — a P_DPP4 (or
@@ -82,6 +83,8 @@ struct RaceModel {
 // Both races of one start.
 struct RaceOutcome {
   objective::OnlineRaceResult gt, non_gt;
+  bool has_control = false;             // race.control_action >= 0
+  objective::OnlineRaceResult control;  // the ego taking race.control_action at every decision
 };
 std::string EncodeRaceOutcome(const RaceOutcome& o);
 RaceOutcome DecodeRaceOutcome(std::string_view bytes);

@@ -139,12 +139,14 @@ TEST(RaceStageTest, PerVariantStatisticsByHandAndIndependentOfTheThreadCount) {
   EXPECT_EQ(a["start"], "side_by_side");
   const auto rows = CsvRows(games1);
   ASSERT_EQ(rows.size(), 17u);
-  ASSERT_EQ(rows[0].size(), 20u);
+  ASSERT_EQ(rows[0].size(), 22u);
   EXPECT_EQ(rows[0][8], "gt_gap_m");
   EXPECT_EQ(rows[0][15], "gt_gap_tree_m");
+  EXPECT_EQ(rows[0][20], "control_gap_m");
   for (const char* kind : {"non_gt", "random"}) {
     const nlohmann::json& k = a["per_opponent_kind"][kind];
     std::map<int, std::pair<double, double>> wins;  // ego index -> (GT wins, non-GT wins)
+    std::map<int, double> control_wins;             // ego index -> control wins
     std::map<int, int> starts;
     int games = 0, actions = 0, differs = 0;
     for (std::size_t r = 1; r < rows.size(); ++r) {
@@ -156,6 +158,8 @@ TEST(RaceStageTest, PerVariantStatisticsByHandAndIndependentOfTheThreadCount) {
       const int ego = std::stoi(rows[r][1]);
       wins[ego].first += rows[r][9] == "1";
       wins[ego].second += rows[r][12] == "1";
+      EXPECT_EQ(rows[r][21] == "1", std::stod(rows[r][20]) > 0.0);
+      control_wins[ego] += rows[r][21] == "1";
       ++starts[ego];
       differs += rows[r][9] != rows[r][12];
       std::istringstream acts(rows[r][14]);
@@ -170,11 +174,14 @@ TEST(RaceStageTest, PerVariantStatisticsByHandAndIndependentOfTheThreadCount) {
     }
     EXPECT_EQ(k["games"], games);
     EXPECT_EQ(games, 8);
-    std::vector<double> gt, ng;
+    std::vector<double> gt, ng, ctl;
     for (const auto& [ego, w] : wins) {
       gt.push_back(w.first / starts[ego]);
       ng.push_back(w.second / starts[ego]);
+      ctl.push_back(control_wins[ego] / starts[ego]);
     }
+    // The control ego (race.control_action 0 at every decision): its per-variant win rates.
+    EXPECT_EQ(k["control"]["variant_win_rates"].get<std::vector<double>>(), ctl);
     ASSERT_EQ(gt.size(), 2u);
     EXPECT_EQ(k["ego_variants"], 2);
     EXPECT_DOUBLE_EQ(k["gt_win_rate_by_variant"]["mean"].get<double>(), stats::Mean(gt));

@@ -147,6 +147,24 @@ TEST(OnlineRacerTest, ShorterRacesArePrefixesAndGtMovesByItsActions) {
   EXPECT_EQ(again.ego.actions, a.ego.actions);
 }
 
+TEST(OnlineRacerTest, AControlEgoTakesItsFixedActionAtEveryDecision) {
+  Fixture f;
+  OpponentSpec opp;
+  opp.theta = ThetaOf(f.pop.archive[4]);
+  for (int action = 0; action < 4; ++action) {
+    OnlineRacer control(&f.race, GtPolicy{&f.space, nullptr, action}, f.Config(2));
+    const OnlineRaceResult r = control.Run(f.Start(), f.space.V(2), opp);
+    ASSERT_EQ(r.ego.actions.size() + 1, static_cast<std::size_t>(r.segments_played));
+    const game::ObjectiveGameConfig g = f.Config(2).game;
+    for (std::size_t k = 0; k < r.ego.actions.size(); ++k) {
+      EXPECT_EQ(r.ego.actions[k], action);
+      EXPECT_EQ(r.ego.v[k + 1], game::ApplyAction(r.ego.v[k], action, g));
+      EXPECT_EQ(r.ego.inverse_ids[k + 1], f.space.Nearest(r.ego.v[k + 1]));
+    }
+  }
+  EXPECT_THROW(OnlineRacer(&f.race, GtPolicy{&f.space, nullptr, 4}, f.Config(2)), Error);
+}
+
 TEST(OnlineRacerTest, NonGtKeepsItsPlannerAndARacerOpponentDecidesFromItsSide) {
   Fixture f;
   const game::FeatureLayout layout(f.Config(2).game, game::FeatureKind::kPaper);

@@ -17,7 +17,7 @@ namespace {
 struct ReportArgs {
   std::vector<std::string> runs;
   int decisions = 0;
-  bool json = false, write = false;
+  bool json = false, write = false, compare = false;
 };
 
 int RunReport(const ReportArgs& a) {
@@ -29,7 +29,9 @@ int RunReport(const ReportArgs& a) {
       throw Error(r + ": no race*/report.json (run the race stage first: --stages race)");
     }
   }
-  if (a.json) {
+  if (a.compare) {
+    std::printf("%s", report::CompareMarkdown(runs, a.decisions).c_str());
+  } else if (a.json) {
     std::printf("%s\n", report::Summary(runs, a.decisions).dump(2).c_str());
   } else {
     std::printf("%s", report::Markdown(runs, a.decisions).c_str());
@@ -49,6 +51,8 @@ std::function<int()> RegisterReport(CLI::App* app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 6));
   app->add_flag("--json", a->json, "Print the tables as JSON instead of Markdown");
+  app->add_flag("--compare", a->compare, "Runs of different configs: one line each (settings, mean Δ, rows with p < 0.05, "
+                "outcome differs, the model's held-out agreement)");
   app->add_flag("--write", a->write, "Also (re)write each run's report.md and report.json");
   return [a] { return RunReport(*a); };
 }
