@@ -39,7 +39,15 @@ bool BoxesOverlap(const OrientedBox& a, const OrientedBox& b) {
   return true;
 }
 
+namespace {
+bool PoseFinite(const OrientedBox& b) {
+  return std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.yaw) && std::isfinite(b.length) &&
+         std::isfinite(b.width);
+}
+}  // namespace
+
 bool BoxHitsMapExact(const OccupancyMap& map, const OrientedBox& box) {
+  if (!PoseFinite(box)) return true;  // a diverged state (a spin no car survives) is a crash
   // Every cell of the box's bounding rectangle in grid axes, one by one.
   const std::int64_t centre = map.CellIndex(box.x, box.y);
   if (centre == map.sentinel_index() || map.Occupied(centre)) return true;
@@ -220,6 +228,9 @@ inline int CirclesTest(const OccupancyMap& map, const FootprintShape& f, double 
 }  // namespace
 
 bool BoxHitsMap(const OccupancyMap& map, const OrientedBox& box) {
+  // A non-finite pose (the single-track model diverges when driven backwards above ~0.5 m/s)
+  // would index the map with undefined integers: it counts as a crash instead.
+  if (!PoseFinite(box)) return true;
   const FootprintShape f(map, box.length, box.width);
   double gx, gy;
   const std::uint8_t q = map.clearance_quarters()[CentreCell(map, box.x, box.y, &gx, &gy)];

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 
 #include "common/core/angles.h"
@@ -42,6 +44,14 @@ TEST(CollisionTest, FootprintAgainstAWall) {
   EXPECT_FALSE(BoxHitsMap(m, OrientedBox{2.0, 2.5, 0.3, 0.58, 0.31}));
   // Partly off the map.
   EXPECT_TRUE(BoxHitsMap(m, OrientedBox{0.1, 2.5, 0.0, 0.58, 0.31}));
+  // A diverged state (non-finite yaw or position, as the single-track model reaches when driven
+  // backwards fast) is a crash, never a read outside the map.
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  for (const OrientedBox& b : {OrientedBox{2.0, 2.5, inf, 0.58, 0.31}, OrientedBox{2.0, 2.5, nan, 0.58, 0.31},
+                               OrientedBox{nan, 2.5, 0.0, 0.58, 0.31}, OrientedBox{2.0, -inf, 0.0, 0.58, 0.31}}) {
+    EXPECT_TRUE(BoxHitsMap(m, b));
+    EXPECT_TRUE(BoxHitsMapExact(m, b));
+  }
 }
 
 // The shortcuts of BoxHitsMap (clearance at the centre, covering circles, cells skipped by their
