@@ -43,7 +43,7 @@ namespace {
 struct RunArgs {
   std::string preset = "quick", config, run_dir, stages, deploy = GTOS_DEPLOY_DIR;
   int workers = 2, worker_threads = 1, train_threads = 2;
-  bool quiet = false, join = false;
+  bool quiet = false, join = false, serve = false;
 };
 
 volatile sig_atomic_t g_signal = 0;
@@ -173,8 +173,22 @@ int RunPipeline(const RunArgs& a) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     if (g_signal != 0) return stopped_by_signal();
+    const int rc0 = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (a.serve && rc0 == 0) {
+      // The workers are done; the trainer keeps the run's models on the bus (gtos_model, the
+      // last version of each name kept for late readers) until SIGINT/SIGTERM.
+      std::vector<pid_t> workers(helpers.begin(), helpers.end() - 1);
+      StopAll(workers);
+      helpers.erase(helpers.begin(), helpers.end() - 1);
+      std::fprintf(stderr, "gtos run: pipeline done; the trainer serves run %s's models on the bus (regret_mlp, racer: "
+                   "gtos race --pull racer ...) until Ctrl-C\n", run_id.c_str());
+      while (g_signal == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::fprintf(stderr, "gtos run: %s: stopping the trainer\n", strsignal(g_signal));
+      StopAll(helpers);
+      return 0;
+    }
     StopAll(helpers);
-    const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    const int rc = rc0;
     std::fprintf(stderr, "gtos run: coordinator exited with %d; workers and trainer stopped\n", rc);
     return rc;
   } catch (...) {
@@ -198,6 +212,8 @@ std::function<int()> RegisterRun(CLI::App* app) {
       ->check(CLI::Range(1, 64));
   app->add_option("--deploy-dir", a->deploy, "Shipped tracks, presets and DDS configs")->capture_default_str();
   app->add_flag("--quiet", a->quiet, "No progress output from the coordinator");
+  app->add_flag("--serve", a->serve, "After the pipeline, keep the trainer publishing the run's models (the regret "
+                "model and the racer bundle) on the bus for race clients until Ctrl-C");
   app->add_flag("--join", a->join, "Join a cluster: the workers and trainer started here serve every run on the bus "
                 "(default: only this run, so that two gtos run on one machine never share workers)");
   return [a] { return RunPipeline(*a); };
