@@ -33,6 +33,51 @@ json ReadJson(const fs::path& p) {
   return j;
 }
 
+// A race stage's report.json, checked for the fields the tables read (types included): a file that
+// is not one is refused with a line naming it and the field, never an exception of the JSON
+// library.
+void CheckRaceReport(const json& t, const fs::path& p) {
+  auto bad = [&](const std::string& what) {
+    throw Error(p.string() + ": " + what + " (not a race stage report; rerun --stages race)");
+  };
+  if (!t.contains("track") || !t["track"].is_string()) bad("'track' must be a string");
+  if (!t.contains("seen_track") || !t["seen_track"].is_boolean()) bad("'seen_track' must be true or false");
+  if (!t.contains("per_opponent_kind") || !t["per_opponent_kind"].is_object()) bad("'per_opponent_kind' must be an object");
+  for (const auto& [kind, k] : t["per_opponent_kind"].items()) {
+    const std::string where = "per_opponent_kind." + kind;
+    if (!k.is_object()) bad("'" + where + "' must be an object");
+    for (const char* f : {"games", "ego_variants"}) {
+      if (!k.contains(f) || !k[f].is_number_integer()) bad("'" + where + "." + f + "' must be an integer");
+    }
+    for (const char* f : {"theta_differs_rate", "outcome_differs_rate"}) {
+      if (!k.contains(f) || !k[f].is_number()) bad("'" + where + "." + f + "' must be a number");
+    }
+    for (const char* f : {"gt_win_rate_by_variant", "non_gt_win_rate_by_variant", "win_ttest_over_variants"}) {
+      if (!k.contains(f) || !(k[f].is_object() || k[f].is_null())) bad("'" + where + "." + f + "' must be an object");
+    }
+    if (k.contains("variant_win_rates")) {
+      const json& v = k["variant_win_rates"];
+      if (!v.is_object() || !v.contains("gt") || !v.contains("non_gt") || !v["gt"].is_array() || !v["non_gt"].is_array()) {
+        bad("'" + where + ".variant_win_rates' must hold the arrays gt and non_gt");
+      }
+      for (const char* side : {"gt", "non_gt"}) {
+        for (const json& x : v[side]) {
+          if (!x.is_number()) bad("'" + where + ".variant_win_rates." + side + "' must hold numbers");
+        }
+      }
+    }
+    if (k.contains("control") && !k["control"].is_null()) {
+      const json& c = k["control"];
+      if (!c.is_object() || !c.contains("variant_win_rates") || !c["variant_win_rates"].is_array()) {
+        bad("'" + where + ".control' must hold the array variant_win_rates");
+      }
+      for (const json& x : c["variant_win_rates"]) {
+        if (!x.is_number()) bad("'" + where + ".control.variant_win_rates' must hold numbers");
+      }
+    }
+  }
+}
+
 double Num(const json& j, const char* key) {
   return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
 }
@@ -124,6 +169,7 @@ json RunReport(const fs::path& run_dir) {
     const fs::path f = e.path() / "report.json";
     if (!fs::is_regular_file(f, ec)) continue;
     json t = ReadJson(f);
+    CheckRaceReport(t, f);
     t["folder"] = name;
     tracks.push_back(std::move(t));
   }
@@ -138,7 +184,8 @@ json RunReport(const fs::path& run_dir) {
   if (fs::is_regular_file(sidecar, ec)) {
     const json m = ReadJson(sidecar);
     auto agreement = [](const json& j) { return j.is_object() ? j.value("argmax_agreement", std::nan("")) : std::nan(""); };
-    const json b = m.value("baselines", json::object());
+    json b = m.value("baselines", json::object());
+    if (!b.is_object()) b = json::object();
     r["model"] = {{"argmax_agreement", agreement(m.value("validation", json::object()))},
                   {"constant_per_action", agreement(b.value("constant_per_action", json::object()))},
                   {"uniform_random", agreement(b.value("uniform_random", json::object()))}};
@@ -292,7 +339,10 @@ std::string Markdown(const std::vector<json>& runs, int decisions) {
   for (const json& run : runs) any_table1 = any_table1 || run.contains("table1");
   if (any_table1) {
     for (const json& run : runs) {
-      if (!run.contains("table1") || !run["table1"].contains("markdown")) continue;
+      if (!run.contains("table1") || !run["table1"].is_object() || !run["table1"].contains("markdown") ||
+          !run["table1"]["markdown"].is_string()) {
+        continue;
+      }
       md += "\n" + run["table1"]["markdown"].get<std::string>();
     }
   }

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/core/error.h"
 #include "common/io/atomic_file.h"
 #include "common/report/tables.h"
 #include "common/stats/ttest.h"
@@ -92,6 +93,24 @@ TEST(ReportTest, OneRunIsItsRaceReportAndSeveralPoolTheirVariants) {
   // A run whose sign differs: the row does not count.
   const json r3 = RunReport(FakeRun("c", b1, a1));
   EXPECT_FALSE(Summary({r1, r3})["table2"]["rows"][0]["sign_holds_across_runs"].get<bool>());
+}
+
+TEST(ReportTest, AStageReportOfTheWrongShapeIsOneClearError) {
+  const fs::path d = FakeRun("bad", {0.5, 0.6}, {0.4, 0.5});
+  for (const char* text : {R"({"track": "x", "seen_track": true, "per_opponent_kind": 5})",
+                           R"({"track": 3, "seen_track": true, "per_opponent_kind": {}})",
+                           R"({"track": "x", "per_opponent_kind": {}})",
+                           R"({"track": "x", "seen_track": true, "per_opponent_kind": {"non_gt": {"games": "many"}}})"}) {
+    io::WriteFileAtomic(d / "race" / "report.json", text);
+    try {
+      RunReport(d);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("report.json: "), std::string::npos) << m;
+      EXPECT_NE(m.find("not a race stage report"), std::string::npos) << m;
+    }
+  }
 }
 
 }  // namespace
