@@ -240,21 +240,9 @@ std::function<int()> RegisterRace(CLI::App* app) {
   return [a] { return RunRace(*a); };
 }
 
-SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_file, int laps,
-                             double start_s, double time_limit, std::uint64_t seed) {
-  const AgentParams agent = LoadAgentParams(agent_file);
-  const VehicleParams vehicle;
-  const RaceLine line = PlannerLine(track, vehicle);
-  const SpiralLut& lut = SharedSpiralLut({}, &LogToStderr);
-  Race race(track, line, lut, vehicle);
-  const CarStart start = Race::OnLine(line, start_s, 0.0, 0.0);
-  const RaceSnapshot snap = race.Start(std::span<const CarStart>(&start, 1), seed);
-  RolloutConfig cfg;
-  cfg.duration = time_limit > 0.0 ? time_limit : laps * track.length() / 2.0 + 10.0;
-  cfg.stop_after_laps = laps;
-  cfg.record_every = 2;
-  cfg.lidar_hz = 0.5;  // f_res is not needed here; keep scans rare
-  const RolloutResult r = race.Run(snap, std::span<const AgentParams>(&agent, 1), cfg);
+namespace {
+// Car 0's laps, collision and path of a solo rollout (`gtos sim --agent` / `--frenet`).
+SoloAgentResult SoloResultOf(const RolloutResult& r, const RaceLine& line) {
   SoloAgentResult out;
   out.lap_times = r.cars[0].lap_times;
   out.laps_completed = static_cast<int>(r.cars[0].lap_times.size());
@@ -271,6 +259,25 @@ SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_f
   }
   out.line_profile_lap_time = ProfileLapTime(line);
   return out;
+}
+}  // namespace
+
+SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_file, int laps,
+                             double start_s, double time_limit, std::uint64_t seed) {
+  const AgentParams agent = LoadAgentParams(agent_file);
+  const VehicleParams vehicle;
+  const RaceLine line = PlannerLine(track, vehicle);
+  const SpiralLut& lut = SharedSpiralLut({}, &LogToStderr);
+  Race race(track, line, lut, vehicle);
+  const CarStart start = Race::OnLine(line, start_s, 0.0, 0.0);
+  const RaceSnapshot snap = race.Start(std::span<const CarStart>(&start, 1), seed);
+  RolloutConfig cfg;
+  cfg.duration = time_limit > 0.0 ? time_limit : laps * track.length() / 2.0 + 10.0;
+  cfg.stop_after_laps = laps;
+  cfg.record_every = 2;
+  cfg.lidar_hz = 0.5;  // f_res is not needed here; keep scans rare
+  const RolloutResult r = race.Run(snap, std::span<const AgentParams>(&agent, 1), cfg);
+  return SoloResultOf(r, line);
 }
 
 SoloAgentResult RunSoloFrenet(const TrackModel& track, int laps, double start_s, double time_limit,
@@ -292,22 +299,7 @@ SoloAgentResult RunSoloFrenet(const TrackModel& track, int laps, double start_s,
   cfg.frenet[0] = &planner;
   const AgentParams unused;
   const RolloutResult r = race.Run(snap, std::span<const AgentParams>(&unused, 1), cfg);
-  SoloAgentResult out;
-  out.lap_times = r.cars[0].lap_times;
-  out.laps_completed = static_cast<int>(r.cars[0].lap_times.size());
-  out.collision = r.cars[0].collision;
-  out.collision_kind = r.cars[0].collision_kind;
-  out.collision_time = r.cars[0].collision_time;
-  out.time = r.time;
-  out.progress = r.cars[0].progress;
-  for (const PoseSample& p : r.trajectories[0]) {
-    out.path_x.push_back(p.x);
-    out.path_y.push_back(p.y);
-    out.path_v.push_back(p.v);
-    out.max_speed = std::max(out.max_speed, p.v);
-  }
-  out.line_profile_lap_time = ProfileLapTime(line);
-  return out;
+  return SoloResultOf(r, line);
 }
 
 }  // namespace gtos::cli
