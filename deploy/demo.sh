@@ -24,7 +24,7 @@ echo "== race on Spielberg"
 build/bin/gtos race --track deploy/tracks/Spielberg --ego deploy/agents/default.yaml \
   --opp deploy/agents/default.yaml --opp-s 5 --duration 8 --json \
   --render out/race_Spielberg.png --video out/race_Spielberg.avi || status=$?
-echo "== offline pipeline over DDS (quick preset): synthesize, enumerate, train, race"
+echo "== offline pipeline over DDS (quick preset): synthesize, enumerate, train, race, single (Tables 1 and 2 in out/quick/report.md)"
 build/bin/gtos run --preset quick --workers 2 --run-dir out/quick || status=$?
-echo "outputs: out/sim_*.png, out/race_Spielberg.{png,avi}, out/quick/ (population.csv, figures/, dataset/, model/, race/)"
+echo "outputs: out/sim_*.png, out/race_Spielberg.{png,avi}, out/quick/ (report.md, population.csv, figures/, dataset/, model/, race/, race_Oschersleben/, single/)"
 exit $status
