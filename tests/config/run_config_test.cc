@@ -100,7 +100,9 @@ TEST(ConfigTest, SizesWhoseProductsExceedTheMemoryBudgetAreRefused) {
   const auto presets = testing::TracksDir().parent_path() / "presets";
   const MemoryEstimate quick = EstimateMemory(LoadConfig(presets / "quick.yaml"));
   const MemoryEstimate paper = EstimateMemory(LoadConfig(presets / "paper.yaml"));
+  const MemoryEstimate medium = EstimateMemory(LoadConfig(presets / "medium.yaml"));
   for (double b : {quick.synthesize, quick.enumerate, quick.train, quick.race}) EXPECT_LT(b, 0.5 * 1073741824.0);
+  for (double b : {medium.synthesize, medium.enumerate, medium.train, medium.race}) EXPECT_LT(b, 2.0 * 1073741824.0);
   for (double b : {paper.synthesize, paper.enumerate, paper.train, paper.race}) EXPECT_LT(b, 2.0 * 1073741824.0);
   setenv("GTOS_MEMORY_BUDGET_GIB", "nope", 1);
   EXPECT_NE(ErrorOf("run: {seed: 1}\n").find("GTOS_MEMORY_BUDGET_GIB='nope'"), std::string::npos);
