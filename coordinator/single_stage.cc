@@ -12,6 +12,7 @@
 #include "common/io/sha256.h"
 #include "common/objective/population_file.h"
 #include "common/objective/space.h"
+#include "common/stats/ttest.h"
 #include "common/tasks/ppo_task.h"
 #include "common/tasks/single_task.h"
 #include "common/viz/plot.h"
@@ -47,15 +48,8 @@ Cell Summarize(const std::vector<const tasks::SingleTrial*>& ts) {
     if (t->success) times.push_back(t->race_time);
   }
   c.successes = static_cast<int>(times.size());
-  if (!times.empty()) {
-    for (double x : times) c.time_mean += x;
-    c.time_mean /= static_cast<double>(times.size());
-    if (times.size() > 1) {
-      double sq = 0.0;
-      for (double x : times) sq += (x - c.time_mean) * (x - c.time_mean);
-      c.time_sd = std::sqrt(sq / static_cast<double>(times.size() - 1));
-    }
-  }
+  if (!times.empty()) c.time_mean = stats::Mean(times);
+  if (times.size() > 1) c.time_sd = stats::SampleStdDev(times);
   return c;
 }
 
