@@ -1,5 +1,6 @@
-# Medium preset (issue 17): the paper's game depth (m = 4: 4 decisions, 4,369 segments a tree) at a
-# size that runs in about half an hour on 2 cores: 64 trees, 6 fresh egos x 6 opponents per map.
+# Medium preset (issue 17): the paper's game shape (m = 4 segments of 8 s: 4,369 segments a tree,
+# 4,096 games a pair; 40-s side-by-side races, the first 8 s observing) at the largest size that runs
+# in about an hour on 2 cores: 64 trees (262,144 games), 8 fresh egos x 8 opponents per map.
 # Between quick.yaml and paper.yaml in every size.
 #   build/bin/gtos run --preset medium --workers 2 --run-dir runs/medium   (or gtos-coordinator run --config ...)
 run:
@@ -9,9 +10,9 @@ objective:
   units: normalized     # V / the spread of generation 0 (common/objective/space.h)
   inverse_over: p_no    # F^-1 over the near-optimal set, as the paper
 synthesize:
-  generations: 10       # optimizer generations
-  population: 24        # genomes per generation (MO-CMA-ES mu)
-  scenarios: 16         # fixed (random opponent theta, random track section) scenarios per genome
+  generations: 20       # optimizer generations: 640 genomes (P_all), 15,360 8-s rollouts; P_no must
+  population: 32        # hold four disjoint DPP subsets of 8 (genomes per generation, MO-CMA-ES mu)
+  scenarios: 24         # scenarios per genome (the paper: 120), each genome's V a mean over 24
   segment_s: 8.0        # s per rollout (the paper's T/m)
   gap_min_m: 3.0        # opponent start gap, ahead or behind (m)
   gap_max_m: 8.0
@@ -25,11 +26,11 @@ synthesize:
   ref_res_s: 0.0        # (worst f_res counted, s)
   d_near: 0.3           # P_no radius in normalized V
   dpp_size: 8           # points per DPP subset (two disjoint subsets): 8 x 8 = 64 trees
-  eval_dpp_size: 6      # two more, fresh for the head-to-head races: 6 egos, 6 non-GT opponents
+  eval_dpp_size: 8      # two more, fresh for the head-to-head races: 8 egos, 8 non-GT opponents
 enumerate:
   segments: 4           # m: the paper's 4 segments, 1 + 16 + 256 + 4096 = 4,369 segments per tree
   step: 1.0             # epsilon: an action moves V by +-1 (one scale) on one axis
-  horizon_s: 16.0       # T: 4-s segments, as quick.yaml (the paper: m = 4, T = 32 s)
+  horizon_s: 32.0       # T: 8-s segments, the paper's
   lidar_hz: 40.0
   gap_m: 4.0            # the second car starts this far ahead (which one: drawn per pair)
   start_speed_mps: 3.0
@@ -40,11 +41,11 @@ enumerate:
   start_s_m: 0.0        # the regret's argmax is learnable only then (trainer/README.md)
   max_pairs: 0          # all 8 x 8 pairs
   features: paper       # V histories with masks, the candidate and the opponent's last action
-train:                  # the paper's network and optimizer (defaults), a smaller budget: on ~13,600
-  epochs: 300           # rows the validation loss bottoms out within ~50 epochs (trainer/README.md)
-  early_stop_patience: 50
+train:                  # the paper's network, optimizer and 2,000 epochs; stops early when the
+  epochs: 2000          # validation loss has not improved for 100 epochs (epochs_run: model/regret_mlp.json)
+  early_stop_patience: 100
 race:                   # head-to-head online races, GT ego vs non-GT ego from the same starts
-  lines: 2              # start lines per pairing and side: 3 opponent kinds x 6 x 6 x 2 sides x 2 = 432 starts a map
+  lines: 3              # start lines per pairing and side: 8 x 8 pairings x 2 sides x 3 = 384 paired starts a cell
   sides: 2
   start: side_by_side
   lateral_m: 0.35

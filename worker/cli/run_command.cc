@@ -201,7 +201,7 @@ int RunPipeline(const RunArgs& a) {
 
 std::function<int()> RegisterRun(CLI::App* app) {
   auto a = std::make_shared<RunArgs>();
-  app->add_option("--preset", a->preset, "A config in deploy/presets/ (quick, paper)")->capture_default_str();
+  app->add_option("--preset", a->preset, "A config in deploy/presets/ (quick, medium, paper)")->capture_default_str();
   app->add_option("--config", a->config, "A config file instead of a preset");
   app->add_option("--run-dir", a->run_dir, "Run directory (default runs/<preset>)");
   app->add_option("--stages", a->stages, "Stages, in order (default: the coordinator's, every stage)");
