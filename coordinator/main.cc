@@ -93,7 +93,7 @@ int Run(const Cli& cli) {
   ctx.progress = !quiet;
   ctx.model = cli.model;
   ctx.race_track = cli.race_track;
-  for (const gtos::coord::Stage* stage : list) stage->run(ctx);
+  for (const gtos::coord::Stage* stage : list) gtos::coord::RunStage(*stage, ctx);
   if (dds) {
     const gtos::coord::DdsExecutorStats& st = dds->stats();
     const double tasks = static_cast<double>(st.stored);

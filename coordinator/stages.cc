@@ -8,7 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/io/atomic_file.h"
 #include "common/io/hash_manifest.h"
+#include "common/io/json_file.h"
 #include "common/report/tables.h"
 #include "coordinator/enumerate.h"
 #include "coordinator/race_stage.h"
@@ -116,8 +118,6 @@ void Race(const StageContext& c) {
                  r["track"].get<std::string>().c_str(), r["races"].get<int>(), r["wall_s"].get<double>(),
                  c.run_dir.c_str(), r["folder"].get<std::string>().c_str(), c.run_dir.c_str());
   }
-  report::WriteRunReport(c.run_dir);
-  std::fprintf(stderr, "report: %s/report.md and report.json (Table 2 laid out as the paper's)\n", c.run_dir.c_str());
 }
 
 void Single(const StageContext& c) {
@@ -138,7 +138,6 @@ void Single(const StageContext& c) {
     }
     std::fprintf(stderr, "single %s: %s\n", row["agent"].get<std::string>().c_str(), cells.c_str());
   }
-  report::WriteRunReport(c.run_dir);
   std::fprintf(stderr, "single: %.1f s; Table 1 in %s/single/report.json and report.md\n", r["wall_s"].get<double>(),
                c.run_dir.c_str());
 }
@@ -154,6 +153,28 @@ const std::vector<Stage>& Stages() {
       {"single", "Table 1: each agent alone (lattice without CFR, PPO, Frenet), success rate and 2-lap time", Single},
   };
   return stages;
+}
+
+void RunStage(const Stage& stage, const StageContext& c) {
+  const auto t0 = Clock::now();
+  stage.run(c);
+  const double wall = Since(t0);
+  // RUN_DIR/stage_times.json: the wall time of each stage's last completed call (a resumed stage
+  // counts only its own call), for report.md's stage table.
+  const std::filesystem::path f = c.run_dir / "stage_times.json";
+  std::error_code ec;
+  nlohmann::json times = nlohmann::json::object();
+  if (std::filesystem::exists(f, ec)) {
+    times = io::ReadJsonFile(f, "stage times");
+    if (!times.is_object()) throw Error(f.string() + ": not a JSON object; delete it (it is rewritten by every stage)");
+  }
+  times[stage.name] = {{"wall_s", wall}, {"workers", c.workers}, {"executor", c.jobs != nullptr ? "dds" : "local"}};
+  io::WriteJsonAtomic(f, times);
+  if (stage.name == "race" || stage.name == "single") {
+    report::WriteRunReport(c.run_dir);
+    std::fprintf(stderr, "report: %s/report.md and report.json (Tables 1 and 2 laid out as the paper's)\n",
+                 c.run_dir.c_str());
+  }
 }
 
 std::string DefaultStages() {

@@ -33,6 +33,10 @@ struct Stage {
   std::function<void(const StageContext&)> run;
 };
 
+// Runs one stage, records its wall time in RUN_DIR/stage_times.json and, after the race and single
+// stages, rewrites RUN_DIR/report.md and report.json.
+void RunStage(const Stage& stage, const StageContext& c);
+
 // In the default order (the order `--stages` runs them in is the order given).
 const std::vector<Stage>& Stages();
 // "synthesize,enumerate,train,race": every stage, in the default order.

@@ -9,6 +9,7 @@
 #include "common/config/run_config.h"
 #include "common/core/csv.h"
 #include "common/core/error.h"
+#include "common/objective/online_racer.h"
 #include "common/stats/ttest.h"
 #include "common/io/atomic_file.h"
 
@@ -189,7 +190,37 @@ json RunReport(const fs::path& run_dir) {
     r["model"] = {{"argmax_agreement", agreement(m.value("validation", json::object()))},
                   {"constant_per_action", agreement(b.value("constant_per_action", json::object()))},
                   {"uniform_random", agreement(b.value("uniform_random", json::object()))}};
+    // The held-out figures of the model and its two baselines, and how training ended.
+    auto figures = [](const json& j) {
+      json f = json::object();
+      if (!j.is_object()) return f;
+      for (const char* k : {"argmax_agreement", "regret_given_up_mean_m", "regret_given_up_when_differs_m", "l1_m",
+                            "infosets", "differs"}) {
+        if (j.contains(k) && j[k].is_number()) f[k] = j[k];
+      }
+      return f;
+    };
+    json held = {{"model", figures(m.value("validation", json::object()))},
+                 {"constant_per_action", figures(b.value("constant_per_action", json::object()))},
+                 {"uniform_random", figures(b.value("uniform_random", json::object()))}};
+    const json split = m.value("split", json::object());
+    if (split.is_object() && split.contains("val_trees") && split["val_trees"].is_array()) {
+      held["trees"] = split["val_trees"].size();
+    }
+    const json per_action = b.value("constant_per_action", json::object()).value("per_action_mean_m", json());
+    if (per_action.is_array()) held["per_action_mean_regret_m"] = per_action;
+    r["model"]["held_out"] = held;
+    const json tr = m.value("training", json::object());
+    if (tr.is_object()) {
+      json t = json::object();
+      for (const char* k : {"epochs", "epochs_run", "best_epoch", "early_stopped", "wall_s"}) {
+        if (tr.contains(k) && (tr[k].is_number() || tr[k].is_boolean())) t[k] = tr[k];
+      }
+      r["model"]["training"] = t;
+    }
   }
+  const fs::path times = run_dir / "stage_times.json";
+  if (fs::is_regular_file(times, ec)) r["stage_times"] = ReadJson(times);
   const fs::path single = run_dir / "single" / "report.json";
   if (fs::is_regular_file(single, ec)) r["table1"] = ReadJson(single);
   return r;
@@ -273,7 +304,7 @@ json Summary(const std::vector<json>& runs, int decisions) {
   return {{"table2", {{"decisions", decisions}, {"rows", rows}, {"run_seeds", seeds}, {"paper", paper}}}};
 }
 
-std::string Markdown(const std::vector<json>& runs, int decisions) {
+std::string Markdown(const std::vector<json>& runs, int decisions, bool with_table1) {
   const json s = Summary(runs, decisions);
   const json& rows = s["table2"]["rows"];
   std::string md;
@@ -337,7 +368,7 @@ std::string Markdown(const std::vector<json>& runs, int decisions) {
   // Table 1, when the single-agent stage ran.
   bool any_table1 = false;
   for (const json& run : runs) any_table1 = any_table1 || run.contains("table1");
-  if (any_table1) {
+  if (any_table1 && with_table1) {
     for (const json& run : runs) {
       if (!run.contains("table1") || !run["table1"].is_object() || !run["table1"].contains("markdown") ||
           !run["table1"]["markdown"].is_string()) {
@@ -393,6 +424,99 @@ std::string CompareMarkdown(const std::vector<json>& runs, int decisions) {
   return md;
 }
 
+std::string ModelMarkdown(const json& run) {
+  if (!run.contains("model") || !run["model"].is_object() || !run["model"].contains("held_out")) return "";
+  const json& h = run["model"]["held_out"];
+  std::string md = "\n### The regret model on held-out trees\n\n";
+  if (h.contains("trees") && h["model"].contains("infosets")) {
+    md += Fmt("%.0f", Num(h, "trees")) + " trees held out (" + Fmt("%.0f", Num(h["model"], "infosets")) +
+          " infosets). Agreement: the predicted argmax is the true argmax of the converged regret; regret given up: "
+          "true max regret minus the true regret of the predicted argmax (m), over all infosets and over those where "
+          "the two differ.\n\n";
+  }
+  md += "| predictor | argmax agreement | regret given up (m) | when it differs (m) |\n|---|---|---|---|\n";
+  const std::pair<const char*, const char*> rows[] = {{"model", "regret MLP"},
+                                                      {"constant_per_action", "constant per action (train-set mean)"},
+                                                      {"uniform_random", "uniform random"}};
+  for (const auto& [key, label] : rows) {
+    if (!h.contains(key)) continue;
+    const json& f = h[key];
+    md += std::string("| ") + label + " | " + Fmt("%.3f", Num(f, "argmax_agreement")) + " | " +
+          Fmt("%.3f", Num(f, "regret_given_up_mean_m")) + " | " + Fmt("%.3f", Num(f, "regret_given_up_when_differs_m")) +
+          " |\n";
+  }
+  if (h.contains("per_action_mean_regret_m")) {
+    const json& pa = h["per_action_mean_regret_m"];
+    std::string list;
+    int best = -1;
+    for (std::size_t a = 0; a < pa.size(); ++a) {
+      if (!pa[a].is_number()) continue;
+      list += (list.empty() ? "" : ", ") + std::string(objective::ActionName(static_cast<int>(a))) + " " +
+              Fmt("%+.3f", pa[a].get<double>());
+      if (best < 0 || pa[a].get<double>() > pa[static_cast<std::size_t>(best)].get<double>()) best = static_cast<int>(a);
+    }
+    if (best >= 0) {
+      md += "\nThe constant per action always takes " + std::string(objective::ActionName(best)) +
+            " (mean converged regret per action over the training rows, m: " + list + ").\n";
+    }
+  }
+  if (run["model"].contains("training") && run["model"]["training"].is_object()) {
+    const json& t = run["model"]["training"];
+    md += "\nTraining: " + Fmt("%.0f", Num(t, "epochs_run")) + " of " + Fmt("%.0f", Num(t, "epochs")) + " epochs" +
+          (t.value("early_stopped", false) ? " (stopped early; best epoch " + Fmt("%.0f", Num(t, "best_epoch")) + ")" : "") +
+          ", " + Fmt("%.1f", Num(t, "wall_s")) + " s.\n";
+  }
+  return md;
+}
+
+std::string DecisionsMarkdown(const json& run) {
+  std::string md;
+  for (const json& t : run.value("race_tracks", json::array())) {
+    const json& kinds = t.value("per_opponent_kind", json::object());
+    if (!kinds.is_object()) continue;
+    for (const char* kind : kKinds) {
+      const json& k = kinds.value(kind, json());
+      if (!k.is_object() || !k.contains("gt_action_counts") || !k["gt_action_counts"].is_array()) continue;
+      const json& c = k["gt_action_counts"];
+      double total = 0.0;
+      for (const json& x : c) total += x.is_number() ? x.get<double>() : 0.0;
+      if (md.empty()) {
+        md = "\n### The GT ego's decisions (share of each action over all its decisions in the races)\n\n| opponent | map | decisions |";
+        std::string sep = "|---|---|---|";
+        for (std::size_t a = 0; a < c.size(); ++a) {
+          md += std::string(" ") + objective::ActionName(static_cast<int>(a)) + " |";
+          sep += "---|";
+        }
+        md += "\n" + sep + "\n";
+      }
+      md += "| " + KindLabel(kind) + " | " + t.value("track", std::string("?")) + " | " + Fmt("%.0f", total) + " |";
+      for (const json& x : c) {
+        md += ' ';
+        md += Fmt("%.2f", x.is_number() && total > 0 ? x.get<double>() / total : std::nan(""));
+        md += " |";
+      }
+      md += "\n";
+    }
+  }
+  return md;
+}
+
+std::string StagesMarkdown(const json& run) {
+  if (!run.contains("stage_times") || !run["stage_times"].is_object()) return "";
+  std::string md = "\n### Stages (wall time of each stage's last call)\n\n| stage | wall (s) | executor | workers |\n|---|---|---|---|\n";
+  double total = 0.0;
+  for (const char* name : {"synthesize", "enumerate", "train", "race", "single"}) {
+    const json& t = run["stage_times"].value(name, json());
+    if (!t.is_object()) continue;
+    total += std::isfinite(Num(t, "wall_s")) ? Num(t, "wall_s") : 0.0;
+    md += std::string("| ") + name + " | " + Fmt("%.1f", Num(t, "wall_s")) + " | " +
+          (t.contains("executor") && t["executor"].is_string() ? t["executor"].get<std::string>() : "?") + " | " +
+          Fmt("%.0f", Num(t, "workers")) + " |\n";
+  }
+  md += "| total | " + Fmt("%.1f", total) + " | | |\n";
+  return md;
+}
+
 void WriteRunReport(const fs::path& run_dir) {
   const json run = RunReport(run_dir);
   json out = Summary({run}, 0);
@@ -403,9 +527,10 @@ void WriteRunReport(const fs::path& run_dir) {
     if (tree > 0 && tree != t.value("decisions_per_race", 0)) out["table2_tree_shape"] = Summary({run}, tree)["table2"];
   }
   std::string md = "# GTOS run report\n\n" + Markdown({run}, 0);
+  md += ModelMarkdown(run) + DecisionsMarkdown(run) + StagesMarkdown(run);
   if (out.contains("table2_tree_shape")) {
     md += "\nThe same races cut after the offline tree's " + std::to_string(run["race_tracks"][0]["tree_decisions"].get<int>()) +
-          " decisions:\n\n" + Markdown({run}, run["race_tracks"][0]["tree_decisions"].get<int>());
+          " decisions:\n\n" + Markdown({run}, run["race_tracks"][0]["tree_decisions"].get<int>(), false);
   }
   io::WriteJsonAtomic(run_dir / "report.json", out);
   io::WriteFileAtomic(run_dir / "report.md", md);

@@ -27,13 +27,22 @@ nlohmann::json RunReport(const std::filesystem::path& run_dir);
 // win rates as mean ± SD over ego variants, Δμ with its 95 % CI, the paired t-test over variants,
 // how often θ and the outcome differ, and the paper's Δ beside; with several runs, each run's Δ (p)
 // and whether the sign holds across them. `decisions`: which cut of the races (0: the race's own).
-std::string Markdown(const std::vector<nlohmann::json>& runs, int decisions = 0);
+// `with_table1`: append each run's Table 1 (when its single stage ran).
+std::string Markdown(const std::vector<nlohmann::json>& runs, int decisions = 0, bool with_table1 = true);
 nlohmann::json Summary(const std::vector<nlohmann::json>& runs, int decisions = 0);
 
 // One line per run (runs of different configs): its settings (units, F⁻¹ set, features, start,
 // segment length), the mean Δμ over its Table 2 rows, how many are positive and p < 0.05, how
 // often the outcome differs, and the regret model's held-out agreement against its baselines.
 std::string CompareMarkdown(const std::vector<nlohmann::json>& runs, int decisions = 0);
+
+// A run's regret-model section (held-out agreement and regret given up against the per-action
+// constant and uniform random; how training ended) and its stage wall times, as Markdown ("" when
+// the run has none).
+std::string ModelMarkdown(const nlohmann::json& run);
+std::string StagesMarkdown(const nlohmann::json& run);
+// How often the GT ego took each action, per opponent kind and map ("" without race reports).
+std::string DecisionsMarkdown(const nlohmann::json& run);
 
 // Writes run_dir/report.json and run_dir/report.md (atomically) for one run.
 void WriteRunReport(const std::filesystem::path& run_dir);

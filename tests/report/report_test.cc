@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/error.h"
+#include "common/core/csv.h"
 #include "common/io/atomic_file.h"
 #include "common/report/tables.h"
 #include "common/stats/ttest.h"
@@ -93,6 +94,43 @@ TEST(ReportTest, OneRunIsItsRaceReportAndSeveralPoolTheirVariants) {
   // A run whose sign differs: the row does not count.
   const json r3 = RunReport(FakeRun("c", b1, a1));
   EXPECT_FALSE(Summary({r1, r3})["table2"]["rows"][0]["sign_holds_across_runs"].get<bool>());
+}
+
+// The model section comes from the train stage's sidecar, the decision shares from the race
+// report's gt_action_counts, the stage table from stage_times.json: each number as given, the
+// shares as counts / total, the constant's action as the argmax of its per-action means.
+TEST(ReportTest, ModelDecisionsAndStagesSectionsShowTheirFiles) {
+  const fs::path d = FakeRun("sections", {0.5, 0.6}, {0.4, 0.5});
+  json report = json::parse(gtos::ReadFileText(d / "race" / "report.json"));
+  report["per_opponent_kind"]["non_gt"]["gt_action_counts"] = {30, 10, 0, 60};
+  io::WriteJsonAtomic(d / "race" / "report.json", report);
+  fs::create_directories(d / "model");
+  io::WriteJsonAtomic(
+      d / "model" / "regret_mlp.json",
+      {{"validation", {{"argmax_agreement", 0.8125}, {"regret_given_up_mean_m", 0.0625}, {"regret_given_up_when_differs_m", 0.3125}, {"infosets", 16}}},
+       {"baselines",
+        {{"constant_per_action", {{"argmax_agreement", 0.75}, {"regret_given_up_mean_m", 0.125}, {"per_action_mean_m", {-1.0, -2.0, 0.5, 0.25}}}},
+         {"uniform_random", {{"argmax_agreement", 0.25}, {"regret_given_up_mean_m", 1.5}}}}},
+       {"split", {{"val_trees", {1, 4, 7}}}},
+       {"training", {{"epochs", 2000}, {"epochs_run", 321}, {"best_epoch", 221}, {"early_stopped", true}, {"wall_s", 12.5}}}});
+  io::WriteJsonAtomic(d / "stage_times.json", {{"train", {{"wall_s", 12.75}, {"executor", "dds"}, {"workers", 2}}},
+                                               {"synthesize", {{"wall_s", 100.0}, {"executor", "dds"}, {"workers", 2}}}});
+  const json run = RunReport(d);
+  const std::string model = ModelMarkdown(run);
+  EXPECT_NE(model.find("3 trees held out (16 infosets)"), std::string::npos) << model;
+  EXPECT_NE(model.find("| regret MLP | 0.812 | 0.062 | 0.312 |"), std::string::npos) << model;
+  EXPECT_NE(model.find("| uniform random | 0.250 | 1.500 | n/a |"), std::string::npos) << model;
+  EXPECT_NE(model.find("always takes f_res+eps"), std::string::npos) << model;
+  EXPECT_NE(model.find("321 of 2000 epochs (stopped early; best epoch 221)"), std::string::npos) << model;
+  const std::string dec = DecisionsMarkdown(run);
+  EXPECT_NE(dec.find("| non-GT | Spielberg | 100 | 0.30 | 0.10 | 0.00 | 0.60 |"), std::string::npos) << dec;
+  const std::string st = StagesMarkdown(run);
+  EXPECT_LT(st.find("| synthesize | 100.0 | dds | 2 |"), st.find("| train | 12.8 | dds | 2 |")) << st;
+  EXPECT_NE(st.find("| total | 112.8 |"), std::string::npos) << st;
+  // Without the files: no sections.
+  const json bare = RunReport(FakeRun("bare", {0.5, 0.6}, {0.4, 0.5}));
+  EXPECT_EQ(ModelMarkdown(bare), "");
+  EXPECT_EQ(StagesMarkdown(bare), "");
 }
 
 TEST(ReportTest, AStageReportOfTheWrongShapeIsOneClearError) {
