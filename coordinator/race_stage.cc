@@ -54,6 +54,10 @@ struct Acc {
   std::vector<double> gt_variant_wins, ng_variant_wins, variant_starts;  // per ego variant
   std::vector<double> ctl_win, ctl_variant_wins;  // the control ego (race.control_action), when raced
   int ctl_coll = 0;
+  // The starts where the GT ego took another action than the control's at some decision: both
+  // egos' gaps and collisions there (elsewhere the two races are the same race).
+  std::vector<double> dev_gt_gap, dev_ctl_gap;
+  int dev_gt_better = 0, dev_ctl_better = 0, dev_gt_coll = 0, dev_ctl_coll = 0;
   int gt_coll = 0, ng_coll = 0, theta_differs = 0, outcome_differs = 0;
   std::array<int, 8> actions{};
 };
@@ -89,7 +93,16 @@ nlohmann::json KindJson(const Acc& a, int num_actions) {
                {"gt_vs_control_ttest_over_variants", TTestJson(gt_rate, ctl_rate)},
                {"control_vs_non_gt_ttest_over_variants", TTestJson(ctl_rate, ng_rate)},
                {"win_rate", stats::Mean(a.ctl_win)},
-               {"collision_rate", games > 0 ? a.ctl_coll / games : 0.0}};
+               {"collision_rate", games > 0 ? a.ctl_coll / games : 0.0},
+               // Where the GT ego left the control's action: does its choice gain on the control's?
+               // (Per start, paired; the starts of one variant are not independent.)
+               {"when_gt_deviates",
+                {{"starts", a.dev_gt_gap.size()},
+                 {"gt_minus_control_gap_ttest", TTestJson(a.dev_gt_gap, a.dev_ctl_gap)},
+                 {"gt_wins_control_loses", a.dev_gt_better},
+                 {"control_wins_gt_loses", a.dev_ctl_better},
+                 {"gt_collisions", a.dev_gt_coll},
+                 {"control_collisions", a.dev_ctl_coll}}}};
   }
   return {{"games", a.gt_win.size()},
           // The control ego (race.control_action at every decision): is the GT ego better than a
@@ -284,6 +297,19 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
         a.ctl_win.push_back(cw ? 1.0 : 0.0);
         a.ctl_variant_wins[i] += cw ? 1.0 : 0.0;
         a.ctl_coll += o.control.CollisionBy(d);
+        bool deviates = false;
+        for (std::size_t x = 0; x < o.gt.ego.actions.size() && static_cast<int>(x) < d; ++x) {
+          deviates = deviates || o.gt.ego.actions[x] != config.race.control_action;
+        }
+        if (deviates) {
+          const double cg = o.control.GapAfter(d);
+          a.dev_gt_gap.push_back(gg);
+          a.dev_ctl_gap.push_back(cg);
+          a.dev_gt_better += gw && !cw;
+          a.dev_ctl_better += cw && !gw;
+          a.dev_gt_coll += o.gt.CollisionBy(d);
+          a.dev_ctl_coll += o.control.CollisionBy(d);
+        }
       }
       for (std::size_t x = 0; x < o.gt.ego.actions.size() && static_cast<int>(x) < d; ++x) {
         const int act = o.gt.ego.actions[x];

@@ -481,12 +481,17 @@ std::string DecisionsMarkdown(const json& run) {
       double total = 0.0;
       for (const json& x : c) total += x.is_number() ? x.get<double>() : 0.0;
       if (md.empty()) {
-        md = "\n### The GT ego's decisions (share of each action over all its decisions in the races)\n\n| opponent | map | decisions |";
+        md = "\n### The GT ego's decisions\n\nShare of each action over all its decisions in the races; then the starts "
+             "where it left the control's action at some decision (elsewhere the GT and control races are one race): "
+             "how many, the GT ego's gap minus the control ego's there (m, paired over those starts), and the starts "
+             "only one of the two won.\n\n| opponent | map | decisions |";
         std::string sep = "|---|---|---|";
         for (std::size_t a = 0; a < c.size(); ++a) {
           md += std::string(" ") + objective::ActionName(static_cast<int>(a)) + " |";
           sep += "---|";
         }
+        md += " starts where GT leaves the control | GT − control gap there (m) [95 % CI] (p) | only GT wins / only control wins | collisions GT / control |";
+        sep += "---|---|---|---|";
         md += "\n" + sep + "\n";
       }
       md += "| " + KindLabel(kind) + " | " + t.value("track", std::string("?")) + " | " + Fmt("%.0f", total) + " |";
@@ -494,6 +499,24 @@ std::string DecisionsMarkdown(const json& run) {
         md += ' ';
         md += Fmt("%.2f", x.is_number() && total > 0 ? x.get<double>() / total : std::nan(""));
         md += " |";
+      }
+      const json dev = k.value("control", json()).is_object() ? k["control"].value("when_gt_deviates", json()) : json();
+      if (dev.is_object()) {
+        const json tt = dev.value("gt_minus_control_gap_ttest", json());
+        std::string gap = "n/a";
+        if (tt.is_object()) {
+          gap = Fmt("%+.2f", Num(tt, "mean_diff"));
+          const json ci = tt.value("ci95", json());
+          if (ci.is_array() && ci.size() == 2 && ci[0].is_number() && ci[1].is_number()) {
+            gap += " [" + Fmt("%+.2f", ci[0].get<double>()) + ", " + Fmt("%+.2f", ci[1].get<double>()) + "]";
+          }
+          gap += " (" + Fmt("%.2g", Num(tt, "p_two_sided")) + ")";
+        }
+        md += " " + Fmt("%.0f", Num(dev, "starts")) + " | " + gap + " | " + Fmt("%.0f", Num(dev, "gt_wins_control_loses")) +
+              " / " + Fmt("%.0f", Num(dev, "control_wins_gt_loses")) + " | " + Fmt("%.0f", Num(dev, "gt_collisions")) + " / " +
+              Fmt("%.0f", Num(dev, "control_collisions")) + " |";
+      } else {
+        md += " n/a | n/a | n/a | n/a |";
       }
       md += "\n";
     }

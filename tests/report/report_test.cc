@@ -103,6 +103,15 @@ TEST(ReportTest, ModelDecisionsAndStagesSectionsShowTheirFiles) {
   const fs::path d = FakeRun("sections", {0.5, 0.6}, {0.4, 0.5});
   json report = json::parse(gtos::ReadFileText(d / "race" / "report.json"));
   report["per_opponent_kind"]["non_gt"]["gt_action_counts"] = {30, 10, 0, 60};
+  report["per_opponent_kind"]["non_gt"]["control"] = {
+      {"variant_win_rates", {0.5, 0.6}},
+      {"when_gt_deviates",
+       {{"starts", 12},
+        {"gt_minus_control_gap_ttest", {{"mean_diff", -1.25}, {"ci95", {-2.5, 0.0}}, {"p_two_sided", 0.05}}},
+        {"gt_wins_control_loses", 1},
+        {"control_wins_gt_loses", 3},
+        {"gt_collisions", 2},
+        {"control_collisions", 0}}}};
   io::WriteJsonAtomic(d / "race" / "report.json", report);
   fs::create_directories(d / "model");
   io::WriteJsonAtomic(
@@ -123,7 +132,9 @@ TEST(ReportTest, ModelDecisionsAndStagesSectionsShowTheirFiles) {
   EXPECT_NE(model.find("always takes f_res+eps"), std::string::npos) << model;
   EXPECT_NE(model.find("321 of 2000 epochs (stopped early; best epoch 221)"), std::string::npos) << model;
   const std::string dec = DecisionsMarkdown(run);
-  EXPECT_NE(dec.find("| non-GT | Spielberg | 100 | 0.30 | 0.10 | 0.00 | 0.60 |"), std::string::npos) << dec;
+  EXPECT_NE(dec.find("| non-GT | Spielberg | 100 | 0.30 | 0.10 | 0.00 | 0.60 | 12 | -1.25 [-2.50, +0.00] (0.05) | 1 / 3 | 2 / 0 |"),
+            std::string::npos)
+      << dec;
   const std::string st = StagesMarkdown(run);
   EXPECT_LT(st.find("| synthesize | 100.0 | dds | 2 |"), st.find("| train | 12.8 | dds | 2 |")) << st;
   EXPECT_NE(st.find("| total | 112.8 |"), std::string::npos) << st;
