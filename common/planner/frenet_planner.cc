@@ -475,6 +475,14 @@ FrenetPrediction FrenetPlanner::Predict(double ego_s, const OpponentObservation&
   return p;
 }
 
+void FrenetPlanner::SampleCandidate(const FrenetCandidate& c, std::span<CartesianState> samples) const {
+  constexpr int K = FrenetConfig::kSteps;
+  GTOS_CHECK(static_cast<int>(samples.size()) >= K + 1, "frenet sample: samples buffer");
+  const double h = horizon() / K;
+  int hint = -1;
+  for (int k = 0; k <= K; ++k) samples[static_cast<std::size_t>(k)] = frame_.ToCartesian(EvaluateCandidate(c, k * h), &hint);
+}
+
 void FrenetPlanner::Store(const FrenetCandidate& c, std::span<const CartesianState> samples, FrenetMemory* mem) const {
   mem->has_plan = true;
   mem->plan_step = mem->steps;
@@ -684,6 +692,9 @@ bool FrenetPlanner::Plan(const VehicleState& ego, const OpponentObservation& opp
     st.chosen = chosen;
     st.chosen_cost = sc->cost[chosen];
   } else {
+    // The checks stop at a candidate's first failing sample, so best_samples holds its samples
+    // only up to there (the rest is an earlier plan's): sample it in full before storing it.
+    SampleCandidate(best, sc->best_samples);
     Store(best, sc->best_samples, mem);
     st.chosen = -1;
     st.fallback = true;

@@ -303,6 +303,8 @@ class FrenetPlanner {
   FrenetState StartState(const VehicleState& ego, FrenetMemory* mem, bool* reused) const;
   FrenetPrediction Predict(double ego_s, const OpponentObservation& opp, FrenetMemory* mem) const;
   void Store(const FrenetCandidate& c, std::span<const CartesianState> samples, FrenetMemory* mem) const;
+  // Every sample of `c` over the horizon (what Check writes when nothing fails).
+  void SampleCandidate(const FrenetCandidate& c, std::span<CartesianState> samples) const;
   bool Verify(const VehicleState& ego, const FrenetMemory& trial, std::span<const OrientedBox> opponent) const;
 
   const TrackModel* track_;

@@ -275,6 +275,35 @@ TEST(FrenetPlannerTest, SamePlanForTheSameInputsBitwise) {
   EXPECT_GE(st1.chosen, 0);
 }
 
+// When no candidate passes, the fallback keeps the one that failed latest; a check stops at the
+// first failing sample, so that candidate's samples beyond it are whatever the scratch held. The
+// stored plan must not depend on that history: a scratch full of another plan's samples (here:
+// 1e3 m away) gives the plan of a fresh one, bit for bit. (Before the fix, the stale tail went
+// into the plan: the unseen opponent drove differently in two races from the same start.)
+TEST(FrenetPlannerTest, AFallbackPlanDoesNotDependOnTheScratchsHistory) {
+  Oval& o = O();
+  const FrenetPlanner planner(o.track, o.line, o.vp);
+  int fallbacks = 0;
+  for (double yaw : {0.9, -0.9, 1.2}) {
+    for (double v : {4.0, 7.0}) {
+      // Off the line and turned towards a wall at speed: every candidate fails somewhere.
+      VehicleState ego = OnLineState(o.line, 5.0, yaw > 0 ? 0.9 : -0.9, v);
+      ego[kPsi] += yaw;
+      const OpponentObservation none{};
+      FrenetScratch fresh, used;
+      for (CartesianState& c : used.samples) c = CartesianState{1e3, 1e3, 0.0, 50.0, 0.0, 0.0};
+      used.best_samples = used.samples;
+      FrenetMemory m1, m2;
+      FrenetStats st;
+      planner.Plan(ego, none, &m1, &fresh, &st);
+      planner.Plan(ego, none, &m2, &used);
+      fallbacks += st.fallback;
+      EXPECT_TRUE(m1 == m2) << "yaw " << yaw << " v " << v << " fallback " << st.fallback;
+    }
+  }
+  EXPECT_GT(fallbacks, 0) << "no case reached the fallback: the test tests nothing";
+}
+
 // A slower car ahead on a wide loop: the Frenet car passes it without touching it; with its
 // lateral offsets all 0 (it may not leave the line) it follows it without touching it.
 TEST(FrenetPlannerTest, ASlowerCarAheadIsPassedOrFollowedWithoutCollision) {
