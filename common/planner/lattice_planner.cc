@@ -38,25 +38,6 @@ void OpenPathPoint(const double* x, const double* y, const double* s, int n, dou
   *oy = y[i] + t * (y[i + 1] - y[i]);
 }
 
-// OpenPathPoint at a sigma no smaller than the previous call's with the same `segment` (start at
-// 0): the same segment (the search resumes at the previous answer: s does not decrease, so the
-// first i with s[i + 1] >= sigma is not before it) and the same interpolation, bit for bit.
-void OpenPathPointAscending(const double* x, const double* y, const double* s, int n, double sigma, int* segment,
-                            double* ox, double* oy) {
-  int i = 0;
-  if (sigma >= s[n - 1]) {
-    i = n - 2;
-  } else if (sigma > s[0]) {
-    i = *segment;
-    while (i < n - 2 && s[i + 1] < sigma) ++i;
-  }
-  *segment = i;
-  const double len = s[i + 1] - s[i];
-  const double t = len > 1e-12 ? (sigma - s[i]) / len : 0.0;
-  *ox = x[i] + t * (x[i + 1] - x[i]);
-  *oy = y[i] + t * (y[i + 1] - y[i]);
-}
-
 // Arc length of the projection of (px, py) onto an open polyline (n <= PlannerConfig::kSamples):
 // the first segment at the smallest distance. Every segment's projection first (a loop without
 // dependences, which vectorizes), then the first minimum: the same numbers as one loop that keeps
@@ -196,11 +177,9 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       min_kappa = std::min(min_kappa, kmax);
       double hyst = 0.0;
       if (mem->has_plan) {
-        int segment = 0;  // the samples' arc lengths increase with j
         for (int j = 0; j < N; ++j) {
           double qx, qy;
-          OpenPathPointAscending(mem->px.data(), mem->py.data(), mem->ps.data(), N, prev_sigma0 + sc->pts[j].s, &segment,
-                                 &qx, &qy);
+          OpenPathPoint(mem->px.data(), mem->py.data(), mem->ps.data(), N, prev_sigma0 + sc->pts[j].s, &qx, &qy);
           const double dx = sc->x[k][j] - qx, dy = sc->y[k][j] - qy;
           hyst += dx * dx + dy * dy;
         }
