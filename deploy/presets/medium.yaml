@@ -1,6 +1,8 @@
 # Medium preset (issue 17): the paper's game shape (m = 4 segments of 8 s: 4,369 segments a tree,
-# 4,096 games a pair; 40-s side-by-side races, the first 8 s observing) at the largest size that runs
-# in about an hour on 2 cores: 64 trees (262,144 games), 8 fresh egos x 8 opponents per map.
+# 4,096 games a pair; 40-s side-by-side races, the first 8 s observing) at a size that finishes within
+# 90 min on 2 cores on the slowest day measured: 64 trees (262,144 games), 8 fresh egos x 8 opponents
+# per map. Measured: 38 min over DDS with f1tenth_gym at 2,550 steps/s (README "Results"); the
+# host's speed drifts up to 2.2x (gym 1,165 steps/s on its slowest day: about 83 min).
 # Between quick.yaml and paper.yaml in every size.
 #   build/bin/gtos run --preset medium --workers 2 --run-dir runs/medium   (or gtos-coordinator run --config ...)
 run:
