@@ -250,8 +250,14 @@ json RunSingleStage(const config::RunConfig& config, const SingleStageOptions& o
       jc["track"] = track_names[static_cast<std::size_t>(t)];
       if (!per_agent.empty()) jc["per_agent"] = per_agent;
       per_track.push_back(jc);
+      std::string ci;
+      if (c.trials > 0) {
+        const stats::ProportionInterval w = stats::WilsonInterval(c.successes, c.trials);
+        jc["success_rate_ci95_wilson"] = {w.low, w.high};
+        ci = " [" + Fmt("%.2f", w.low) + ", " + Fmt("%.2f", w.high) + "]";
+      }
       md += " " + Fmt("%.2f", jc["success_rate"].get<double>()) + " (" + std::to_string(c.successes) + "/" +
-            std::to_string(c.trials) + ") | " +
+            std::to_string(c.trials) + ")" + ci + " | " +
             (c.successes > 0 ? Fmt("%.1f", c.time_mean) + " ± " + Fmt("%.1f", c.time_sd) : std::string("—")) + " |";
       const Rgb col = colors[t % 4];
       const std::string label = ri == 0 ? track_names[static_cast<std::size_t>(t)] : "";
@@ -267,7 +273,7 @@ json RunSingleStage(const config::RunConfig& config, const SingleStageOptions& o
   for (std::size_t ri = 0; ri < rows.size(); ++ri) md += (ri ? "; " : "") + std::to_string(ri) + " " + rows[ri].label;
   md += ". Success: " + std::to_string(sc.laps) +
         " laps without collision within laps x line length / 2 m/s + 10 s, from the same starts for every agent "
-        "(±1 m along, ±0.15 m across, ±0.05 rad, standing); time: mean ± SD over the successes. PPO: " +
+        "(±1 m along, ±0.15 m across, ±0.05 rad, standing), [95 % Wilson interval]; time: mean ± SD over the successes. PPO: " +
         std::to_string(sc.ppo_steps) + " steps on the seen map. Paper (seen / unseen): ours 1.0 at 48.5 / 50.8 s, "
         "PPO discrete 0.3 / 0.25 at ~64–67 s, PPO continuous 0.0.\n";
   out["markdown"] = md;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/SpecialFunctions>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -101,6 +102,41 @@ MeanInterval MeanConfidenceInterval(std::span<const double> x, double confidence
   r.low = r.mean - tq * r.se;
   r.high = r.mean + tq * r.se;
   r.confidence = confidence;
+  return r;
+}
+
+double NormalQuantile(double p) {
+  if (!(p > 0.0 && p < 1.0)) throw Error("normal quantile: p must be in (0, 1), got " + std::to_string(p));
+  double lo = -40.0, hi = 40.0;  // Phi(x) = erfc(-x / sqrt 2) / 2, increasing
+  for (int i = 0; i < 200 && hi - lo > 0.0; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid == lo || mid == hi) break;
+    if (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+ProportionInterval WilsonInterval(int successes, int n, double confidence) {
+  CheckConfidence(confidence);
+  if (n < 1 || successes < 0 || successes > n) {
+    throw Error("Wilson interval: need 0 <= successes <= n and n >= 1, got " + std::to_string(successes) + " of " +
+                std::to_string(n));
+  }
+  ProportionInterval r;
+  r.successes = successes;
+  r.n = n;
+  r.confidence = confidence;
+  r.p = static_cast<double>(successes) / n;
+  const double z = NormalQuantile(0.5 + confidence / 2.0), z2 = z * z, nn = static_cast<double>(n);
+  const double d = 1.0 + z2 / nn;
+  const double centre = (r.p + z2 / (2.0 * nn)) / d;
+  const double half = z * std::sqrt(r.p * (1.0 - r.p) / nn + z2 / (4.0 * nn * nn)) / d;
+  r.low = std::max(0.0, centre - half);
+  r.high = std::min(1.0, centre + half);
   return r;
 }
 

@@ -42,6 +42,18 @@ struct PairedTTestResult {
   double confidence = 0.95;
 };
 
+// The standard normal quantile (inverse CDF) for p ∈ (0, 1), by bisection to double precision.
+double NormalQuantile(double p);
+
+// The Wilson score interval of a binomial proportion (no continuity correction, as R's
+// prop.test(correct = FALSE) and binom.wilson): successes of n trials, 0 <= successes <= n, n >= 1.
+struct ProportionInterval {
+  int successes = 0, n = 0;
+  double p = 0, low = 0, high = 0;
+  double confidence = 0.95;
+};
+ProportionInterval WilsonInterval(int successes, int n, double confidence = 0.95);
+
 // Paired t-test of a against b (same length n >= 2). Degenerate case sd_diff = 0: t = ±inf with
 // p_two_sided = 0 when mean_diff ≠ 0, and t = p = NaN when every difference is 0 (as scipy).
 // Throws gtos::Error for different lengths, n < 2, non-finite input or a bad confidence.

@@ -100,6 +100,25 @@ TEST(Descriptive, MeanSdAndConfidenceInterval) {
   EXPECT_THROW(MeanConfidenceInterval(d, 1.0), Error);
 }
 
+// Published values: binom.wilson (R package binom) and prop.test(correct = FALSE): 5 of 20 gives
+// [0.1119, 0.4687]; 0 and 20 of 20 give [0, 0.1611] and [0.8389, 1]; z_0.975 = 1.959964.
+TEST(WilsonInterval, PublishedValues) {
+  EXPECT_NEAR(NormalQuantile(0.975), 1.959963984540054, 1e-12);
+  EXPECT_NEAR(NormalQuantile(0.5), 0.0, 1e-15);
+  const ProportionInterval a = WilsonInterval(5, 20);
+  EXPECT_DOUBLE_EQ(a.p, 0.25);
+  EXPECT_NEAR(a.low, 0.1118617014, 1e-9);
+  EXPECT_NEAR(a.high, 0.4687008776, 1e-9);
+  EXPECT_NEAR(WilsonInterval(0, 20).low, 0.0, 1e-15);
+  EXPECT_NEAR(WilsonInterval(0, 20).high, 0.1611251581, 1e-9);
+  EXPECT_NEAR(WilsonInterval(20, 20).low, 0.8388748419, 1e-9);
+  EXPECT_DOUBLE_EQ(WilsonInterval(20, 20).high, 1.0);
+  EXPECT_NEAR(WilsonInterval(159, 160).low, 0.9654510140, 1e-9);
+  EXPECT_THROW(WilsonInterval(3, 2), Error);
+  EXPECT_THROW(WilsonInterval(0, 0), Error);
+  EXPECT_THROW(NormalQuantile(1.0), Error);
+}
+
 TEST(PairedTTest, DegenerateAndBadInputs) {
   const std::vector<double> a{1, 2, 3}, shifted{0, 1, 2}, b2{1, 2};
   const PairedTTestResult r = PairedTTest(a, shifted);  // every difference is exactly 1
