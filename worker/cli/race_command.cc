@@ -260,13 +260,12 @@ SoloAgentResult SoloResultOf(const RolloutResult& r, const RaceLine& line) {
   out.line_profile_lap_time = ProfileLapTime(line);
   return out;
 }
-}  // namespace
 
-SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_file, int laps,
-                             double start_s, double time_limit, std::uint64_t seed) {
-  const AgentParams agent = LoadAgentParams(agent_file);
+// One car alone, standing on `line` at start_s: the lattice planner with `agent`, or `frenet`
+// when given (then `agent` is unused).
+SoloAgentResult RunSolo(const TrackModel& track, const RaceLine& line, const AgentParams& agent,
+                        const FrenetPlanner* frenet, int laps, double start_s, double time_limit, std::uint64_t seed) {
   const VehicleParams vehicle;
-  const RaceLine line = PlannerLine(track, vehicle);
   const SpiralLut& lut = SharedSpiralLut({}, &LogToStderr);
   Race race(track, line, lut, vehicle);
   const CarStart start = Race::OnLine(line, start_s, 0.0, 0.0);
@@ -276,8 +275,17 @@ SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_f
   cfg.stop_after_laps = laps;
   cfg.record_every = 2;
   cfg.lidar_hz = 0.5;  // f_res is not needed here; keep scans rare
+  cfg.frenet[0] = frenet;
   const RolloutResult r = race.Run(snap, std::span<const AgentParams>(&agent, 1), cfg);
   return SoloResultOf(r, line);
+}
+
+}  // namespace
+
+SoloAgentResult RunSoloAgent(const TrackModel& track, const std::string& agent_file, int laps,
+                             double start_s, double time_limit, std::uint64_t seed) {
+  const AgentParams agent = LoadAgentParams(agent_file);
+  return RunSolo(track, PlannerLine(track, VehicleParams{}), agent, nullptr, laps, start_s, time_limit, seed);
 }
 
 SoloAgentResult RunSoloFrenet(const TrackModel& track, int laps, double start_s, double time_limit,
@@ -287,19 +295,7 @@ SoloAgentResult RunSoloFrenet(const TrackModel& track, int laps, double start_s,
   FrenetConfig fc;
   fc.speed_scale = speed_scale;
   const FrenetPlanner planner(track, line, vehicle, fc);
-  const SpiralLut& lut = SharedSpiralLut({}, &LogToStderr);
-  Race race(track, line, lut, vehicle);
-  const CarStart start = Race::OnLine(line, start_s, 0.0, 0.0);
-  const RaceSnapshot snap = race.Start(std::span<const CarStart>(&start, 1), seed);
-  RolloutConfig cfg;
-  cfg.duration = time_limit > 0.0 ? time_limit : laps * track.length() / 2.0 + 10.0;
-  cfg.stop_after_laps = laps;
-  cfg.record_every = 2;
-  cfg.lidar_hz = 0.5;
-  cfg.frenet[0] = &planner;
-  const AgentParams unused;
-  const RolloutResult r = race.Run(snap, std::span<const AgentParams>(&unused, 1), cfg);
-  return SoloResultOf(r, line);
+  return RunSolo(track, line, AgentParams{}, &planner, laps, start_s, time_limit, seed);
 }
 
 }  // namespace gtos::cli
