@@ -65,6 +65,17 @@ double OpenPathProject(const double* x, const double* y, const double* s, int n,
   return bi < 0 ? 0.0 : s[bi] + tt[bi] * (s[bi + 1] - s[bi]);
 }
 
+// Stable in-place sort of a few indices (no allocation, unlike std::stable_sort).
+template <class Less>
+void InsertionSort(int* a, int n, Less less) {
+  for (int i = 1; i < n; ++i) {
+    const int v = a[i];
+    int j = i;
+    for (; j > 0 && less(v, a[j - 1]); --j) a[j] = a[j - 1];
+    a[j] = v;
+  }
+}
+
 }  // namespace
 
 void PlannerConfig::Validate() const {
@@ -81,6 +92,7 @@ void PlannerConfig::Validate() const {
     throw Error("planner: need verify_candidates >= 0 and verify_steps >= 1");
   }
   if (!(map_margin >= 0.0)) throw Error("planner: 'map_margin' must be >= 0");
+  if (!(margin_cost >= 0.0)) throw Error("planner: 'margin_cost' must be >= 0");
   if (!(lateral_half_span >= 0.0)) throw Error("planner: 'lateral_half_span' must be >= 0");
   for (double s : speed_scales) {
     if (!(s > 0.0 && s <= 1.5)) throw Error("planner: 'speed_scales' must be in (0, 1.5]");
@@ -126,7 +138,8 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   double prev_sigma0 = 0.0;
   if (mem->has_plan) prev_sigma0 = OpenPathProject(mem->px.data(), mem->py.data(), mem->ps.data(), N, ex, ey);
 
-  double min_kappa = kInf;
+  // Every goal: its spiral, samples, curvature, length and the costs that need no map. The
+  // footprint tests (the costliest part) come later and only where they can decide the choice.
   for (int r = 0; r < R; ++r) {
     const double s_goal = f.s + base + config_.row_offsets[r];
     double gx0, gy0;
@@ -141,6 +154,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       const Pose2 goal{cp * (gx - ex) + sp * (gy - ey), -sp * (gx - ex) + cp * (gy - ey), WrapToPi(h - epsi)};
       sc->feasible[k] = false;
       sc->sampled[k] = false;
+      sc->footprint[k] = PlannerScratch::kUntested;
       sc->v_goal[k] = v_goal;
       const SpiralSolveResult res = lut_->Solve(goal, kappa0);
       if (res.status != SpiralStatus::kOk) {
@@ -157,24 +171,8 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
         sc->th[k][j] = epsi + q.theta;
         kmax = std::max(kmax, std::fabs(q.kappa));
       }
-      const double* px = sc->x[k].data();
-      const double* py = sc->y[k].data();
-      const double* pth = sc->th[k].data();
-      const bool hit = PathHitsMap(map, px, py, pth, 1, N, vehicle_.length, vehicle_.width);
-      // The margin applies beyond the first third of the path, so that a car already close to a
-      // wall still prefers the paths that lead away from it.
-      const bool close = !hit && config_.map_margin > 0.0 &&
-                         PathHitsMap(map, px, py, pth, std::max(1, (N + 2) / 3), N,
-                                     vehicle_.length + 2.0 * config_.map_margin,
-                                     vehicle_.width + 2.0 * config_.map_margin);
-      if (hit) {
-        ++st.map_collisions;
-        continue;
-      }
-      sc->feasible[k] = true;
       sc->max_kappa[k] = kmax;
       sc->length[k] = res.spiral.s;
-      min_kappa = std::min(min_kappa, kmax);
       double hyst = 0.0;
       if (mem->has_plan) {
         for (int j = 0; j < N; ++j) {
@@ -187,8 +185,70 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       }
       const double dc = c - (C - 1) / 2.0;
       sc->shape_cost[k] = agent.w_mc() * 2.0 * kmax + agent.w_al() * 0.5 * res.spiral.s +
-                          agent.w_hys() * 0.25 * hyst + agent.w_do() * 0.1 * dc * dc +
-                          (close ? config_.margin_cost : 0.0);
+                          agent.w_hys() * 0.25 * hyst + agent.w_do() * 0.1 * dc * dc;
+    }
+  }
+
+  // The footprint tests of candidate k: a wall contact makes it infeasible; the footprint grown by
+  // the wall margin touching one adds margin_cost to its shape cost (the sum's last term, so a
+  // shape cost without it is a lower bound of the one with it).
+  const auto test_footprint = [&](int k) {
+    const double* px = sc->x[k].data();
+    const double* py = sc->y[k].data();
+    const double* pth = sc->th[k].data();
+    if (PathHitsMap(map, px, py, pth, 1, N, vehicle_.length, vehicle_.width)) {
+      ++st.map_collisions;
+      sc->footprint[k] = PlannerScratch::kHitsWall;
+      return;
+    }
+    // The margin applies beyond the first third of the path, so that a car already close to a
+    // wall still prefers the paths that lead away from it.
+    const bool close = config_.map_margin > 0.0 &&
+                       PathHitsMap(map, px, py, pth, std::max(1, (N + 2) / 3), N,
+                                   vehicle_.length + 2.0 * config_.map_margin,
+                                   vehicle_.width + 2.0 * config_.map_margin);
+    sc->footprint[k] = close ? PlannerScratch::kNearWall : PlannerScratch::kClear;
+    sc->feasible[k] = true;
+    sc->shape_cost[k] = sc->shape_cost[k] + (close ? config_.margin_cost : 0.0);
+  };
+  const auto untested = [&](int k) { return sc->sampled[k] && sc->footprint[k] == PlannerScratch::kUntested; };
+  if (sc->evaluate_all) {
+    for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
+      if (untested(k)) test_footprint(k);
+    }
+  }
+  // The least max curvature over the feasible candidates: test in increasing max|kappa| (ties by
+  // index) up to the first feasible one.
+  double min_kappa = kInf;
+  {
+    std::array<int, PlannerConfig::kSpatial> order;
+    int n = 0;
+    for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
+      if (sc->sampled[k]) order[n++] = k;
+    }
+    InsertionSort(order.data(), n, [&](int a, int b) { return sc->max_kappa[a] < sc->max_kappa[b]; });
+    for (int i = 0; i < n; ++i) {
+      const int k = order[i];
+      if (untested(k)) test_footprint(k);
+      if (sc->feasible[k]) {
+        min_kappa = sc->max_kappa[k];
+        break;
+      }
+    }
+  }
+  // The fastest lattice speed over the feasible candidates: the speeds scale v_goal, which is the
+  // same along a row, so a feasible candidate in the row of the highest v_goal that has one.
+  {
+    std::array<int, R> rows;
+    for (int r = 0; r < R; ++r) rows[r] = r;
+    InsertionSort(rows.data(), R, [&](int a, int b) { return sc->v_goal[a * C] > sc->v_goal[b * C]; });
+    for (int r : rows) {
+      bool found = false;
+      for (int k = r * C; k < (r + 1) * C && !found; ++k) {
+        if (untested(k)) test_footprint(k);
+        found = sc->feasible[k];
+      }
+      if (found) break;
     }
   }
 
@@ -204,8 +264,6 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
     if (!sc->feasible[k]) continue;
     for (int q = 0; q < K; ++q) vmax = std::max(vmax, agent.gamma() * config_.speed_scales[q] * sc->v_goal[k]);
   }
-  int best = -1;
-  double best_cost = kInf;
   // Loop invariants of the opponent term. Sample poses whose box centre is farther from the
   // opponent's predicted centre than both half diagonals (loosened by 1e-9) cannot overlap it:
   // BoxesOverlap's own bounding-circle test would say so; the others go to BoxesOverlap.
@@ -213,16 +271,24 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   const double opp_dist = std::hypot(opp.x - ex, opp.y - ey);
   const double half_diag = 0.5 * std::sqrt(vehicle_.length * vehicle_.length + vehicle_.width * vehicle_.width);
   const double near2 = 4.0 * half_diag * half_diag * (1.0 + 1e-9);
+  // Candidate (k, q)'s cost from shape cost `shape`: the opponent term (when its path meets the
+  // opponent) is kept in opp_cost, so that a cost is recomputed the same way once k's footprint
+  // is known.
+  const auto candidate_cost = [&](int k, int q) {
+    const double vc = agent.gamma() * config_.speed_scales[q] * sc->v_goal[k];
+    const double cost = sc->shape_cost[k] + agent.w_v1() * (vmax + 1.0 - vc) +
+                        agent.w_v2() * (sc->max_kappa[k] - min_kappa) * vc;
+    return sc->opp_conflict[k * K + q] ? cost + sc->opp_cost[k * K + q] : cost;
+  };
   for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
     for (int q = 0; q < K; ++q) {
       const int idx = k * K + q;
-      if (!sc->feasible[k]) {
+      sc->opp_conflict[idx] = false;
+      if (!sc->sampled[k] || sc->footprint[k] == PlannerScratch::kHitsWall || min_kappa == kInf) {
         sc->cost[idx] = kInf;
         continue;
       }
       const double vc = agent.gamma() * config_.speed_scales[q] * sc->v_goal[k];
-      double cost = sc->shape_cost[k] + agent.w_v1() * (vmax + 1.0 - vc) +
-                    agent.w_v2() * (sc->max_kappa[k] - min_kappa) * vc;
       if (opp.present) {
         const double reach = sc->length[k] + opp_speed * sc->length[k] / std::max(vc, 0.1) + 1.0;
         if (opp_dist <= reach) {
@@ -250,18 +316,36 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
           if (conflict) {
             const double th_end = sc->th[k][N - 1];
             const double closing = vc - (ovx * std::cos(th_end) + ovy * std::sin(th_end));
-            cost += agent.w_co() * config_.opponent_cost * std::max(config_.min_closing_speed, closing);
+            sc->opp_cost[idx] = agent.w_co() * config_.opponent_cost * std::max(config_.min_closing_speed, closing);
+            sc->opp_conflict[idx] = true;
             ++st.opponent_conflicts;
           }
         }
       }
-      sc->cost[idx] = cost;
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = idx;
-      }
+      sc->cost[idx] = candidate_cost(k, q);
     }
   }
+  // The cheapest candidate (the first of equal ones). A cost whose footprint is untested is a lower
+  // bound of its own: when the least is such a bound, its footprint is tested (infeasible: +inf;
+  // near a wall: the margin added) and the search repeats, so the answer is the one the costs of
+  // every candidate's footprint would give.
+  const auto cheapest = [&]() {
+    for (;;) {
+      int idx = -1;
+      double c_idx = kInf;
+      for (int i = 0; i < PlannerConfig::kCandidates; ++i) {
+        if (sc->cost[i] < c_idx) {
+          c_idx = sc->cost[i];
+          idx = i;
+        }
+      }
+      if (idx < 0 || !untested(idx / K)) return idx;
+      const int k = idx / K;
+      test_footprint(k);
+      for (int q = 0; q < K; ++q) sc->cost[k * K + q] = sc->feasible[k] ? candidate_cost(k, q) : kInf;
+    }
+  };
+  const int best = cheapest();
   if (opp.present) {
     mem->has_opp = true;
     mem->opp_x = opp.x;
@@ -289,14 +373,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   PlannerMemory trial = *mem;
   for (int attempt = 0; attempt < config_.verify_candidates && best >= 0; ++attempt) {
     // The attempt-th cheapest finite candidate.
-    int idx = -1;
-    double c_idx = kInf;
-    for (int i = 0; i < PlannerConfig::kCandidates; ++i) {
-      if (sc->cost[i] < c_idx) {
-        c_idx = sc->cost[i];
-        idx = i;
-      }
-    }
+    const int idx = cheapest();
     if (idx < 0) break;
     SetChoice(agent, *sc, idx, &trial);
     if (VerifyTracking(ego, trial, opp, ovx, ovy)) {

@@ -97,13 +97,26 @@ struct PlannerMemory {
 };
 
 // Candidate buffers of one plan (scratch, reused, never allocated per plan).
+//
+// A plan tests a candidate's footprint against the walls only where the test can change the
+// choice (the cheapest candidates, and those that decide the least max curvature and the fastest
+// lattice speed): a cost without the test is a lower bound of the one with it, so the choice is
+// the one testing every candidate would give (tested: LatticePlannerTest, bit for bit). With
+// evaluate_all, every sampled candidate is tested and feasible, shape_cost and cost describe all
+// of them (pictures, tests); otherwise they hold for the tested ones, the others' costs are lower
+// bounds, and PlanStats::map_collisions / opponent_conflicts count what was evaluated.
 struct PlannerScratch {
+  enum Footprint : std::uint8_t { kUntested = 0, kHitsWall, kNearWall, kClear };
+  bool evaluate_all = false;
   std::array<SpiralPoint, PlannerConfig::kSamples> pts{};
   std::array<std::array<double, PlannerConfig::kSamples>, PlannerConfig::kSpatial> x{}, y{}, th{};
   std::array<double, PlannerConfig::kSpatial> shape_cost{}, max_kappa{}, length{}, v_goal{};
-  std::array<bool, PlannerConfig::kSpatial> feasible{};
-  std::array<bool, PlannerConfig::kSpatial> sampled{};  // has a spiral (x, y, th hold its samples)
+  std::array<bool, PlannerConfig::kSpatial> feasible{};  // footprint tested and off the walls
+  std::array<bool, PlannerConfig::kSpatial> sampled{};   // has a spiral (x, y, th hold its samples)
+  std::array<Footprint, PlannerConfig::kSpatial> footprint{};
   std::array<double, PlannerConfig::kCandidates> cost{};
+  std::array<double, PlannerConfig::kCandidates> opp_cost{};  // the opponent term, where opp_conflict
+  std::array<bool, PlannerConfig::kCandidates> opp_conflict{};
 };
 
 // The opponent as the planner observes it.

@@ -94,6 +94,8 @@ RolloutResult Race::Run(const RaceSnapshot& from, std::span<const AgentParams> a
   RolloutResult res;
   RaceSnapshot snap = from;
   world_.Restore(snap.world);
+  // An observer sees every candidate of each plan (videos draw them); the choices are the same.
+  scratch_.evaluate_all = static_cast<bool>(observer);
   const double dt = world_.options().dt;
   const auto steps = static_cast<std::int64_t>(std::llround(config.duration / dt));
   std::array<double, kMaxCars> progress0{}, res_sum{};

@@ -105,7 +105,8 @@ class Race {
   // Cars on the planner's line at arc length s (+ lateral offset d to the left), speed v.
   static CarStart OnLine(const RaceLine& line, double s, double d, double v);
 
-  // Runs one segment from `from` with one agent per car.
+  // Runs one segment from `from` with one agent per car. With an observer, the planner scratch it
+  // is shown describes every candidate of the last plan (PlannerScratch::evaluate_all).
   RolloutResult Run(const RaceSnapshot& from, std::span<const AgentParams> agents,
                     const RolloutConfig& config, const StepObserver& observer = {});
 

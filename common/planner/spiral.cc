@@ -75,12 +75,17 @@ void SampleSpiral(const Spiral& sp, std::span<SpiralPoint> out) {
   double x = 0.0, y = 0.0;
   for (int i0 = 1; i0 < n; i0 += kChunk) {
     const int m = std::min(kChunk, n - i0);  // intervals i0 .. i0 + m - 1
-    const int k0 = 2 * (i0 - 1);            // first node
     const int nodes = 2 * m + 1;
-    for (int j = 0; j < nodes; ++j) {
-      const int k = k0 + j;
-      const double s = k % 2 == 0 ? (k / 2) * step : 0.5 * ((k / 2) * step + (k / 2 + 1) * step);
-      th[j] = s * (a + s * (b2 + s * (c3 + s * d4)));
+    // Even nodes 2i (i = i0 - 1 .. i0 + m - 1) at s = i step, odd nodes 2i + 1 at the midpoint
+    // 0.5 (i step + (i + 1) step): node 2u of the chunk is even.
+    for (int u = 0; u <= m; ++u) {
+      const double s = (i0 - 1 + u) * step;
+      th[2 * u] = s * (a + s * (b2 + s * (c3 + s * d4)));
+    }
+    for (int u = 0; u < m; ++u) {
+      const int i = i0 - 1 + u;
+      const double s = 0.5 * (i * step + (i + 1) * step);
+      th[2 * u + 1] = s * (a + s * (b2 + s * (c3 + s * d4)));
     }
     SinCosBatch(th, sn, cs, nodes);
     for (int u = 0; u < m; ++u) {
@@ -259,8 +264,14 @@ SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const Spira
     res.status = SpiralStatus::kBadLength;
   } else {
     // Curvature bound: check the cubic at a few points (its extremes lie in [0, S]).
+    // (SpiralCurvature's arithmetic, the coefficients computed once.)
+    double a, b, c, d;
+    SpiralCoefficients(sp, &a, &b, &c, &d);
     double kmax = 0.0;
-    for (int i = 0; i <= 12; ++i) kmax = std::max(kmax, std::fabs(SpiralCurvature(sp, sp.s * i / 12.0)));
+    for (int i = 0; i <= 12; ++i) {
+      const double s = sp.s * i / 12.0;
+      kmax = std::max(kmax, std::fabs(a + s * (b + s * (c + s * d))));
+    }
     res.status = kmax > o.max_curvature ? SpiralStatus::kTooCurved : SpiralStatus::kOk;
   }
   return res;

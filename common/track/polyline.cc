@@ -100,17 +100,34 @@ FrenetPoint ClosedPolyline::ProjectSegment(int i, double x, double y, double* di
 }
 
 FrenetPoint ClosedPolyline::Project(double x, double y) const {
-  FrenetPoint best;
+  // The squared distance to every segment first (ProjectSegment's arithmetic, in a loop without
+  // dependences that vectorizes), then the first segment at the smallest one, projected once:
+  // the same answer as projecting onto every segment and keeping the first strict minimum.
+  constexpr int kBlock = 256;
+  double d2[kBlock];
   double best_d2 = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < size(); ++i) {
-    double d2;
-    FrenetPoint f = ProjectSegment(i, x, y, &d2);
-    if (d2 < best_d2) {
-      best_d2 = d2;
-      best = f;
+  int best = -1;
+  const int n = size();
+  const double *px = x_.data(), *py = y_.data(), *tx = tx_.data(), *ty = ty_.data(), *len = seg_len_.data();
+  for (int i0 = 0; i0 < n; i0 += kBlock) {
+    const int m = std::min(kBlock, n - i0);
+    for (int j = 0; j < m; ++j) {
+      const int i = i0 + j;
+      const double ex = x - px[i], ey = y - py[i];
+      const double t = std::clamp(ex * tx[i] + ey * ty[i], 0.0, len[i]);
+      const double qx = ex - t * tx[i], qy = ey - t * ty[i];
+      d2[j] = qx * qx + qy * qy;
+    }
+    for (int j = 0; j < m; ++j) {
+      if (d2[j] < best_d2) {
+        best_d2 = d2[j];
+        best = i0 + j;
+      }
     }
   }
-  return best;
+  if (best < 0) return FrenetPoint{};
+  double d2_best;
+  return ProjectSegment(best, x, y, &d2_best);
 }
 
 FrenetPoint ClosedPolyline::ProjectNear(double x, double y, int hint, int window) const {

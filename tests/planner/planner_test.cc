@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 
 #include "common/core/error.h"
 #include "common/planner/lattice_planner.h"
@@ -33,7 +34,11 @@ struct Fixture {
   RaceLine line = PlannerLine(track, vehicle);
   const SpiralLut& lut = SharedSpiralLut(testing::TestLutPath());
   LatticePlanner planner{track, line, lut, vehicle};
-  PlannerScratch scratch;
+  PlannerScratch scratch = [] {
+    PlannerScratch sc;
+    sc.evaluate_all = true;  // these tests read every candidate's costs
+    return sc;
+  }();
 
   VehicleState CarAt(double s, double d, double v) const {
     VehicleState x{};
@@ -193,6 +198,85 @@ TEST(PlannerTest, NeverPicksAPathItsCollisionCheckRejects) {
   }
   EXPECT_GT(plans, 200);
   EXPECT_FALSE(world.state().cars[0].crashed);
+}
+
+// The footprint tests run only where they can change the choice; testing every candidate
+// (evaluate_all) must give the same plan bit for bit: the same memory (path, speed, column,
+// hints), status, chosen candidate and cost, rejections and unreachable goals. On two real tracks,
+// at poses spread over each lap and across its corridor (up to the walls, headings off the
+// line, standing to fast, a previous plan for the hysteresis term, an opponent nearby or not),
+// for agents that weigh every term heavily in turn.
+TEST(PlannerTest, TestingTheFootprintOnlyWhereItDecidesGivesTheSamePlanAsTestingAll) {
+  const VehicleParams vp;
+  const AgentParams agents[] = {Agent(1, 3, 3, 5, 5, 5, 10, 2), Agent(1, 1, 1, 1, 1, 1, 10, 1),
+                                Agent(0.6, 10, 1, 10, 10, 10, 1, 10), Agent(0.8, 1, 10, 1, 1, 10, 1, 10),
+                                Agent(0.9, 10, 10, 1, 1, 1, 1, 1)};
+  int plans = 0, infeasible = 0, rejections = 0, margins = 0;
+  for (const char* name : {"Oschersleben", "Spielberg"}) {
+    const TrackModel track = TrackModel::Load(testing::TrackDir(name));
+    const RaceLine line = PlannerLine(track, vp);
+    const LatticePlanner planner(track, line, F().lut, vp);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    PlannerScratch lazy, all;
+    all.evaluate_all = true;
+    for (int i = 0; i < 300; ++i) {
+      const double s = line.line.length() * u(rng);
+      double x0, y0;
+      line.line.PointAt(s, &x0, &y0);
+      const double h = line.line.HeadingAt(s), d = -1.6 + 3.2 * u(rng);
+      VehicleState x{};
+      x[kX] = x0 - std::sin(h) * d;
+      x[kY] = y0 + std::cos(h) * d;
+      x[kPsi] = h + 0.8 * (u(rng) - 0.5);
+      x[kV] = 8.0 * u(rng);
+      x[kDelta] = 0.6 * (u(rng) - 0.5);
+      OpponentObservation opp;
+      if (u(rng) < 0.6) {
+        double ox, oy;
+        const double so = s + 6.0 * u(rng) - 1.0;
+        line.line.PointAt(so, &ox, &oy);
+        opp = OpponentObservation{true, ox, oy, line.line.HeadingAt(so)};
+      }
+      const AgentParams& a = agents[i % 5];
+      // A previous plan from a little behind (hysteresis, opponent speed estimate).
+      PlannerMemory before;
+      if (u(rng) < 0.7) {
+        VehicleState back = x;
+        back[kX] -= 0.5 * std::cos(x[kPsi]);
+        back[kY] -= 0.5 * std::sin(x[kPsi]);
+        OpponentObservation o0 = opp;
+        o0.x -= 0.3;
+        planner.Plan(a, back, o0, &before, &lazy);
+      }
+      PlannerMemory m_lazy = before, m_all = before;
+      PlanStats s_lazy, s_all;
+      const PlanStatus r_lazy = planner.Plan(a, x, opp, &m_lazy, &lazy, &s_lazy);
+      const PlanStatus r_all = planner.Plan(a, x, opp, &m_all, &all, &s_all);
+      ASSERT_EQ(r_lazy, r_all) << name << " pose " << i;
+      ASSERT_TRUE(m_lazy == m_all) << name << " pose " << i;
+      ASSERT_EQ(s_lazy.chosen, s_all.chosen) << name << " pose " << i;
+      ASSERT_EQ(s_lazy.chosen_cost, s_all.chosen_cost) << name << " pose " << i;
+      ASSERT_EQ(s_lazy.verify_rejections, s_all.verify_rejections) << name << " pose " << i;
+      ASSERT_EQ(s_lazy.unreachable, s_all.unreachable) << name << " pose " << i;
+      ASSERT_LE(s_lazy.map_collisions, s_all.map_collisions);
+      for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
+        if (lazy.footprint[k] == PlannerScratch::kUntested) continue;  // tested: the same verdict
+        ASSERT_EQ(lazy.footprint[k], all.footprint[k]) << name << " pose " << i << " candidate " << k;
+        ASSERT_EQ(lazy.shape_cost[k], all.shape_cost[k]);
+      }
+      ++plans;
+      infeasible += r_all != PlanStatus::kOk;
+      rejections += s_all.verify_rejections > 0;
+      if (s_all.chosen >= 0) margins += all.footprint[s_all.chosen / K] == PlannerScratch::kNearWall;
+    }
+  }
+  // The poses reach the cases that matter: no feasible candidate, closed-loop rejections, a
+  // chosen path within the wall margin.
+  EXPECT_EQ(plans, 600);
+  EXPECT_GT(infeasible, 0);
+  EXPECT_GT(rejections, 0);
+  EXPECT_GT(margins, 0);
 }
 
 TEST(PlannerTest, AgentFilesAreStrict) {

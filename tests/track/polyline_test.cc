@@ -1,5 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
 #include "common/core/error.h"
 #include "common/track/polyline.h"
 
@@ -31,6 +37,62 @@ TEST(PolylineTest, ProjectionGivesSignedFrenetCoordinates) {
   // Local projection agrees with the global one.
   const FrenetPoint g = sq.ProjectNear(-1.0, 5.0, 0, 1);
   EXPECT_DOUBLE_EQ(g.s, 35.0);
+}
+
+// The reference projection: onto every segment in turn (tangents and lengths as the polyline
+// computes them), keeping the first strict minimum of the squared distance.
+FrenetPoint NaiveProject(const ClosedPolyline& p, double x, double y) {
+  FrenetPoint best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  const int n = p.size();
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const double len = p.segment_lengths()[i];
+    const double tx = (p.x()[j] - p.x()[i]) / len, ty = (p.y()[j] - p.y()[i]) / len;
+    const double ex = x - p.x()[i], ey = y - p.y()[i];
+    const double t = std::clamp(ex * tx + ey * ty, 0.0, len);
+    const double qx = ex - t * tx, qy = ey - t * ty;
+    const double d2 = qx * qx + qy * qy;
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best.segment = i;
+      best.s = p.s()[i] + t;
+      if (best.s >= p.length()) best.s -= p.length();
+      const double d = std::sqrt(d2);
+      best.d = tx * ey - ty * ex >= 0.0 ? d : -d;
+    }
+  }
+  return best;
+}
+
+// Project computes the distances in blocks and projects once: bit for bit the naive answer, on
+// a wavy 700-point loop (more than two blocks, uneven segments) and at points equidistant from
+// two segments (the first must win), and the default point for a non-finite query.
+TEST(PolylineTest, ProjectIsTheNaiveFirstNearestSegmentBitForBit) {
+  std::vector<double> xs, ys;
+  for (int i = 0; i < 700; ++i) {
+    const double a = 2.0 * M_PI * (i + 0.3 * std::sin(0.7 * i)) / 700.0;
+    const double r = 20.0 + 3.0 * std::sin(5.0 * a);
+    xs.push_back(r * std::cos(a));
+    ys.push_back(0.6 * r * std::sin(a));
+  }
+  const ClosedPolyline p(xs, ys);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-30.0, 30.0);
+  for (int k = 0; k < 3000; ++k) {
+    const double x = u(rng), y = u(rng);
+    const FrenetPoint a = p.Project(x, y), b = NaiveProject(p, x, y);
+    ASSERT_EQ(a.segment, b.segment) << x << " " << y;
+    ASSERT_EQ(a.s, b.s);
+    ASSERT_EQ(a.d, b.d);
+  }
+  const ClosedPolyline sq = Square();
+  const FrenetPoint c = sq.Project(5.0, 5.0);  // all four edges at distance 5: the first
+  EXPECT_EQ(c.segment, 0);
+  EXPECT_EQ(NaiveProject(sq, 5.0, 5.0).segment, 0);
+  const FrenetPoint nan = sq.Project(std::nan(""), 1.0);
+  EXPECT_EQ(nan.segment, 0);
+  EXPECT_EQ(nan.s, 0.0);
 }
 
 TEST(PolylineTest, WrapAndDeltaAcrossTheStart) {
