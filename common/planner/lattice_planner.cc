@@ -13,24 +13,16 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Point at arc length sigma along an open polyline given by samples (x, y, s); beyond the ends
-// it extends along the first/last segment.
+// Point at arc length sigma along an open polyline given by samples (x, y, s), s non-decreasing;
+// beyond the ends it extends along the first/last segment. The segment: n - 2 when sigma >= s[n - 1],
+// else the first i with s[i + 1] >= sigma, which (s sorted) is the count of s[1 .. n - 2] below
+// sigma: a loop without branches (a bisection finds the same i).
 void OpenPathPoint(const double* x, const double* y, const double* s, int n, double sigma,
                    double* ox, double* oy) {
-  int i = 0;
-  if (sigma >= s[n - 1]) {
-    i = n - 2;
-  } else if (sigma > s[0]) {
-    // The first i with s[i + 1] >= sigma (n - 2 when none): s increases, so by bisection.
-    int hi = n - 2;
-    while (i < hi) {
-      const int mid = (i + hi) / 2;
-      if (s[mid + 1] < sigma) {
-        i = mid + 1;
-      } else {
-        hi = mid;
-      }
-    }
+  int i = n - 2;
+  if (!(sigma >= s[n - 1])) {
+    i = 0;
+    for (int j = 1; j <= n - 2; ++j) i += s[j] < sigma;
   }
   const double len = s[i + 1] - s[i];
   const double t = len > 1e-12 ? (sigma - s[i]) / len : 0.0;
@@ -138,8 +130,10 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   double prev_sigma0 = 0.0;
   if (mem->has_plan) prev_sigma0 = OpenPathProject(mem->px.data(), mem->py.data(), mem->ps.data(), N, ex, ey);
 
-  // Every goal: its spiral, samples, curvature, length and the costs that need no map. The
-  // footprint tests (the costliest part) come later and only where they can decide the choice.
+  // Every goal (in the car's frame) and its spiral, all solved in one batch.
+  constexpr int S = PlannerConfig::kSpatial;
+  std::array<Pose2, S> goals;
+  std::array<SpiralSolveResult, S> solved;
   for (int r = 0; r < R; ++r) {
     const double s_goal = f.s + base + config_.row_offsets[r];
     double gx0, gy0;
@@ -151,12 +145,20 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       const int k = r * C + c;
       const double off = C > 1 ? -config_.lateral_half_span + 2.0 * config_.lateral_half_span * c / (C - 1) : 0.0;
       const double gx = gx0 + off * nx, gy = gy0 + off * ny;
-      const Pose2 goal{cp * (gx - ex) + sp * (gy - ey), -sp * (gx - ex) + cp * (gy - ey), WrapToPi(h - epsi)};
+      goals[k] = Pose2{cp * (gx - ex) + sp * (gy - ey), -sp * (gx - ex) + cp * (gy - ey), WrapToPi(h - epsi)};
+      sc->v_goal[k] = v_goal;
+    }
+  }
+  lut_->SolveAll(goals, kappa0, solved);
+  // Per goal: samples, curvature, length and the costs that need no map. The footprint tests
+  // (the costliest part) come later and only where they can decide the choice.
+  for (int r = 0; r < R; ++r) {
+    for (int c = 0; c < C; ++c) {
+      const int k = r * C + c;
       sc->feasible[k] = false;
       sc->sampled[k] = false;
       sc->footprint[k] = PlannerScratch::kUntested;
-      sc->v_goal[k] = v_goal;
-      const SpiralSolveResult res = lut_->Solve(goal, kappa0);
+      const SpiralSolveResult& res = solved[k];
       if (res.status != SpiralStatus::kOk) {
         ++st.unreachable;
         continue;

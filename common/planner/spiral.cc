@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/core/angles.h"
+#include "common/core/error.h"
 #include "common/core/sincos.h"
 
 namespace gtos {
@@ -131,33 +132,38 @@ Spiral SpiralInitialGuess(const Pose2& goal, double kappa0) {
 
 namespace {
 
-// SpiralEndPose(sp[m]) (12 intervals) of M spirals at once, bit for bit: the same node headings,
-// one SinCosBatch over all of them, and the M weighted sums side by side (each in node order).
-template <int M>
-void EndPoses12(const Spiral* sp, Pose2* out) {
-  constexpr int n = 12, B = 16;
-  double a[M], b2[M], c3[M], d4[M], h[M];
-  double th[M * B], sn[M * B], cs[M * B];
+// SpiralEndPose(sp[m]) (12 intervals) of m = 0 .. M - 1 at once, bit for bit: the same node
+// headings (node-major: th[i M + m]), one SinCosBatch over all of them, and the M weighted sums
+// side by side, each in node order. M <= kMaxBatchSpirals.
+constexpr int kNodes = 13;  // 12 Simpson intervals
+constexpr int kMaxBatchSpirals = 3 * kMaxSpiralBatch;
+
+void EndPoses12(const Spiral* sp, int M, Pose2* out) {
+  double a[kMaxBatchSpirals], b2[kMaxBatchSpirals], c3[kMaxBatchSpirals], d4[kMaxBatchSpirals],
+      h[kMaxBatchSpirals];
+  double th[kMaxBatchSpirals * kNodes], sn[kMaxBatchSpirals * kNodes], cs[kMaxBatchSpirals * kNodes];
   for (int m = 0; m < M; ++m) {
     double b, c, d;
     SpiralCoefficients(sp[m], &a[m], &b, &c, &d);
     b2[m] = b / 2.0;
     c3[m] = c / 3.0;
     d4[m] = d / 4.0;
-    h[m] = sp[m].s / n;
-    for (int j = 0; j < B; ++j) {
-      const double s = j * h[m];
-      th[m * B + j] = s * (a[m] + s * (b2[m] + s * (c3[m] + s * d4[m])));
+    h[m] = sp[m].s / (kNodes - 1);
+  }
+  for (int i = 0; i < kNodes; ++i) {
+    for (int m = 0; m < M; ++m) {
+      const double s = i * h[m];
+      th[i * M + m] = s * (a[m] + s * (b2[m] + s * (c3[m] + s * d4[m])));
     }
   }
-  SinCosBatch(th, sn, cs, M * B);
-  double sx[M], sy[M];
+  SinCosBatch(th, sn, cs, M * kNodes);
+  double sx[kMaxBatchSpirals], sy[kMaxBatchSpirals];
   for (int m = 0; m < M; ++m) sx[m] = sy[m] = 0.0;
-  for (int i = 0; i <= n; ++i) {
-    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+  for (int i = 0; i < kNodes; ++i) {
+    const double w = (i == 0 || i == kNodes - 1) ? 1.0 : (i % 2 ? 4.0 : 2.0);
     for (int m = 0; m < M; ++m) {
-      sx[m] += w * cs[m * B + i];
-      sy[m] += w * sn[m * B + i];
+      sx[m] += w * cs[i * M + m];
+      sy[m] += w * sn[i * M + m];
     }
   }
   for (int m = 0; m < M; ++m) {
@@ -172,12 +178,6 @@ void Residual(const Pose2& goal, const Pose2& e, double r[3]) {
   r[0] = e.x - goal.x;
   r[1] = e.y - goal.y;
   r[2] = e.theta - goal.theta;
-}
-
-void Residual(const Pose2& goal, const Spiral& sp, double r[3]) {
-  Pose2 e;
-  EndPoses12<1>(&sp, &e);
-  Residual(goal, e, r);
 }
 
 double Norm(const double r[3]) { return r[0] * r[0] + r[1] * r[1] + r[2] * r[2]; }
@@ -199,72 +199,20 @@ bool Solve3(const double J[3][3], const double r[3], double dx[3]) {
   return true;
 }
 
-}  // namespace
-
-SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const SpiralSolveOptions& o) {
-  SpiralSolveResult res;
-  Spiral sp = init;
-  sp.p3 = 0.0;
+// Status of a finished solve: tolerances, length, curvature bound.
+void Finish(const Pose2& goal, const Spiral& sp, const double r[3], const SpiralSolveOptions& o,
+            SpiralSolveResult* res) {
   const double dist = std::sqrt(goal.x * goal.x + goal.y * goal.y);
-  double r[3];
-  Residual(goal, sp, r);
-  double f = Norm(r);
-  for (int it = 0; it < o.max_iterations; ++it) {
-    res.iterations = it;
-    if (r[0] * r[0] + r[1] * r[1] <= o.pos_tol * o.pos_tol && std::fabs(r[2]) <= o.heading_tol) break;
-    // Forward-difference Jacobian in (p1, p2, S): the three end poses in one batch.
-    double J[3][3];
-    Spiral fd[3] = {sp, sp, sp};
-    double hk[3];
-    for (int k = 0; k < 3; ++k) {
-      double* v = k == 0 ? &fd[k].p1 : (k == 1 ? &fd[k].p2 : &fd[k].s);
-      hk[k] = 1e-7 * std::max(1.0, std::fabs(*v));
-      *v += hk[k];
-    }
-    Pose2 ek[3];
-    EndPoses12<3>(fd, ek);
-    for (int k = 0; k < 3; ++k) {
-      double rk[3];
-      Residual(goal, ek[k], rk);
-      for (int i = 0; i < 3; ++i) J[i][k] = (rk[i] - r[i]) / hk[k];
-    }
-    double dx[3];
-    if (!Solve3(J, r, dx)) break;
-    // Damped step: halve until the residual decreases.
-    double t = 1.0;
-    bool improved = false;
-    for (int ls = 0; ls < 12; ++ls) {
-      Spiral q = sp;
-      q.p1 -= t * dx[0];
-      q.p2 -= t * dx[1];
-      q.s -= t * dx[2];
-      if (q.s > 1e-3) {
-        double rq[3];
-        Residual(goal, q, rq);
-        const double fq = Norm(rq);
-        if (fq < f) {
-          sp = q;
-          std::copy(rq, rq + 3, r);
-          f = fq;
-          improved = true;
-          break;
-        }
-      }
-      t *= 0.5;
-    }
-    if (!improved) break;
-    res.iterations = it + 1;
-  }
-  res.spiral = sp;
-  res.pos_error = std::sqrt(r[0] * r[0] + r[1] * r[1]);
-  res.heading_error = std::fabs(r[2]);
-  if (res.pos_error > o.pos_tol || res.heading_error > o.heading_tol) {
-    res.status = SpiralStatus::kNoConvergence;
+  res->spiral = sp;
+  res->pos_error = std::sqrt(r[0] * r[0] + r[1] * r[1]);
+  res->heading_error = std::fabs(r[2]);
+  if (res->pos_error > o.pos_tol || res->heading_error > o.heading_tol) {
+    res->status = SpiralStatus::kNoConvergence;
   } else if (!(sp.s > 0.0) || sp.s > o.max_length_ratio * std::max(dist, 1e-6)) {
-    res.status = SpiralStatus::kBadLength;
+    res->status = SpiralStatus::kBadLength;
   } else {
-    // Curvature bound: check the cubic at a few points (its extremes lie in [0, S]).
-    // (SpiralCurvature's arithmetic, the coefficients computed once.)
+    // Curvature bound: check the cubic at a few points (its extremes lie in [0, S]);
+    // SpiralCurvature's arithmetic, the coefficients computed once.
     double a, b, c, d;
     SpiralCoefficients(sp, &a, &b, &c, &d);
     double kmax = 0.0;
@@ -272,8 +220,123 @@ SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const Spira
       const double s = sp.s * i / 12.0;
       kmax = std::max(kmax, std::fabs(a + s * (b + s * (c + s * d))));
     }
-    res.status = kmax > o.max_curvature ? SpiralStatus::kTooCurved : SpiralStatus::kOk;
+    res->status = kmax > o.max_curvature ? SpiralStatus::kTooCurved : SpiralStatus::kOk;
   }
+}
+
+}  // namespace
+
+void SolveSpirals(std::span<const Pose2> goals, std::span<const Spiral> inits, std::span<SpiralSolveResult> out,
+                  const SpiralSolveOptions& o) {
+  const int n = static_cast<int>(goals.size());
+  GTOS_CHECK(n <= kMaxSpiralBatch && inits.size() == goals.size() && out.size() == goals.size(),
+             "SolveSpirals: at most kMaxSpiralBatch goals, one init and one result each");
+  // Per goal: Newton's method on (p1, p2, S) with a forward-difference Jacobian and a halving line
+  // search. The goals advance in lockstep (an iteration, a line-search try at a time), and every
+  // end pose of a step is computed in one EndPoses12 batch; each goal's arithmetic is the same as
+  // when solved alone.
+  Spiral sp[kMaxSpiralBatch];
+  double r[kMaxSpiralBatch][3], f[kMaxSpiralBatch], dx[kMaxSpiralBatch][3], t[kMaxSpiralBatch];
+  bool active[kMaxSpiralBatch], searching[kMaxSpiralBatch];
+  Spiral batch[kMaxBatchSpirals];
+  Pose2 ends[kMaxBatchSpirals];
+  int lane[kMaxBatchSpirals];
+  for (int g = 0; g < n; ++g) {
+    out[g] = SpiralSolveResult{};
+    sp[g] = inits[g];
+    sp[g].p3 = 0.0;
+    active[g] = true;
+  }
+  EndPoses12(sp, n, ends);
+  for (int g = 0; g < n; ++g) {
+    Residual(goals[g], ends[g], r[g]);
+    f[g] = Norm(r[g]);
+  }
+  for (int it = 0; it < o.max_iterations; ++it) {
+    int m = 0;
+    for (int g = 0; g < n; ++g) {
+      if (!active[g]) continue;
+      out[g].iterations = it;
+      if (r[g][0] * r[g][0] + r[g][1] * r[g][1] <= o.pos_tol * o.pos_tol && std::fabs(r[g][2]) <= o.heading_tol) {
+        active[g] = false;
+        continue;
+      }
+      // Forward-difference Jacobian in (p1, p2, S): the three end poses in the batch.
+      for (int k = 0; k < 3; ++k) {
+        Spiral& q = batch[m + k];
+        q = sp[g];
+        double* v = k == 0 ? &q.p1 : (k == 1 ? &q.p2 : &q.s);
+        *v += 1e-7 * std::max(1.0, std::fabs(*v));
+      }
+      lane[m / 3] = g;
+      m += 3;
+    }
+    if (m == 0) break;
+    EndPoses12(batch, m, ends);
+    int searchers = 0;
+    for (int u = 0; u < m / 3; ++u) {
+      const int g = lane[u];
+      double J[3][3];
+      for (int k = 0; k < 3; ++k) {
+        const double v = k == 0 ? sp[g].p1 : (k == 1 ? sp[g].p2 : sp[g].s);
+        const double hk = 1e-7 * std::max(1.0, std::fabs(v));
+        double rk[3];
+        Residual(goals[g], ends[3 * u + k], rk);
+        for (int i = 0; i < 3; ++i) J[i][k] = (rk[i] - r[g][i]) / hk;
+      }
+      searching[g] = Solve3(J, r[g], dx[g]);
+      if (!searching[g]) {
+        active[g] = false;
+        continue;
+      }
+      t[g] = 1.0;
+      ++searchers;
+    }
+    // Damped step: halve until the residual decreases (at most 12 tries).
+    for (int ls = 0; ls < 12 && searchers > 0; ++ls) {
+      int b = 0;
+      for (int g = 0; g < n; ++g) {
+        if (!active[g] || !searching[g]) continue;
+        Spiral q = sp[g];
+        q.p1 -= t[g] * dx[g][0];
+        q.p2 -= t[g] * dx[g][1];
+        q.s -= t[g] * dx[g][2];
+        if (q.s > 1e-3) {
+          batch[b] = q;
+          lane[b++] = g;
+        } else {
+          t[g] *= 0.5;
+        }
+      }
+      EndPoses12(batch, b, ends);
+      for (int u = 0; u < b; ++u) {
+        const int g = lane[u];
+        double rq[3];
+        Residual(goals[g], ends[u], rq);
+        const double fq = Norm(rq);
+        if (fq < f[g]) {
+          sp[g] = batch[u];
+          std::copy(rq, rq + 3, r[g]);
+          f[g] = fq;
+          searching[g] = false;
+          out[g].iterations = it + 1;
+          --searchers;
+        } else {
+          t[g] *= 0.5;
+        }
+      }
+    }
+    for (int g = 0; g < n; ++g) {
+      if (active[g] && searching[g]) active[g] = false;  // no decrease found
+    }
+  }
+  for (int g = 0; g < n; ++g) Finish(goals[g], sp[g], r[g], o, &out[g]);
+}
+
+SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const SpiralSolveOptions& o) {
+  SpiralSolveResult res;
+  SolveSpirals(std::span<const Pose2>(&goal, 1), std::span<const Spiral>(&init, 1),
+               std::span<SpiralSolveResult>(&res, 1), o);
   return res;
 }
 

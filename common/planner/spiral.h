@@ -54,4 +54,10 @@ Spiral SpiralInitialGuess(const Pose2& goal, double kappa0);
 // Newton's method from `init` (its p0 is the start curvature, p3 = 0). Allocates nothing.
 SpiralSolveResult SolveSpiral(const Pose2& goal, const Spiral& init, const SpiralSolveOptions& o = {});
 
+// SolveSpiral of up to kMaxSpiralBatch goals at once, each from its init: bit for bit the results
+// of solving them one by one (the end poses of a Newton step are integrated in one batch).
+constexpr int kMaxSpiralBatch = 40;
+void SolveSpirals(std::span<const Pose2> goals, std::span<const Spiral> inits, std::span<SpiralSolveResult> out,
+                  const SpiralSolveOptions& o = {});
+
 }  // namespace gtos

@@ -1,5 +1,6 @@
 #include "common/planner/spiral_lut.h"
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -181,6 +182,42 @@ SpiralSolveResult SpiralLut::Solve(const Pose2& goal, double kappa0, const Spira
     if (r.status == SpiralStatus::kOk) return r;
   }
   return SolveSpiral(goal, SpiralInitialGuess(goal, kappa0), o);
+}
+
+void SpiralLut::SolveAll(std::span<const Pose2> goals, double kappa0, std::span<SpiralSolveResult> out,
+                         const SpiralSolveOptions& o) const {
+  const int n = static_cast<int>(goals.size());
+  GTOS_CHECK(n <= kMaxSpiralBatch && out.size() == goals.size(), "SolveAll: at most kMaxSpiralBatch goals");
+  Pose2 g[kMaxSpiralBatch];
+  Spiral init[kMaxSpiralBatch];
+  SpiralSolveResult r[kMaxSpiralBatch];
+  int lane[kMaxSpiralBatch];
+  // From the table's seeds where it has one.
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    if (Lookup(goals[i], kappa0, &init[m])) {
+      g[m] = goals[i];
+      lane[m++] = i;
+    }
+  }
+  SolveSpirals(std::span<const Pose2>(g, m), std::span<const Spiral>(init, m), std::span<SpiralSolveResult>(r, m), o);
+  std::array<bool, kMaxSpiralBatch> done{};
+  for (int u = 0; u < m; ++u) {
+    if (r[u].status == SpiralStatus::kOk) {
+      out[lane[u]] = r[u];
+      done[lane[u]] = true;
+    }
+  }
+  // The cold initial guess for the rest.
+  m = 0;
+  for (int i = 0; i < n; ++i) {
+    if (done[i]) continue;
+    g[m] = goals[i];
+    init[m] = SpiralInitialGuess(goals[i], kappa0);
+    lane[m++] = i;
+  }
+  SolveSpirals(std::span<const Pose2>(g, m), std::span<const Spiral>(init, m), std::span<SpiralSolveResult>(r, m), o);
+  for (int u = 0; u < m; ++u) out[lane[u]] = r[u];
 }
 
 }  // namespace gtos

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,10 @@ class SpiralLut {
   bool Lookup(const Pose2& goal, double kappa0, Spiral* out) const;
   // Lookup + Newton refinement; falls back to the cold initial guess when the cell is invalid.
   SpiralSolveResult Solve(const Pose2& goal, double kappa0, const SpiralSolveOptions& o = {}) const;
+  // Solve of up to kMaxSpiralBatch goals with the same kappa0, bit for bit (one SolveSpirals batch
+  // from the table's seeds, one from the cold guesses for the goals that need them).
+  void SolveAll(std::span<const Pose2> goals, double kappa0, std::span<SpiralSolveResult> out,
+                const SpiralSolveOptions& o = {}) const;
 
  private:
   std::size_t Index(int ix, int iy, int it, int ik) const {

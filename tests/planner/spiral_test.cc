@@ -1,12 +1,16 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <span>
+#include <vector>
 #include <fstream>
 
 #include "common/core/angles.h"
 #include "common/core/random.h"
 #include "common/core/sincos.h"
 #include "common/planner/spiral.h"
+#include "common/planner/race_setup.h"
 #include "common/planner/spiral_lut.h"
 #include "tests/support/test_paths.h"
 
@@ -123,6 +127,141 @@ TEST(SpiralTest, NewtonReachesEveryGoalOfAReachableGrid) {
     }
   }
   EXPECT_EQ(solved, total);
+}
+
+// The reference solver: Newton's method on (p1, p2, S) one goal at a time, written plainly on the
+// public SpiralEndPose (12 intervals) and SpiralCurvature: forward differences 1e-7 max(1, |v|),
+// Cramer's rule, a step halved up to 12 times until the squared residual decreases.
+SpiralSolveResult ReferenceSolve(const Pose2& goal, const Spiral& init, const SpiralSolveOptions& o = {}) {
+  auto residual = [&](const Spiral& sp, double r[3]) {
+    const Pose2 e = SpiralEndPose(sp, 12);
+    r[0] = e.x - goal.x;
+    r[1] = e.y - goal.y;
+    r[2] = e.theta - goal.theta;
+  };
+  auto det3 = [](const double M[3][3]) {
+    return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+           M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+  };
+  SpiralSolveResult res;
+  Spiral sp = init;
+  sp.p3 = 0.0;
+  double r[3];
+  residual(sp, r);
+  double f = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  for (int it = 0; it < o.max_iterations; ++it) {
+    res.iterations = it;
+    if (r[0] * r[0] + r[1] * r[1] <= o.pos_tol * o.pos_tol && std::fabs(r[2]) <= o.heading_tol) break;
+    double J[3][3];
+    for (int k = 0; k < 3; ++k) {
+      Spiral q = sp;
+      double* v = k == 0 ? &q.p1 : (k == 1 ? &q.p2 : &q.s);
+      const double h = 1e-7 * std::max(1.0, std::fabs(*v));
+      *v += h;
+      double rk[3];
+      residual(q, rk);
+      for (int i = 0; i < 3; ++i) J[i][k] = (rk[i] - r[i]) / h;
+    }
+    const double det = det3(J);
+    if (!(std::fabs(det) > 1e-14)) break;
+    double dx[3];
+    for (int k = 0; k < 3; ++k) {
+      double M[3][3];
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) M[i][j] = j == k ? r[i] : J[i][j];
+      }
+      dx[k] = det3(M) / det;
+    }
+    double t = 1.0;
+    bool improved = false;
+    for (int ls = 0; ls < 12 && !improved; ++ls, t *= 0.5) {
+      Spiral q = sp;
+      q.p1 -= t * dx[0];
+      q.p2 -= t * dx[1];
+      q.s -= t * dx[2];
+      if (!(q.s > 1e-3)) continue;
+      double rq[3];
+      residual(q, rq);
+      const double fq = rq[0] * rq[0] + rq[1] * rq[1] + rq[2] * rq[2];
+      if (fq < f) {
+        sp = q;
+        std::copy(rq, rq + 3, r);
+        f = fq;
+        improved = true;
+      }
+    }
+    if (!improved) break;
+    res.iterations = it + 1;
+  }
+  res.spiral = sp;
+  res.pos_error = std::sqrt(r[0] * r[0] + r[1] * r[1]);
+  res.heading_error = std::fabs(r[2]);
+  const double dist = std::sqrt(goal.x * goal.x + goal.y * goal.y);
+  double kmax = 0.0;
+  for (int i = 0; i <= 12; ++i) kmax = std::max(kmax, std::fabs(SpiralCurvature(sp, sp.s * i / 12.0)));
+  res.status = res.pos_error > o.pos_tol || res.heading_error > o.heading_tol ? SpiralStatus::kNoConvergence
+               : !(sp.s > 0.0) || sp.s > o.max_length_ratio * std::max(dist, 1e-6) ? SpiralStatus::kBadLength
+               : kmax > o.max_curvature ? SpiralStatus::kTooCurved
+                                        : SpiralStatus::kOk;
+  return res;
+}
+
+void ExpectSameBits(const SpiralSolveResult& a, const SpiralSolveResult& b, int i) {
+  ASSERT_EQ(a.status, b.status) << i;
+  ASSERT_EQ(a.iterations, b.iterations) << i;
+  ASSERT_EQ(a.spiral.p0, b.spiral.p0) << i;
+  ASSERT_EQ(a.spiral.p1, b.spiral.p1) << i;
+  ASSERT_EQ(a.spiral.p2, b.spiral.p2) << i;
+  ASSERT_EQ(a.spiral.s, b.spiral.s) << i;
+  ASSERT_EQ(a.pos_error, b.pos_error) << i;
+  ASSERT_EQ(a.heading_error, b.heading_error) << i;
+}
+
+// The batched solver (goals in lockstep, end poses integrated together) gives every goal the bits
+// the plain one-goal reference gives it, in batches of every size from 1 to kMaxSpiralBatch, over
+// goals the planner meets and beyond (unreachable, too curved, cold and perturbed seeds); and the
+// table's SolveAll equals its one-goal Solve.
+TEST(SpiralTest, BatchedSolveIsTheOneGoalReferenceBitForBit) {
+  Rng rng(17);
+  std::vector<Pose2> goals;
+  std::vector<Spiral> inits;
+  std::vector<double> k0s;
+  for (int i = 0; i < 1200; ++i) {
+    const Pose2 g{rng.Uniform(0.2, 4.6), rng.Uniform(-3.2, 3.2), rng.Uniform(-1.5, 1.5)};
+    const double k0 = rng.Uniform(-1.2, 1.2);
+    Spiral init = SpiralInitialGuess(g, k0);
+    if (i % 3 == 1) {  // a perturbed seed
+      init.p1 += rng.Uniform(-0.2, 0.2);
+      init.p2 += rng.Uniform(-0.2, 0.2);
+      init.s *= rng.Uniform(0.8, 1.2);
+    }
+    goals.push_back(g);
+    inits.push_back(init);
+    k0s.push_back(k0);
+  }
+  std::vector<SpiralSolveResult> ref(goals.size());
+  int ok = 0, not_ok = 0;
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    ref[i] = ReferenceSolve(goals[i], inits[i]);
+    (ref[i].status == SpiralStatus::kOk ? ok : not_ok) += 1;
+    ExpectSameBits(SolveSpiral(goals[i], inits[i]), ref[i], static_cast<int>(i));
+  }
+  EXPECT_GT(ok, 300);
+  EXPECT_GT(not_ok, 100);
+  std::size_t i0 = 0;
+  for (int size = 1; i0 < goals.size(); size = size % kMaxSpiralBatch + 1) {
+    const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(size), goals.size() - i0);
+    std::vector<SpiralSolveResult> out(n);
+    SolveSpirals(std::span<const Pose2>(goals.data() + i0, n), std::span<const Spiral>(inits.data() + i0, n), out);
+    for (std::size_t u = 0; u < n; ++u) ExpectSameBits(out[u], ref[i0 + u], static_cast<int>(i0 + u));
+    i0 += n;
+  }
+  const SpiralLut& lut = SharedSpiralLut(testing::TestLutPath());
+  for (std::size_t b = 0; b + 33 <= goals.size(); b += 33) {
+    std::vector<SpiralSolveResult> out(33);
+    lut.SolveAll(std::span<const Pose2>(goals.data() + b, 33), k0s[b], out);
+    for (int u = 0; u < 33; ++u) ExpectSameBits(out[u], lut.Solve(goals[b + u], k0s[b]), static_cast<int>(b) + u);
+  }
 }
 
 TEST(SpiralTest, UnreachableGoalsAreReportedNotKept) {
