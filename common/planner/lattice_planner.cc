@@ -150,8 +150,20 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
     }
   }
   lut_->SolveAll(goals, kappa0, solved);
-  // Per goal: samples, curvature, length and the costs that need no map. The footprint tests
-  // (the costliest part) come later and only where they can decide the choice.
+  // The valid spirals sampled in one batch (car frame, row u of the batch: spiral row_of[k]).
+  std::array<Spiral, S> spirals;
+  std::array<int, S> row_of;
+  int n_ok = 0;
+  for (int k = 0; k < S; ++k) {
+    row_of[k] = -1;
+    if (solved[k].status != SpiralStatus::kOk) continue;
+    row_of[k] = n_ok;
+    spirals[n_ok++] = solved[k].spiral;
+  }
+  double qx[S * N], qy[S * N], qth[S * N], qk[S * N], qs[S * N];
+  SampleSpirals(std::span<const Spiral>(spirals.data(), n_ok), N, qx, qy, qth, qk, qs);
+  // Per goal: samples in the world frame, curvature, length and the costs that need no map. The
+  // footprint tests (the costliest part) come later and only where they can decide the choice.
   for (int r = 0; r < R; ++r) {
     for (int c = 0; c < C; ++c) {
       const int k = r * C + c;
@@ -163,24 +175,23 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
         ++st.unreachable;
         continue;
       }
-      SampleSpiral(res.spiral, sc->pts);
       sc->sampled[k] = true;
+      const int u = row_of[k] * N;
       double kmax = 0.0;
       for (int j = 0; j < N; ++j) {
-        const SpiralPoint& q = sc->pts[j];
-        sc->x[k][j] = ex + cp * q.x - sp * q.y;
-        sc->y[k][j] = ey + sp * q.x + cp * q.y;
-        sc->th[k][j] = epsi + q.theta;
-        kmax = std::max(kmax, std::fabs(q.kappa));
+        sc->x[k][j] = ex + cp * qx[u + j] - sp * qy[u + j];
+        sc->y[k][j] = ey + sp * qx[u + j] + cp * qy[u + j];
+        sc->th[k][j] = epsi + qth[u + j];
+        kmax = std::max(kmax, std::fabs(qk[u + j]));
       }
       sc->max_kappa[k] = kmax;
       sc->length[k] = res.spiral.s;
       double hyst = 0.0;
       if (mem->has_plan) {
         for (int j = 0; j < N; ++j) {
-          double qx, qy;
-          OpenPathPoint(mem->px.data(), mem->py.data(), mem->ps.data(), N, prev_sigma0 + sc->pts[j].s, &qx, &qy);
-          const double dx = sc->x[k][j] - qx, dy = sc->y[k][j] - qy;
+          double hx, hy;
+          OpenPathPoint(mem->px.data(), mem->py.data(), mem->ps.data(), N, prev_sigma0 + qs[u + j], &hx, &hy);
+          const double dx = sc->x[k][j] - hx, dy = sc->y[k][j] - hy;
           hyst += dx * dx + dy * dy;
         }
         hyst /= N;

@@ -108,7 +108,6 @@ struct PlannerMemory {
 struct PlannerScratch {
   enum Footprint : std::uint8_t { kUntested = 0, kHitsWall, kNearWall, kClear };
   bool evaluate_all = false;
-  std::array<SpiralPoint, PlannerConfig::kSamples> pts{};
   std::array<std::array<double, PlannerConfig::kSamples>, PlannerConfig::kSpatial> x{}, y{}, th{};
   std::array<double, PlannerConfig::kSpatial> shape_cost{}, max_kappa{}, length{}, v_goal{};
   std::array<bool, PlannerConfig::kSpatial> feasible{};  // footprint tested and off the walls

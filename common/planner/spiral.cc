@@ -9,12 +9,20 @@
 
 namespace gtos {
 
+namespace {
+
+inline void Coefficients(double p0, double p1, double p2, double p3, double S, double* a, double* b, double* c,
+                         double* d) {
+  *a = p0;
+  *b = (-5.5 * p0 + 9.0 * p1 - 4.5 * p2 + p3) / S;
+  *c = (9.0 * p0 - 22.5 * p1 + 18.0 * p2 - 4.5 * p3) / (S * S);
+  *d = (-4.5 * p0 + 13.5 * p1 - 13.5 * p2 + 4.5 * p3) / (S * S * S);
+}
+
+}  // namespace
+
 void SpiralCoefficients(const Spiral& sp, double* a, double* b, double* c, double* d) {
-  const double S = sp.s;
-  *a = sp.p0;
-  *b = (-5.5 * sp.p0 + 9.0 * sp.p1 - 4.5 * sp.p2 + sp.p3) / S;
-  *c = (9.0 * sp.p0 - 22.5 * sp.p1 + 18.0 * sp.p2 - 4.5 * sp.p3) / (S * S);
-  *d = (-4.5 * sp.p0 + 13.5 * sp.p1 - 13.5 * sp.p2 + 4.5 * sp.p3) / (S * S * S);
+  Coefficients(sp.p0, sp.p1, sp.p2, sp.p3, sp.s, a, b, c, d);
 }
 
 double SpiralCurvature(const Spiral& sp, double s) {
@@ -103,6 +111,61 @@ void SampleSpiral(const Spiral& sp, std::span<SpiralPoint> out) {
   }
 }
 
+void SampleSpirals(std::span<const Spiral> sp, int n, double* x, double* y, double* theta, double* kappa,
+                   double* s) {
+  const int M = static_cast<int>(sp.size());
+  GTOS_CHECK(M <= kMaxSpiralBatch && n >= 2 && n <= kMaxBatchSamples, "SampleSpirals: batch or sample count too large");
+  // SampleSpiral's arithmetic (its one chunk: n - 1 <= 32 intervals) for M spirals side by side:
+  // node headings node-major (node k of spiral m at k M + m), one SinCosBatch, per interval the
+  // Simpson increments of all spirals, the running sums in interval order.
+  constexpr int kMaxNodes = 2 * (kMaxBatchSamples - 1) + 1;
+  double a[kMaxSpiralBatch], b[kMaxSpiralBatch], c[kMaxSpiralBatch], d[kMaxSpiralBatch], b2[kMaxSpiralBatch],
+      c3[kMaxSpiralBatch], d4[kMaxSpiralBatch], step[kMaxSpiralBatch];
+  double th[kMaxNodes * kMaxSpiralBatch], sn[kMaxNodes * kMaxSpiralBatch], cs[kMaxNodes * kMaxSpiralBatch];
+  for (int m = 0; m < M; ++m) {
+    Coefficients(sp[m].p0, sp[m].p1, sp[m].p2, sp[m].p3, sp[m].s, &a[m], &b[m], &c[m], &d[m]);
+    b2[m] = b[m] / 2.0;
+    c3[m] = c[m] / 3.0;
+    d4[m] = d[m] / 4.0;
+    step[m] = sp[m].s / (n - 1);
+  }
+  const int nodes = 2 * (n - 1) + 1;
+  for (int u = 0; u < n; ++u) {  // even nodes 2u: s = u step
+    for (int m = 0; m < M; ++m) {
+      const double q = u * step[m];
+      th[2 * u * M + m] = q * (a[m] + q * (b2[m] + q * (c3[m] + q * d4[m])));
+    }
+  }
+  for (int u = 0; u + 1 < n; ++u) {  // odd nodes 2u + 1: the midpoint 0.5 (u step + (u + 1) step)
+    for (int m = 0; m < M; ++m) {
+      const double q = 0.5 * (u * step[m] + (u + 1) * step[m]);
+      th[(2 * u + 1) * M + m] = q * (a[m] + q * (b2[m] + q * (c3[m] + q * d4[m])));
+    }
+  }
+  SinCosBatch(th, sn, cs, nodes * M);
+  double px[kMaxSpiralBatch], py[kMaxSpiralBatch];
+  for (int m = 0; m < M; ++m) {
+    px[m] = py[m] = 0.0;
+    x[m * n] = y[m * n] = theta[m * n] = s[m * n] = 0.0;
+    kappa[m * n] = a[m];
+  }
+  for (int u = 0; u + 1 < n; ++u) {
+    const int i = u + 1;
+    const double* c0 = cs + 2 * u * M;
+    const double* s0 = sn + 2 * u * M;
+    for (int m = 0; m < M; ++m) {
+      px[m] += step[m] / 6.0 * (c0[m] + 4.0 * c0[M + m] + c0[2 * M + m]);
+      py[m] += step[m] / 6.0 * (s0[m] + 4.0 * s0[M + m] + s0[2 * M + m]);
+      const double s1 = i * step[m];
+      x[m * n + i] = px[m];
+      y[m * n + i] = py[m];
+      theta[m * n + i] = th[(2 * u + 2) * M + m];
+      kappa[m * n + i] = a[m] + s1 * (b[m] + s1 * (c[m] + s1 * d[m]));
+      s[m * n + i] = s1;
+    }
+  }
+}
+
 const char* SpiralStatusName(SpiralStatus s) {
   switch (s) {
     case SpiralStatus::kOk: return "ok";
@@ -132,23 +195,36 @@ Spiral SpiralInitialGuess(const Pose2& goal, double kappa0) {
 
 namespace {
 
-// SpiralEndPose(sp[m]) (12 intervals) of m = 0 .. M - 1 at once, bit for bit: the same node
-// headings (node-major: th[i M + m]), one SinCosBatch over all of them, and the M weighted sums
-// side by side, each in node order. M <= kMaxBatchSpirals.
 constexpr int kNodes = 13;  // 12 Simpson intervals
 constexpr int kMaxBatchSpirals = 3 * kMaxSpiralBatch;
 
-void EndPoses12(const Spiral* sp, int M, Pose2* out) {
+// Spirals side by side (p3 kept: the solver's is 0, but the arithmetic is SpiralCoefficients').
+struct SpiralSoa {
+  double p0[kMaxBatchSpirals], p1[kMaxBatchSpirals], p2[kMaxBatchSpirals], p3[kMaxBatchSpirals], s[kMaxBatchSpirals];
+  void Set(int i, const Spiral& q) {
+    p0[i] = q.p0;
+    p1[i] = q.p1;
+    p2[i] = q.p2;
+    p3[i] = q.p3;
+    s[i] = q.s;
+  }
+  Spiral Get(int i) const { return Spiral{p0[i], p1[i], p2[i], p3[i], s[i]}; }
+};
+
+// SpiralEndPose (12 intervals) of spirals 0 .. M - 1 of `sp` at once, bit for bit: the same node
+// headings (node-major: th[i M + m]), one SinCosBatch over all of them, and the M weighted sums
+// side by side, each in node order.
+void EndPoses12(const SpiralSoa& sp, int M, Pose2* out) {
   double a[kMaxBatchSpirals], b2[kMaxBatchSpirals], c3[kMaxBatchSpirals], d4[kMaxBatchSpirals],
       h[kMaxBatchSpirals];
   double th[kMaxBatchSpirals * kNodes], sn[kMaxBatchSpirals * kNodes], cs[kMaxBatchSpirals * kNodes];
   for (int m = 0; m < M; ++m) {
     double b, c, d;
-    SpiralCoefficients(sp[m], &a[m], &b, &c, &d);
+    Coefficients(sp.p0[m], sp.p1[m], sp.p2[m], sp.p3[m], sp.s[m], &a[m], &b, &c, &d);
     b2[m] = b / 2.0;
     c3[m] = c / 3.0;
     d4[m] = d / 4.0;
-    h[m] = sp[m].s / (kNodes - 1);
+    h[m] = sp.s[m] / (kNodes - 1);
   }
   for (int i = 0; i < kNodes; ++i) {
     for (int m = 0; m < M; ++m) {
@@ -167,7 +243,7 @@ void EndPoses12(const Spiral* sp, int M, Pose2* out) {
     }
   }
   for (int m = 0; m < M; ++m) {
-    const double S = sp[m].s;
+    const double S = sp.s[m];
     out[m].x = sx[m] * h[m] / 3.0;
     out[m].y = sy[m] * h[m] / 3.0;
     out[m].theta = S * (a[m] + S * (b2[m] + S * (c3[m] + S * d4[m])));
@@ -238,7 +314,7 @@ void SolveSpirals(std::span<const Pose2> goals, std::span<const Spiral> inits, s
   Spiral sp[kMaxSpiralBatch];
   double r[kMaxSpiralBatch][3], f[kMaxSpiralBatch], dx[kMaxSpiralBatch][3], t[kMaxSpiralBatch];
   bool active[kMaxSpiralBatch], searching[kMaxSpiralBatch];
-  Spiral batch[kMaxBatchSpirals];
+  SpiralSoa batch, start;
   Pose2 ends[kMaxBatchSpirals];
   int lane[kMaxBatchSpirals];
   for (int g = 0; g < n; ++g) {
@@ -246,8 +322,9 @@ void SolveSpirals(std::span<const Pose2> goals, std::span<const Spiral> inits, s
     sp[g] = inits[g];
     sp[g].p3 = 0.0;
     active[g] = true;
+    start.Set(g, sp[g]);
   }
-  EndPoses12(sp, n, ends);
+  EndPoses12(start, n, ends);
   for (int g = 0; g < n; ++g) {
     Residual(goals[g], ends[g], r[g]);
     f[g] = Norm(r[g]);
@@ -263,10 +340,10 @@ void SolveSpirals(std::span<const Pose2> goals, std::span<const Spiral> inits, s
       }
       // Forward-difference Jacobian in (p1, p2, S): the three end poses in the batch.
       for (int k = 0; k < 3; ++k) {
-        Spiral& q = batch[m + k];
-        q = sp[g];
+        Spiral q = sp[g];
         double* v = k == 0 ? &q.p1 : (k == 1 ? &q.p2 : &q.s);
         *v += 1e-7 * std::max(1.0, std::fabs(*v));
+        batch.Set(m + k, q);
       }
       lane[m / 3] = g;
       m += 3;
@@ -302,7 +379,7 @@ void SolveSpirals(std::span<const Pose2> goals, std::span<const Spiral> inits, s
         q.p2 -= t[g] * dx[g][1];
         q.s -= t[g] * dx[g][2];
         if (q.s > 1e-3) {
-          batch[b] = q;
+          batch.Set(b, q);
           lane[b++] = g;
         } else {
           t[g] *= 0.5;
@@ -315,7 +392,7 @@ void SolveSpirals(std::span<const Pose2> goals, std::span<const Spiral> inits, s
         Residual(goals[g], ends[u], rq);
         const double fq = Norm(rq);
         if (fq < f[g]) {
-          sp[g] = batch[u];
+          sp[g] = batch.Get(u);
           std::copy(rq, rq + 3, r[g]);
           f[g] = fq;
           searching[g] = false;

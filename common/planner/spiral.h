@@ -60,4 +60,10 @@ constexpr int kMaxSpiralBatch = 40;
 void SolveSpirals(std::span<const Pose2> goals, std::span<const Spiral> inits, std::span<SpiralSolveResult> out,
                   const SpiralSolveOptions& o = {});
 
+// SampleSpiral of spirals sp[m] with n samples each (2 <= n <= kMaxBatchSamples), bit for bit, into
+// rows: sample j of spiral m at [m n + j] of x, y, theta, kappa and s (arc length).
+constexpr int kMaxBatchSamples = 33;
+void SampleSpirals(std::span<const Spiral> sp, int n, double* x, double* y, double* theta, double* kappa,
+                   double* s);
+
 }  // namespace gtos

@@ -264,6 +264,35 @@ TEST(SpiralTest, BatchedSolveIsTheOneGoalReferenceBitForBit) {
   }
 }
 
+// The batched sampler gives every spiral SampleSpiral's bits, for every sample count it takes and
+// batches of 1 .. kMaxSpiralBatch spirals.
+TEST(SpiralTest, BatchedSamplingIsSampleSpiralBitForBit) {
+  Rng rng(23);
+  for (int n = 2; n <= kMaxBatchSamples; ++n) {
+    const int M = 1 + (n * 7) % kMaxSpiralBatch;
+    std::vector<Spiral> sp(static_cast<std::size_t>(M));
+    for (Spiral& q : sp) {
+      q = Spiral{rng.Uniform(-1.2, 1.2), rng.Uniform(-1.2, 1.2), rng.Uniform(-1.2, 1.2), rng.Uniform(-0.2, 0.2),
+                 rng.Uniform(0.3, 6.0)};
+    }
+    const std::size_t size = static_cast<std::size_t>(M * n);
+    std::vector<double> x(size), y(size), th(size), k(size), s(size);
+    SampleSpirals(sp, n, x.data(), y.data(), th.data(), k.data(), s.data());
+    std::vector<SpiralPoint> ref(static_cast<std::size_t>(n));
+    for (int m = 0; m < M; ++m) {
+      SampleSpiral(sp[static_cast<std::size_t>(m)], ref);
+      for (int j = 0; j < n; ++j) {
+        const std::size_t i = static_cast<std::size_t>(m * n + j);
+        ASSERT_EQ(x[i], ref[j].x) << n << " " << m << " " << j;
+        ASSERT_EQ(y[i], ref[j].y) << n << " " << m << " " << j;
+        ASSERT_EQ(th[i], ref[j].theta) << n << " " << m << " " << j;
+        ASSERT_EQ(k[i], ref[j].kappa) << n << " " << m << " " << j;
+        ASSERT_EQ(s[i], ref[j].s) << n << " " << m << " " << j;
+      }
+    }
+  }
+}
+
 TEST(SpiralTest, UnreachableGoalsAreReportedNotKept) {
   // Straight behind the car, or sideways at 0.3 m: no spiral within the curvature limit.
   const Pose2 sideways{0.3, 2.0, 1.5};
