@@ -202,32 +202,43 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
     }
   }
 
-  // The footprint tests of candidate k: a wall contact makes it infeasible; the footprint grown by
-  // the wall margin touching one adds margin_cost to its shape cost (the sum's last term, so a
-  // shape cost without it is a lower bound of the one with it).
-  const auto test_footprint = [&](int k) {
-    const double* px = sc->x[k].data();
-    const double* py = sc->y[k].data();
-    const double* pth = sc->th[k].data();
-    if (PathHitsMap(map, px, py, pth, 1, N, vehicle_.length, vehicle_.width)) {
+  // The footprint tests of candidate k: a wall contact makes it infeasible (test_walls); then the
+  // footprint grown by the wall margin touching one adds margin_cost to its shape cost
+  // (test_margin: the sum's last term, so a shape cost without it is a lower bound of the one
+  // with it).
+  const auto test_walls = [&](int k) {
+    if (PathHitsMap(map, sc->x[k].data(), sc->y[k].data(), sc->th[k].data(), 1, N, vehicle_.length,
+                    vehicle_.width)) {
       ++st.map_collisions;
       sc->footprint[k] = PlannerScratch::kHitsWall;
       return;
     }
+    sc->footprint[k] = PlannerScratch::kOffWalls;
+    sc->feasible[k] = true;
+  };
+  const auto test_margin = [&](int k) {
     // The margin applies beyond the first third of the path, so that a car already close to a
     // wall still prefers the paths that lead away from it.
     const bool close = config_.map_margin > 0.0 &&
-                       PathHitsMap(map, px, py, pth, std::max(1, (N + 2) / 3), N,
-                                   vehicle_.length + 2.0 * config_.map_margin,
+                       PathHitsMap(map, sc->x[k].data(), sc->y[k].data(), sc->th[k].data(), std::max(1, (N + 2) / 3),
+                                   N, vehicle_.length + 2.0 * config_.map_margin,
                                    vehicle_.width + 2.0 * config_.map_margin);
     sc->footprint[k] = close ? PlannerScratch::kNearWall : PlannerScratch::kClear;
-    sc->feasible[k] = true;
     sc->shape_cost[k] = sc->shape_cost[k] + (close ? config_.margin_cost : 0.0);
   };
   const auto untested = [&](int k) { return sc->sampled[k] && sc->footprint[k] == PlannerScratch::kUntested; };
+  // Both tests done (or the first failed): the candidate's costs are final.
+  const auto unresolved = [&](int k) {
+    return sc->sampled[k] &&
+           (sc->footprint[k] == PlannerScratch::kUntested || sc->footprint[k] == PlannerScratch::kOffWalls);
+  };
+  const auto resolve = [&](int k) {
+    if (sc->footprint[k] == PlannerScratch::kUntested) test_walls(k);
+    if (sc->footprint[k] == PlannerScratch::kOffWalls) test_margin(k);
+  };
   if (sc->evaluate_all) {
     for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
-      if (untested(k)) test_footprint(k);
+      if (unresolved(k)) resolve(k);
     }
   }
   // The least max curvature over the feasible candidates: test in increasing max|kappa| (ties by
@@ -242,7 +253,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
     InsertionSort(order.data(), n, [&](int a, int b) { return sc->max_kappa[a] < sc->max_kappa[b]; });
     for (int i = 0; i < n; ++i) {
       const int k = order[i];
-      if (untested(k)) test_footprint(k);
+      if (untested(k)) test_walls(k);
       if (sc->feasible[k]) {
         min_kappa = sc->max_kappa[k];
         break;
@@ -258,7 +269,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
     for (int r : rows) {
       bool found = false;
       for (int k = r * C; k < (r + 1) * C && !found; ++k) {
-        if (untested(k)) test_footprint(k);
+        if (untested(k)) test_walls(k);
         found = sc->feasible[k];
       }
       if (found) break;
@@ -338,10 +349,10 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       sc->cost[idx] = candidate_cost(k, q);
     }
   }
-  // The cheapest candidate (the first of equal ones). A cost whose footprint is untested is a lower
-  // bound of its own: when the least is such a bound, its footprint is tested (infeasible: +inf;
-  // near a wall: the margin added) and the search repeats, so the answer is the one the costs of
-  // every candidate's footprint would give.
+  // The cheapest candidate (the first of equal ones). A cost whose footprint tests are not both
+  // done is a lower bound of its own: when the least is such a bound, they are done (infeasible:
+  // +inf; near a wall: the margin added) and the search repeats, so the answer is the one the
+  // costs of every candidate's footprint would give.
   const auto cheapest = [&]() {
     for (;;) {
       int idx = -1;
@@ -352,9 +363,9 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
           idx = i;
         }
       }
-      if (idx < 0 || !untested(idx / K)) return idx;
+      if (idx < 0 || !unresolved(idx / K)) return idx;
       const int k = idx / K;
-      test_footprint(k);
+      resolve(k);
       for (int q = 0; q < K; ++q) sc->cost[k * K + q] = sc->feasible[k] ? candidate_cost(k, q) : kInf;
     }
   };

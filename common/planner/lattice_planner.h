@@ -106,7 +106,8 @@ struct PlannerMemory {
 // of them (pictures, tests); otherwise they hold for the tested ones, the others' costs are lower
 // bounds, and PlanStats::map_collisions / opponent_conflicts count what was evaluated.
 struct PlannerScratch {
-  enum Footprint : std::uint8_t { kUntested = 0, kHitsWall, kNearWall, kClear };
+  // kOffWalls: off the walls, the margin not tested yet; kNearWall / kClear: both tests done.
+  enum Footprint : std::uint8_t { kUntested = 0, kHitsWall, kOffWalls, kNearWall, kClear };
   bool evaluate_all = false;
   std::array<std::array<double, PlannerConfig::kSamples>, PlannerConfig::kSpatial> x{}, y{}, th{};
   std::array<double, PlannerConfig::kSpatial> shape_cost{}, max_kappa{}, length{}, v_goal{};

@@ -262,6 +262,10 @@ TEST(PlannerTest, TestingTheFootprintOnlyWhereItDecidesGivesTheSamePlanAsTesting
       ASSERT_LE(s_lazy.map_collisions, s_all.map_collisions);
       for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
         if (lazy.footprint[k] == PlannerScratch::kUntested) continue;  // tested: the same verdict
+        if (lazy.footprint[k] == PlannerScratch::kOffWalls) {  // the margin not tested
+          ASSERT_TRUE(all.footprint[k] == PlannerScratch::kNearWall || all.footprint[k] == PlannerScratch::kClear);
+          continue;
+        }
         ASSERT_EQ(lazy.footprint[k], all.footprint[k]) << name << " pose " << i << " candidate " << k;
         ASSERT_EQ(lazy.shape_cost[k], all.shape_cost[k]);
       }
