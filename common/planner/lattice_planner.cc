@@ -267,9 +267,15 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
     for (int r = 0; r < R; ++r) rows[r] = r;
     InsertionSort(rows.data(), R, [&](int a, int b) { return sc->v_goal[a * C] > sc->v_goal[b * C]; });
     for (int r : rows) {
+      // One known feasible candidate of the row settles it; else test from the centre column out
+      // (the race line's: the likeliest to be off the walls).
       bool found = false;
-      for (int k = r * C; k < (r + 1) * C && !found; ++k) {
-        if (untested(k)) test_walls(k);
+      for (int k = r * C; k < (r + 1) * C && !found; ++k) found = sc->feasible[k];
+      for (int i = 0; i < C && !found; ++i) {
+        const int c = C / 2 + (i % 2 ? (i + 1) / 2 : -(i / 2));
+        const int k = r * C + c;
+        if (c < 0 || c >= C || !untested(k)) continue;
+        test_walls(k);
         found = sc->feasible[k];
       }
       if (found) break;
