@@ -188,12 +188,26 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       sc->length[k] = res.spiral.s;
       double hyst = 0.0;
       if (mem->has_plan) {
+        // The previous path's points at the samples' arc lengths (increasing, so each one's segment
+        // is found by walking on from the last one's: OpenPathPoint's segment), the squared
+        // distances, then their sum in sample order.
+        const double *px = mem->px.data(), *py = mem->py.data(), *ps = mem->ps.data();
+        double d2[N];
+        int i = 0;
         for (int j = 0; j < N; ++j) {
-          double hx, hy;
-          OpenPathPoint(mem->px.data(), mem->py.data(), mem->ps.data(), N, prev_sigma0 + qs[u + j], &hx, &hy);
-          const double dx = sc->x[k][j] - hx, dy = sc->y[k][j] - hy;
-          hyst += dx * dx + dy * dy;
+          const double sigma = prev_sigma0 + qs[u + j];
+          int seg = N - 2;
+          if (!(sigma >= ps[N - 1])) {
+            while (i < N - 2 && ps[i + 1] < sigma) ++i;
+            seg = i;
+          }
+          const double len = ps[seg + 1] - ps[seg];
+          const double t = len > 1e-12 ? (sigma - ps[seg]) / len : 0.0;
+          const double dx = sc->x[k][j] - (px[seg] + t * (px[seg + 1] - px[seg]));
+          const double dy = sc->y[k][j] - (py[seg] + t * (py[seg + 1] - py[seg]));
+          d2[j] = dx * dx + dy * dy;
         }
+        for (int j = 0; j < N; ++j) hyst += d2[j];
         hyst /= N;
       }
       const double dc = c - (C - 1) / 2.0;
@@ -333,8 +347,10 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
             const double dx = sc->x[k][j] - (opp.x + ovx * ta), dy = sc->y[k][j] - (opp.y + ovy * ta);
             d2[j] = dx * dx + dy * dy;
           }
+          bool near = false;  // any sample within the bound (a loop that vectorizes)
+          for (int j = 1; j < N; ++j) near |= !(d2[j] > near2 + 1e-9);
           bool conflict = false;
-          for (int j = 1; j < N && !conflict; ++j) {
+          for (int j = 1; j < N && near && !conflict; ++j) {
             if (d2[j] > near2 + 1e-9) continue;
             const double t = (sc->length[k] * j / (N - 1)) / vt;
             const double oxt = opp.x + ovx * t, oyt = opp.y + ovy * t;
