@@ -41,6 +41,21 @@ ClosedPolyline::ClosedPolyline(std::vector<double> x, std::vector<double> y, con
     s += len;
   }
   length_ = s;
+  // Bounding boxes of the projection's blocks of segments (segment i: points i and i + 1).
+  for (int i0 = 0; i0 < n; i0 += kProjectBlock) {
+    double x0 = x_[i0], x1 = x_[i0], y0 = y_[i0], y1 = y_[i0];
+    for (int i = i0; i < std::min(n, i0 + kProjectBlock); ++i) {
+      const int j = (i + 1) % n;
+      x0 = std::min({x0, x_[i], x_[j]});
+      x1 = std::max({x1, x_[i], x_[j]});
+      y0 = std::min({y0, y_[i], y_[j]});
+      y1 = std::max({y1, y_[i], y_[j]});
+    }
+    box_x0_.push_back(x0);
+    box_x1_.push_back(x1);
+    box_y0_.push_back(y0);
+    box_y1_.push_back(y1);
+  }
 }
 
 double ClosedPolyline::Wrap(double s) const {
@@ -99,31 +114,63 @@ FrenetPoint ClosedPolyline::ProjectSegment(int i, double x, double y, double* di
   return f;
 }
 
+namespace {
+constexpr int kBlock = ClosedPolyline::kProjectBlock;
+}  // namespace
+
+void ClosedPolyline::BlockDistances(int b, double x, double y, double* d2) const {
+  const int i0 = b * kBlock, m = std::min(kBlock, size() - i0);
+  const double *px = x_.data(), *py = y_.data(), *tx = tx_.data(), *ty = ty_.data(), *len = seg_len_.data();
+  for (int j = 0; j < m; ++j) {
+    const int i = i0 + j;
+    const double ex = x - px[i], ey = y - py[i];
+    const double t = std::clamp(ex * tx[i] + ey * ty[i], 0.0, len[i]);
+    const double qx = ex - t * tx[i], qy = ey - t * ty[i];
+    d2[j] = qx * qx + qy * qy;
+  }
+}
+
 FrenetPoint ClosedPolyline::Project(double x, double y) const {
-  // The squared distance to every segment first (ProjectSegment's arithmetic, in a loop without
-  // dependences that vectorizes), then the first segment at the smallest one, projected once:
-  // the same answer as projecting onto every segment and keeping the first strict minimum.
-  constexpr int kBlock = 256;
-  double d2[kBlock];
+  // The first segment at the smallest squared distance (ProjectSegment's arithmetic), projected
+  // once. Segments come in blocks with bounding boxes: the block nearest to the point first, then
+  // every other block unless its box is farther than the best so far (by more than 1e-9 m^2, far
+  // above the roundings), so that no skipped segment could be as near; equal distances go to the
+  // lower index. The same answer as projecting onto every segment in order.
+  const int nb = static_cast<int>(box_x0_.size());
+  auto box_d2 = [&](int b) {
+    const double dx = std::max({box_x0_[b] - x, 0.0, x - box_x1_[b]});
+    const double dy = std::max({box_y0_[b] - y, 0.0, y - box_y1_[b]});
+    return dx * dx + dy * dy;
+  };
   double best_d2 = std::numeric_limits<double>::infinity();
   int best = -1;
-  const int n = size();
-  const double *px = x_.data(), *py = y_.data(), *tx = tx_.data(), *ty = ty_.data(), *len = seg_len_.data();
-  for (int i0 = 0; i0 < n; i0 += kBlock) {
-    const int m = std::min(kBlock, n - i0);
+  double d2[kBlock];
+  auto scan = [&](int b) {
+    BlockDistances(b, x, y, d2);
+    const int i0 = b * kBlock, m = std::min(kBlock, size() - i0);
     for (int j = 0; j < m; ++j) {
-      const int i = i0 + j;
-      const double ex = x - px[i], ey = y - py[i];
-      const double t = std::clamp(ex * tx[i] + ey * ty[i], 0.0, len[i]);
-      const double qx = ex - t * tx[i], qy = ey - t * ty[i];
-      d2[j] = qx * qx + qy * qy;
-    }
-    for (int j = 0; j < m; ++j) {
-      if (d2[j] < best_d2) {
+      if (d2[j] < best_d2 || (d2[j] == best_d2 && i0 + j < best)) {
         best_d2 = d2[j];
         best = i0 + j;
       }
     }
+  };
+  int first = 0;
+  double first_d2 = std::numeric_limits<double>::infinity();
+  for (int b = 0; b < nb; ++b) {
+    const double d = box_d2(b);
+    if (d < first_d2) {
+      first_d2 = d;
+      first = b;
+    }
+  }
+  scan(first);
+  for (int b = 0; b < nb; ++b) {
+    if (b == first || !(box_d2(b) <= best_d2 + 1e-9)) continue;
+    scan(b);
+  }
+  if (best < 0) {  // a non-finite query: the plain loop keeps no segment
+    for (int b = 0; b < nb; ++b) scan(b);
   }
   if (best < 0) return FrenetPoint{};
   double d2_best;

@@ -45,10 +45,16 @@ class ClosedPolyline {
 
  private:
   FrenetPoint ProjectSegment(int i, double x, double y, double* dist2) const;
+  // Squared distances to the segments of block b (kProjectBlock segments from b kProjectBlock).
+  void BlockDistances(int b, double x, double y, double* d2) const;
 
   std::vector<double> x_, y_, s_;
   std::vector<double> tx_, ty_, seg_len_;  // per segment i -> i+1
   double length_ = 0.0;
+  std::vector<double> box_x0_, box_x1_, box_y0_, box_y1_;  // per block of segments, for Project
+
+ public:
+  static constexpr int kProjectBlock = 32;
 };
 
 }  // namespace gtos

@@ -65,9 +65,10 @@ FrenetPoint NaiveProject(const ClosedPolyline& p, double x, double y) {
   return best;
 }
 
-// Project computes the distances in blocks and projects once: bit for bit the naive answer, on
-// a wavy 700-point loop (more than two blocks, uneven segments) and at points equidistant from
-// two segments (the first must win), and the default point for a non-finite query.
+// Project searches blocks of segments (the nearest box first, far boxes skipped) and projects
+// once: bit for bit the naive answer, on a wavy 700-point loop (22 blocks, uneven segments), at
+// points equidistant from two segments in one block or blocks apart (the first must win), and
+// the default point for a non-finite query.
 TEST(PolylineTest, ProjectIsTheNaiveFirstNearestSegmentBitForBit) {
   std::vector<double> xs, ys;
   for (int i = 0; i < 700; ++i) {
@@ -90,6 +91,18 @@ TEST(PolylineTest, ProjectIsTheNaiveFirstNearestSegmentBitForBit) {
   const FrenetPoint c = sq.Project(5.0, 5.0);  // all four edges at distance 5: the first
   EXPECT_EQ(c.segment, 0);
   EXPECT_EQ(NaiveProject(sq, 5.0, 5.0).segment, 0);
+  // A 100 x 2 loop of unit segments: points on the middle line are equally near a bottom and a
+  // top segment, blocks apart; the first (bottom) one wins, block pruning or not.
+  std::vector<double> lx, ly;
+  for (int i = 0; i < 100; ++i) lx.push_back(i), ly.push_back(0.0);
+  for (int i = 100; i > 0; --i) lx.push_back(i), ly.push_back(2.0);
+  const ClosedPolyline band(lx, ly);
+  for (double x : {10.5, 20.25, 50.5, 70.75}) {
+    const FrenetPoint a = band.Project(x, 1.0), b = NaiveProject(band, x, 1.0);
+    EXPECT_EQ(a.segment, b.segment) << x;
+    EXPECT_EQ(a.segment, static_cast<int>(x)) << x;
+    EXPECT_EQ(a.s, b.s);
+  }
   const FrenetPoint nan = sq.Project(std::nan(""), 1.0);
   EXPECT_EQ(nan.segment, 0);
   EXPECT_EQ(nan.s, 0.0);
