@@ -15,14 +15,15 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Point at arc length sigma along an open polyline given by samples (x, y, s), s non-decreasing;
 // beyond the ends it extends along the first/last segment. The segment: n - 2 when sigma >= s[n - 1],
-// else the first i with s[i + 1] >= sigma, which (s sorted) is the count of s[1 .. n - 2] below
-// sigma: a loop without branches (a bisection finds the same i).
-void OpenPathPoint(const double* x, const double* y, const double* s, int n, double sigma,
-                   double* ox, double* oy) {
+// else the first i with s[i + 1] >= sigma, found by walking on from *segment (the caller's start:
+// 0, or the answer for a smaller sigma), where it is left for the next, larger sigma.
+inline void OpenPathPoint(const double* x, const double* y, const double* s, int n, double sigma, int* segment,
+                          double* ox, double* oy) {
   int i = n - 2;
   if (!(sigma >= s[n - 1])) {
-    i = 0;
-    for (int j = 1; j <= n - 2; ++j) i += s[j] < sigma;
+    int w = *segment;
+    while (w < n - 2 && s[w + 1] < sigma) ++w;
+    *segment = i = w;
   }
   const double len = s[i + 1] - s[i];
   const double t = len > 1e-12 ? (sigma - s[i]) / len : 0.0;
@@ -167,7 +168,6 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   for (int r = 0; r < R; ++r) {
     for (int c = 0; c < C; ++c) {
       const int k = r * C + c;
-      sc->feasible[k] = false;
       sc->sampled[k] = false;
       sc->footprint[k] = PlannerScratch::kUntested;
       const SpiralSolveResult& res = solved[k];
@@ -188,23 +188,14 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       sc->length[k] = res.spiral.s;
       double hyst = 0.0;
       if (mem->has_plan) {
-        // The previous path's points at the samples' arc lengths (increasing, so each one's segment
-        // is found by walking on from the last one's: OpenPathPoint's segment), the squared
-        // distances, then their sum in sample order.
-        const double *px = mem->px.data(), *py = mem->py.data(), *ps = mem->ps.data();
+        // The previous path's points at the samples' arc lengths (increasing: one walk along it),
+        // the squared distances, then their sum in sample order.
         double d2[N];
-        int i = 0;
+        int seg = 0;
         for (int j = 0; j < N; ++j) {
-          const double sigma = prev_sigma0 + qs[u + j];
-          int seg = N - 2;
-          if (!(sigma >= ps[N - 1])) {
-            while (i < N - 2 && ps[i + 1] < sigma) ++i;
-            seg = i;
-          }
-          const double len = ps[seg + 1] - ps[seg];
-          const double t = len > 1e-12 ? (sigma - ps[seg]) / len : 0.0;
-          const double dx = sc->x[k][j] - (px[seg] + t * (px[seg + 1] - px[seg]));
-          const double dy = sc->y[k][j] - (py[seg] + t * (py[seg + 1] - py[seg]));
+          double hx, hy;
+          OpenPathPoint(mem->px.data(), mem->py.data(), mem->ps.data(), N, prev_sigma0 + qs[u + j], &seg, &hx, &hy);
+          const double dx = sc->x[k][j] - hx, dy = sc->y[k][j] - hy;
           d2[j] = dx * dx + dy * dy;
         }
         for (int j = 0; j < N; ++j) hyst += d2[j];
@@ -228,7 +219,6 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       return;
     }
     sc->footprint[k] = PlannerScratch::kOffWalls;
-    sc->feasible[k] = true;
   };
   const auto test_margin = [&](int k) {
     // The margin applies beyond the first third of the path, so that a car already close to a
@@ -268,7 +258,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
     for (int i = 0; i < n; ++i) {
       const int k = order[i];
       if (untested(k)) test_walls(k);
-      if (sc->feasible[k]) {
+      if (sc->feasible(k)) {
         min_kappa = sc->max_kappa[k];
         break;
       }
@@ -284,13 +274,13 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       // One known feasible candidate of the row settles it; else test from the centre column out
       // (the race line's: the likeliest to be off the walls).
       bool found = false;
-      for (int k = r * C; k < (r + 1) * C && !found; ++k) found = sc->feasible[k];
+      for (int k = r * C; k < (r + 1) * C && !found; ++k) found = sc->feasible(k);
       for (int i = 0; i < C && !found; ++i) {
         const int c = C / 2 + (i % 2 ? (i + 1) / 2 : -(i / 2));
         const int k = r * C + c;
         if (c < 0 || c >= C || !untested(k)) continue;
         test_walls(k);
-        found = sc->feasible[k];
+        found = sc->feasible(k);
       }
       if (found) break;
     }
@@ -305,7 +295,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   }
   double vmax = 0.0;
   for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
-    if (!sc->feasible[k]) continue;
+    if (!sc->feasible(k)) continue;
     for (int q = 0; q < K; ++q) vmax = std::max(vmax, agent.gamma() * config_.speed_scales[q] * sc->v_goal[k]);
   }
   // Loop invariants of the opponent term. Sample poses whose box centre is farther from the
@@ -315,9 +305,9 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
   const double opp_dist = std::hypot(opp.x - ex, opp.y - ey);
   const double half_diag = 0.5 * std::sqrt(vehicle_.length * vehicle_.length + vehicle_.width * vehicle_.width);
   const double near2 = 4.0 * half_diag * half_diag * (1.0 + 1e-9);
-  // Candidate (k, q)'s cost from shape cost `shape`: the opponent term (when its path meets the
-  // opponent) is kept in opp_cost, so that a cost is recomputed the same way once k's footprint
-  // is known.
+  // Candidate (k, q)'s cost from its current shape cost: the opponent term (when its path meets
+  // the opponent) is kept in opp_cost, so that a cost is recomputed the same way once k's
+  // footprint is known.
   const auto candidate_cost = [&](int k, int q) {
     const double vc = agent.gamma() * config_.speed_scales[q] * sc->v_goal[k];
     const double cost = sc->shape_cost[k] + agent.w_v1() * (vmax + 1.0 - vc) +
@@ -388,7 +378,7 @@ PlanStatus LatticePlanner::Plan(const AgentParams& agent, const VehicleState& eg
       if (idx < 0 || !unresolved(idx / K)) return idx;
       const int k = idx / K;
       resolve(k);
-      for (int q = 0; q < K; ++q) sc->cost[k * K + q] = sc->feasible[k] ? candidate_cost(k, q) : kInf;
+      for (int q = 0; q < K; ++q) sc->cost[k * K + q] = sc->feasible(k) ? candidate_cost(k, q) : kInf;
     }
   };
   const int best = cheapest();
@@ -498,7 +488,8 @@ CarCommand LatticePlanner::Track(const VehicleState& ego, const PlannerMemory& m
                                config_.track_lookahead_min, config_.track_lookahead_max);
   const double sigma = OpenPathProject(mem.px.data(), mem.py.data(), mem.ps.data(), N, rx, ry);
   double gx, gy;
-  OpenPathPoint(mem.px.data(), mem.py.data(), mem.ps.data(), N, sigma + ld, &gx, &gy);
+  int seg = 0;
+  OpenPathPoint(mem.px.data(), mem.py.data(), mem.ps.data(), N, sigma + ld, &seg, &gx, &gy);
   const double dx = gx - rx, dy = gy - ry;
   const double ly = -s * dx + c * dy;
   const double d2 = std::max(dx * dx + dy * dy, 1e-6);

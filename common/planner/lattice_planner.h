@@ -101,8 +101,8 @@ struct PlannerMemory {
 // A plan tests a candidate's footprint against the walls only where the test can change the
 // choice (the cheapest candidates, and those that decide the least max curvature and the fastest
 // lattice speed): a cost without the test is a lower bound of the one with it, so the choice is
-// the one testing every candidate would give (tested: LatticePlannerTest, bit for bit). With
-// evaluate_all, every sampled candidate is tested and feasible, shape_cost and cost describe all
+// the one testing every candidate would give (tested bit for bit: PlannerTest.TestingTheFootprint...). With
+// evaluate_all, every sampled candidate is tested and feasible(), shape_cost and cost describe all
 // of them (pictures, tests); otherwise they hold for the tested ones, the others' costs are lower
 // bounds, and PlanStats::map_collisions / opponent_conflicts count what was evaluated.
 struct PlannerScratch {
@@ -111,12 +111,13 @@ struct PlannerScratch {
   bool evaluate_all = false;
   std::array<std::array<double, PlannerConfig::kSamples>, PlannerConfig::kSpatial> x{}, y{}, th{};
   std::array<double, PlannerConfig::kSpatial> shape_cost{}, max_kappa{}, length{}, v_goal{};
-  std::array<bool, PlannerConfig::kSpatial> feasible{};  // footprint tested and off the walls
-  std::array<bool, PlannerConfig::kSpatial> sampled{};   // has a spiral (x, y, th hold its samples)
+  std::array<bool, PlannerConfig::kSpatial> sampled{};  // has a spiral (x, y, th hold its samples)
   std::array<Footprint, PlannerConfig::kSpatial> footprint{};
   std::array<double, PlannerConfig::kCandidates> cost{};
   std::array<double, PlannerConfig::kCandidates> opp_cost{};  // the opponent term, where opp_conflict
   std::array<bool, PlannerConfig::kCandidates> opp_conflict{};
+  // Footprint tested and off the walls.
+  bool feasible(int k) const { return footprint[static_cast<std::size_t>(k)] >= kOffWalls; }
 };
 
 // The opponent as the planner observes it.

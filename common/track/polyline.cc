@@ -97,12 +97,26 @@ double ClosedPolyline::HeadingAt(double s) const {
   return std::atan2(ty_[i], tx_[i]);
 }
 
+namespace {
+
+constexpr int kBlock = ClosedPolyline::kProjectBlock;
+
+// Squared distance from (x, y) to the segment from (x0, y0) along the unit tangent (tx, ty) for
+// len; *t: the arc length of the nearest point along it.
+inline double SegmentDistance2(double x0, double y0, double tx, double ty, double len, double x, double y,
+                               double* t) {
+  const double ex = x - x0, ey = y - y0;
+  *t = std::clamp(ex * tx + ey * ty, 0.0, len);
+  const double qx = ex - *t * tx, qy = ey - *t * ty;
+  return qx * qx + qy * qy;
+}
+
+}  // namespace
+
 FrenetPoint ClosedPolyline::ProjectSegment(int i, double x, double y, double* dist2) const {
   const double px = x - x_[i], py = y - y_[i];
-  double t = px * tx_[i] + py * ty_[i];
-  t = std::clamp(t, 0.0, seg_len_[i]);
-  const double qx = px - t * tx_[i], qy = py - t * ty_[i];
-  *dist2 = qx * qx + qy * qy;
+  double t;
+  *dist2 = SegmentDistance2(x_[i], y_[i], tx_[i], ty_[i], seg_len_[i], x, y, &t);
   FrenetPoint f;
   f.segment = i;
   f.s = s_[i] + t;
@@ -114,19 +128,13 @@ FrenetPoint ClosedPolyline::ProjectSegment(int i, double x, double y, double* di
   return f;
 }
 
-namespace {
-constexpr int kBlock = ClosedPolyline::kProjectBlock;
-}  // namespace
-
 void ClosedPolyline::BlockDistances(int b, double x, double y, double* d2) const {
   const int i0 = b * kBlock, m = std::min(kBlock, size() - i0);
   const double *px = x_.data(), *py = y_.data(), *tx = tx_.data(), *ty = ty_.data(), *len = seg_len_.data();
   for (int j = 0; j < m; ++j) {
     const int i = i0 + j;
-    const double ex = x - px[i], ey = y - py[i];
-    const double t = std::clamp(ex * tx[i] + ey * ty[i], 0.0, len[i]);
-    const double qx = ex - t * tx[i], qy = ey - t * ty[i];
-    d2[j] = qx * qx + qy * qy;
+    double t;
+    d2[j] = SegmentDistance2(px[i], py[i], tx[i], ty[i], len[i], x, y, &t);
   }
 }
 
@@ -169,10 +177,7 @@ FrenetPoint ClosedPolyline::Project(double x, double y) const {
     if (b == first || !(box_d2(b) <= best_d2 + 1e-9)) continue;
     scan(b);
   }
-  if (best < 0) {  // a non-finite query: the plain loop keeps no segment
-    for (int b = 0; b < nb; ++b) scan(b);
-  }
-  if (best < 0) return FrenetPoint{};
+  if (best < 0) return FrenetPoint{};  // a non-finite query: the plain loop keeps no segment either
   double d2_best;
   return ProjectSegment(best, x, y, &d2_best);
 }

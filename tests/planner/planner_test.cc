@@ -85,7 +85,7 @@ TEST(PlannerTest, RaceLineTermIsQuadraticInTheColumn) {
   f.planner.Plan(a, f.CarAt(10, 0, 4), {}, &mem, &f.scratch);
   for (int c = 0; c < C; ++c) {
     const int k = 1 * C + c;
-    if (!f.scratch.feasible[k]) continue;
+    if (!f.scratch.feasible(k)) continue;
     const double dc = c - 5;
     // Shape cost minus the other terms = w_do * 0.1 * (c - 5)^2 (first plan: no hysteresis).
     const double rest = 1 * 2.0 * f.scratch.max_kappa[k] + 1 * 0.5 * f.scratch.length[k];
@@ -163,7 +163,7 @@ TEST(PlannerTest, HysteresisIsZeroForThePreviousChoiceAndPositiveForOthers) {
   const int k = s1.chosen / K;
   EXPECT_NEAR(f.scratch.shape_cost[k], first.shape_cost[k], 1e-9);
   for (int j = 0; j < PlannerConfig::kSpatial; ++j) {
-    if (j != k && f.scratch.feasible[j]) EXPECT_GT(f.scratch.shape_cost[j], first.shape_cost[j]) << j;
+    if (j != k && f.scratch.feasible(j)) EXPECT_GT(f.scratch.shape_cost[j], first.shape_cost[j]) << j;
   }
 }
 

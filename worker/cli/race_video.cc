@@ -46,7 +46,7 @@ void RaceVideoWriter::Frame(const World& world, const RaceSnapshot& snap, const 
   const double* x;
   const double* y;
   for (int k = 0; k < PlannerConfig::kSpatial; ++k) {
-    if (!scratch.feasible[k]) continue;
+    if (!scratch.feasible(k)) continue;
     LatticePlanner::CandidatePath(scratch, k, &x, &y);
     canvas.DrawPolyline(std::vector<double>(x, x + PlannerConfig::kSamples),
                         std::vector<double>(y, y + PlannerConfig::kSamples), {200, 200, 230}, 1, false);
