@@ -52,9 +52,11 @@ else()
   set(GTOS_SOFTWARE_VERSION "${PROJECT_VERSION}")
 endif()
 
-# Where the shipped data lives (tracks, agents, presets). Programs look here by default;
-# --track always takes an explicit folder.
+# Where the shipped data lives (tracks, agents, presets, DDS configs) in the source tree. Programs
+# run from the build tree look here by default; installed ones in share/gtos (install_dirs.h,
+# deploy/install.cmake). --track always takes an explicit folder.
 set(GTOS_DEPLOY_DIR ${CMAKE_SOURCE_DIR}/deploy)
+include(GNUInstallDirs)
 
 add_subdirectory(idl)
 add_subdirectory(common)
@@ -67,3 +69,6 @@ if(GTOS_BUILD_TESTS OR GTOS_BUILD_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# cmake --install and the Debian package (CPack).
+include(deploy/install.cmake)

@@ -19,5 +19,4 @@ target_link_libraries(gtos_coordinator_lib
 target_compile_options(gtos_coordinator_lib PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 
 add_executable(gtos-coordinator main.cc)
-target_compile_definitions(gtos-coordinator PRIVATE GTOS_DEPLOY_DIR="${GTOS_DEPLOY_DIR}")
 target_link_libraries(gtos-coordinator PRIVATE gtos_coordinator_lib gtos_io CLI11::CLI11 nlohmann_json::nlohmann_json gtos_options)

@@ -323,7 +323,8 @@ std::vector<std::string> DdsJobExecutor::Run(const jobs::JobSpec& job, const std
       warned_no_worker = true;
       m.Log(job.job_id + ": waiting for a " + role + " (none eligible for " +
             std::to_string(static_cast<int>(m.o.no_worker_warning_s)) + " s: start gtos-" + role +
-            " with the same CYCLONEDDS_URI and GTOS_DDS_DOMAIN, and the same build)");
+            " with the same CYCLONEDDS_URI and GTOS_DDS_DOMAIN, and the same build; listening on " +
+            m.p->Listening(dds::RunPartition(m.run_id)) + ")");
     }
 
     if (Seconds(last_progress, now) > 0.5) {

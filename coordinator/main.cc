@@ -18,6 +18,7 @@
 #include "common/core/csv.h"
 #include "common/core/error.h"
 #include "common/core/file.h"
+#include "common/core/install_dirs.h"
 #include "common/core/process.h"
 #include "common/dds/dds.h"
 #include "common/dds/qos.h"
@@ -28,14 +29,10 @@
 #include "coordinator/run_dir.h"
 #include "coordinator/stages.h"
 
-#ifndef GTOS_DEPLOY_DIR
-#define GTOS_DEPLOY_DIR "deploy"
-#endif
-
 namespace {
 
 struct Cli {
-  std::string config, run_dir, stages = gtos::coord::DefaultStages(), deploy = GTOS_DEPLOY_DIR, executor = "local", run_id,
+  std::string config, run_dir, stages = gtos::coord::DefaultStages(), deploy = gtos::DefaultDeployDir().string(), executor = "local", run_id,
       model, race_track;
   int workers = 2;
   int train_threads = 2;

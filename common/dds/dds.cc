@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <mutex>
+
+#include "common/core/install_dirs.h"
 
 namespace gtos::dds {
 
@@ -13,6 +16,19 @@ dds_return_t Check(dds_return_t rc, const std::string& what) {
 }
 
 namespace {
+bool g_defaulted_uri = false;  // CYCLONEDDS_URI was unset: BusConfig() set it to the shipped loopback.xml
+
+void UseDefaultConfigIfUnset() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    if (uri != nullptr && *uri != '\0') return;
+    const std::string def = "file://" + (DefaultDeployDir() / "dds" / "loopback.xml").lexically_normal().string();
+    setenv("CYCLONEDDS_URI", def.c_str(), 1);
+    g_defaulted_uri = true;
+  });
+}
+
 dds_domainid_t DomainFromEnv() {
   const char* d = std::getenv("GTOS_DDS_DOMAIN");
   if (d == nullptr || *d == '\0') return DDS_DOMAIN_DEFAULT;
@@ -23,15 +39,26 @@ dds_domainid_t DomainFromEnv() {
 }
 }  // namespace
 
+std::string BusConfig() {
+  UseDefaultConfigIfUnset();
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  return std::string("CYCLONEDDS_URI=") + (uri != nullptr ? uri : "") + (g_defaulted_uri ? " (the default)" : "");
+}
+
 Participant::Participant() : domain_(DomainFromEnv()) {
+  const std::string config = BusConfig();
   const dds_entity_t p = dds_create_participant(domain_, nullptr, nullptr);
   if (p < 0) {
-    const char* uri = std::getenv("CYCLONEDDS_URI");
-    throw Error(std::string("cannot create a DDS participant (") + dds_strretcode(p) +
-                "): check CYCLONEDDS_URI (" + (uri != nullptr ? uri : "unset") +
-                ") — a bad config file, a missing interface, or more than MaxAutoParticipantIndex processes");
+    throw Error(std::string("cannot create a DDS participant (") + dds_strretcode(p) + "): check " + config +
+                " — a bad config file, a missing interface, or more than MaxAutoParticipantIndex processes");
   }
   participant_ = Entity(p);
+}
+
+std::string Participant::Listening(const std::string& partition) const {
+  dds_domainid_t id = domain_;
+  dds_get_domainid(participant_.get(), &id);
+  return "config " + BusConfig() + ", domain " + std::to_string(id) + ", partition " + partition;
 }
 
 dds_entity_t Participant::TopicFor(const char* name, const dds_topic_descriptor_t* desc, TopicKind kind) {

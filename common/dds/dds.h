@@ -4,7 +4,8 @@
 // here, and only here (STYLE §5); the roles catch them at their top level.
 //
 // The domain is DDS_DOMAIN_DEFAULT unless $GTOS_DDS_DOMAIN is set (tests isolate themselves
-// with their own domain); the network comes from $CYCLONEDDS_URI (deploy/dds/*.xml).
+// with their own domain); the network comes from $CYCLONEDDS_URI (deploy/dds/*.xml), and when
+// that is unset from the shipped dds/loopback.xml (BusConfig()): one bus for every command.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +26,13 @@ const char* SoftwareVersion();
 
 // Throws gtos::Error("<what>: <Cyclone's reason>") for a negative return code.
 dds_return_t Check(dds_return_t rc, const std::string& what);
+
+// The Cyclone config of this process: $CYCLONEDDS_URI, or, when it is unset, the shipped
+// loopback config (DefaultDeployDir()/dds/loopback.xml, the one `gtos run` gives its processes),
+// which is then put into CYCLONEDDS_URI once, before the first participant is created. So every
+// command that joins the bus (run, worker, trainer, coordinator, monitor, pull-model, race
+// --pull) is on the same bus unless told otherwise. "CYCLONEDDS_URI=<uri>" (+ " (the default)").
+std::string BusConfig();
 
 class Entity {
  public:
@@ -59,6 +67,9 @@ class Participant {
   dds_domainid_t domain() const { return domain_; }
   // "default" (the config's domain, 0 unless set) or the number from $GTOS_DDS_DOMAIN.
   std::string domain_label() const { return domain_ == DDS_DOMAIN_DEFAULT ? "default" : std::to_string(domain_); }
+  // What this process listens on, for messages that nobody answered: "config CYCLONEDDS_URI=...,
+  // domain N, partition P".
+  std::string Listening(const std::string& partition) const;
   // Topics, publishers and subscribers are created once and shared by the readers/writers.
   dds_entity_t TopicFor(const char* name, const dds_topic_descriptor_t* desc, TopicKind kind);
   dds_entity_t Publisher(const std::string& partition);

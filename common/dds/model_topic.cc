@@ -52,9 +52,11 @@ Model PullModel(Participant* p, const std::string& name, const std::string& run_
     }
   }
   if (!have) {
+    const std::string partition = run_id.empty() ? std::string(kAllRunsPartition) : RunPartition(run_id);
     throw Error("no model named '" + name + "' on the bus within " + std::to_string(static_cast<int>(timeout_s)) +
                 " s" + (bad.empty() ? std::string(" (is a gtos-trainer --watch running with the same CYCLONEDDS_URI and GTOS_DDS_DOMAIN?)")
-                                    : " (rejected: " + bad + ")"));
+                                    : " (rejected: " + bad + ")") +
+                "; listened on " + p->Listening(partition));
   }
   return best;
 }

@@ -144,10 +144,12 @@ class Worker {
   int Run() {
     Log("worker " + id_ + " up: role " + o_.role + ", " + std::to_string(o_.threads) + " threads, build " +
         SoftwareVersion() + ", domain " + p_.domain_label() + ", cache " + cache_.string() +
-        (o_.run_id.empty() ? ", every run" : ", run " + o_.run_id + " only"));
+        (o_.run_id.empty() ? ", every run" : ", run " + o_.run_id + " only") + "; listening on " +
+        p_.Listening(Partition(o_.run_id)));
     std::vector<std::thread> threads;
     for (int i = 0; i < o_.threads; ++i) threads.emplace_back([this] { TaskThread(); });
     auto last_status = Clock::now() - std::chrono::seconds(10);
+    const auto started = Clock::now();
     while (!stop_->load()) {
       ReadJobs();
       ReadAssets();
@@ -158,6 +160,10 @@ class Worker {
       if (std::chrono::duration<double>(now - last_status).count() >= 0.5) {
         PublishStatus();
         last_status = now;
+      }
+      if (jobs_.empty() && std::chrono::duration<double>(now - started).count() >= 30.0 && warned_.insert("no-job").second) {
+        Log("no job announced in 30 s (is a gtos-coordinator --executor dds on the same bus?); listening on " +
+            p_.Listening(Partition(o_.run_id)));
       }
       if (o_.max_tasks >= 0 && sent_ >= o_.max_tasks) break;
       ws_.Wait(0.1);

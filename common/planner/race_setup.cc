@@ -1,8 +1,11 @@
 #include "common/planner/race_setup.h"
 
 #include <mutex>
+#include <optional>
+#include <utility>
 
 #include "common/control/solo_laps.h"
+#include "common/core/install_dirs.h"
 
 namespace gtos {
 
@@ -15,6 +18,14 @@ const SpiralLut& SharedSpiralLut(const std::filesystem::path& path, void (*log)(
   static SpiralLut lut;
   std::call_once(once, [&] {
     const std::filesystem::path p = path.empty() ? SpiralLut::DefaultPath() : path;
+    if (path.empty()) {
+      // An installed GTOS ships the table (DefaultDeployDir()/spiral_lut_v*.bin, read-only):
+      // nothing to build or write, even on a read-only root file system.
+      if (std::optional<SpiralLut> shipped = SpiralLut::Load(DefaultDeployDir() / SpiralLut::FileName(), SpiralLutGrid{})) {
+        lut = std::move(*shipped);
+        return;
+      }
+    }
     bool rebuilt = false;
     std::string why;
     lut = SpiralLut::LoadOrBuild(p, SpiralLutGrid{}, &rebuilt, &why);

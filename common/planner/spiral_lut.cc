@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <utility>
 #include <unistd.h>
 
 #include "common/core/error.h"
@@ -85,8 +86,10 @@ std::filesystem::path SpiralLut::DefaultPath() {
   } else {
     dir = std::filesystem::temp_directory_path() / "gtos-cache";
   }
-  return dir / ("spiral_lut_v" + std::to_string(kFormatVersion) + ".bin");
+  return dir / FileName();
 }
+
+std::string SpiralLut::FileName() { return "spiral_lut_v" + std::to_string(kFormatVersion) + ".bin"; }
 
 void SpiralLut::Save(const std::filesystem::path& path) const {
   std::error_code ec;
@@ -113,8 +116,7 @@ void SpiralLut::Save(const std::filesystem::path& path) const {
   if (ec) throw Error(path.string() + ": cannot move the spiral table into place: " + ec.message());
 }
 
-SpiralLut SpiralLut::LoadOrBuild(const std::filesystem::path& path, const SpiralLutGrid& grid,
-                                 bool* rebuilt, std::string* why) {
+std::optional<SpiralLut> SpiralLut::Load(const std::filesystem::path& path, const SpiralLutGrid& grid, std::string* why) {
   std::string reason;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -147,11 +149,22 @@ SpiralLut SpiralLut::LoadOrBuild(const std::filesystem::path& path, const Spiral
       } else if (Fnv1a(lut.data_.data(), n * sizeof(float)) != sum) {
         reason = "checksum mismatch";
       } else {
-        if (rebuilt) *rebuilt = false;
         if (why) why->clear();
         return lut;
       }
     }
+  }
+  if (why) *why = reason;
+  return std::nullopt;
+}
+
+SpiralLut SpiralLut::LoadOrBuild(const std::filesystem::path& path, const SpiralLutGrid& grid,
+                                 bool* rebuilt, std::string* why) {
+  std::string reason;
+  if (std::optional<SpiralLut> lut = Load(path, grid, &reason)) {
+    if (rebuilt) *rebuilt = false;
+    if (why) why->clear();
+    return std::move(*lut);
   }
   SpiralLut lut = Build(grid);
   lut.Save(path);

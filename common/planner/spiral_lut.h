@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -34,8 +35,16 @@ class SpiralLut {
   // builds one and writes it atomically. `rebuilt` tells which happened.
   static SpiralLut LoadOrBuild(const std::filesystem::path& path, const SpiralLutGrid& grid,
                                bool* rebuilt = nullptr, std::string* why = nullptr);
+  // `path` when it holds a table of this version and grid with a valid checksum, else nullopt
+  // (`why`: missing, not a spiral table, format version N, different grid, truncated, checksum
+  // mismatch). Never writes.
+  static std::optional<SpiralLut> Load(const std::filesystem::path& path, const SpiralLutGrid& grid,
+                                       std::string* why = nullptr);
   // Default cache file: $GTOS_CACHE_DIR, else $XDG_CACHE_HOME/gtos, else ~/.cache/gtos.
   static std::filesystem::path DefaultPath();
+  // The table's file name for this format version (spiral_lut_v<kFormatVersion>.bin): in the
+  // cache folder, and in the installed data folder, where the install ships a prebuilt table.
+  static std::string FileName();
 
   void Save(const std::filesystem::path& path) const;
 

@@ -68,6 +68,7 @@ int RunMonitor(const MonitorArgs& a) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const bool tty = isatty(STDOUT_FILENO) != 0 && !a.once && !a.json;
+  bool said_nobody = false;
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(a.once ? static_cast<int>(a.wait_s * 1000) : 1000));
     for (auto& s : progress.Take()) {
@@ -105,6 +106,12 @@ int RunMonitor(const MonitorArgs& a) {
       }
     }
     std::fflush(stdout);
+    if (jobs.empty() && alive.empty() && !said_nobody) {
+      said_nobody = true;
+      std::fprintf(stderr, "gtos monitor: no job and no worker seen yet; listening on %s and %s\n",
+                   p.Listening(a.run.empty() ? std::string(dds::kAllRunsPartition) : dds::RunPartition(a.run)).c_str(),
+                   dds::kWorkersPartition);
+    }
     if (a.once) return 0;
     if (a.seconds > 0 && std::chrono::duration<double>(Clock::now() - t0).count() >= a.seconds) return 0;
   }

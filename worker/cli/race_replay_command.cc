@@ -12,6 +12,7 @@
 
 #include "common/config/run_config.h"
 #include "common/core/error.h"
+#include "common/core/install_dirs.h"
 #include "common/report/replay_figure.h"
 #include "common/tasks/race_task.h"
 #include "common/viz/map_canvas.h"
@@ -26,7 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ReplayArgs {
-  std::string run_dir, model, render, video, track, deploy = GTOS_DEPLOY_DIR;
+  std::string run_dir, model, render, video, track, deploy = DefaultDeployDir().string();
   int start = 0;
   bool json = false;
 };

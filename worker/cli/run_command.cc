@@ -28,20 +28,17 @@
 
 #include "common/config/run_config.h"
 #include "common/core/error.h"
+#include "common/core/install_dirs.h"
 #include "worker/cli/commands.h"
 
 extern char** environ;
-
-#ifndef GTOS_DEPLOY_DIR
-#define GTOS_DEPLOY_DIR "deploy"
-#endif
 
 namespace gtos::cli {
 namespace fs = std::filesystem;
 namespace {
 
 struct RunArgs {
-  std::string preset = "quick", config, run_dir, stages, deploy = GTOS_DEPLOY_DIR;
+  std::string preset = "quick", config, run_dir, stages, deploy = DefaultDeployDir().string();
   int workers = 2, worker_threads = 1, train_threads = 2;
   bool quiet = false, join = false, serve = false;
 };
