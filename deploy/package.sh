@@ -15,9 +15,9 @@ dir=${1:-build-pkg}
 bash deploy/setup.sh >/dev/null
 if [[ ! -f $dir/CMakeCache.txt ]]; then
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DGTOS_NATIVE=OFF -DGTOS_BUILD_TESTS=OFF \
-    -DGTOS_BUILD_BENCHMARKS=OFF
+    -DGTOS_BUILD_BENCHMARKS=OFF >&2
 fi
-cmake --build "$dir" -j2
+cmake --build "$dir" -j2 >&2
 rm -f "$dir"/gtos_*.deb
 (cd "$dir" && cpack -G DEB >cpack.log 2>&1) || { echo "package.sh: cpack failed:" >&2; tail -n 20 "$dir/cpack.log" >&2; exit 1; }
 deb=$(ls "$dir"/gtos_*_amd64.deb)
