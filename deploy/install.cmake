@@ -45,7 +45,8 @@ install(CODE [[
   else()
     set(_etc "${_p}/${_gtos_sysconfdir}")
   endif()
-  file(REMOVE_RECURSE "${_gtos_units_tmp}")
+  string(RANDOM LENGTH 12 _r)  # one folder per install: cpack and cmake --install may run at once
+  set(_gtos_units_tmp "${_gtos_units_tmp}-${_r}")
   file(GLOB _units RELATIVE "${_gtos_units_src}" "${_gtos_units_src}/*.service" "${_gtos_units_src}/*.service.d/*.conf")
   foreach(_u IN LISTS _units ITEMS gtos.env.example)
     file(READ "${_gtos_units_src}/${_u}" _text)
@@ -58,6 +59,7 @@ install(CODE [[
   file(INSTALL ${_svc} DESTINATION "${_p}/lib/systemd/system")
   file(INSTALL "${_gtos_units_tmp}/gtos-.service.d" DESTINATION "${_p}/lib/systemd/system")
   file(INSTALL "${_gtos_units_tmp}/gtos.env.example" DESTINATION "${_etc}/gtos" RENAME gtos.env)
+  file(REMOVE_RECURSE "${_gtos_units_tmp}")
 ]])
 
 # The Debian package: bash deploy/package.sh (a build of its own, portable: GTOS_NATIVE=OFF).

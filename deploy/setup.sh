@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
 # Installs every Debian package GTOS builds, tests or runs with. Idempotent: packages already
 # present are left alone, and the package lists are refreshed only when something is missing.
+#   bash deploy/setup.sh                  build, run, test (what deploy/demo.sh needs)
+#   bash deploy/setup.sh --deploy-tests   also what the deploy tests use (ctest -L deploy: a
+#                                         Debian root with debootstrap, containers with podman,
+#                                         systemd-analyze); deploy/test.sh passes it
 set -euo pipefail
 
 PACKAGES=(
@@ -17,6 +21,14 @@ PACKAGES=(
   # integration tests: network namespaces
   iproute2
 )
+if [[ ${1:-} == --deploy-tests ]]; then
+  # tests/deploy: a fresh Debian root (debootstrap), the container image and its containers
+  # (podman; runc where crun cannot run here), the units checked with systemd-analyze (systemd)
+  PACKAGES+=(debootstrap podman runc systemd util-linux)
+elif [[ $# -gt 0 ]]; then
+  echo "setup.sh: unknown argument '$1' (--deploy-tests or nothing)" >&2
+  exit 2
+fi
 
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi

@@ -1,11 +1,20 @@
 # GTOS on Kubernetes: workers as a Deployment (one process and 1 CPU per pod), the coordinator
 # as a Job with the run directory on a PersistentVolumeClaim (workers and trainer need no shared
-# filesystem: assets travel over DDS), the trainer as a Deployment, and the Cyclone DDS config
-# in a ConfigMap.
+# filesystem: assets travel over DDS) and the trainer as a Deployment, all from one image.
+#
+# The image: gtos:0.1.0, deploy/container/Containerfile (Debian bookworm + the gtos package; its
+# default command is gtos-worker). Build it from the package and push it where the cluster pulls:
+#   bash deploy/package.sh                                # build-pkg/gtos_0.1.0_amd64.deb
+#   bash deploy/container/build.sh                        # podman build -> gtos:0.1.0
+#   podman tag gtos:0.1.0 REGISTRY/gtos:0.1.0 && podman push REGISTRY/gtos:0.1.0
+# and set `image:` below to REGISTRY/gtos:0.1.0 (or load gtos:0.1.0 into the nodes' image store).
 #   kubectl apply -f deploy/k8s/gtos.yaml
 #   kubectl scale deployment/gtos-worker --replicas=32
-# Image: one image with gtos-worker, gtos-coordinator and gtos-trainer on PATH and the repository's
-# deploy/ folder at /opt/gtos/deploy (set `image:` below).
+# Every path below is one the package installs (/usr/bin, /usr/share/gtos) or a volume; the
+# image sets CYCLONEDDS_URI=file:///usr/share/gtos/dds/cluster.xml, GTOS_DDS_INTERFACE=eth0 and
+# GTOS_CACHE_DIR=/var/cache/gtos, and runs as the package's gtos user (uid 10001). The run's
+# config: a preset of /usr/share/gtos/presets/, or your own in a ConfigMap mounted over a file.
+# tests/deploy (ctest -L deploy) runs these containers with these settings under podman.
 #
 # Discovery: no multicast in most clusters, so Cyclone uses unicast peers (GTOS_DDS_PEERS).
 # Cyclone 0.10 resolves a peer name once, at start, and keeps only its first address; a
@@ -15,47 +24,6 @@
 # and the address stays the same across pod restarts. Every process lists both; workers are
 # found by the coordinator from their own announcements (one side of a pair suffices).
 # Ports: DDS domain 0, one process per pod (participant index 0): 7410 discovery, 7411 data.
----
-apiVersion: v1
-kind: ConfigMap
-metadata:
-  name: gtos-dds
-  labels: {app.kubernetes.io/part-of: gtos}
-data:
-  # A copy of deploy/dds/cluster.xml (tests/dds_security/check_configs.sh checks they agree).
-  cluster.xml: |
-    <?xml version="1.0" encoding="utf-8"?>
-    <!-- GTOS across hosts: one network interface, no multicast, unicast discovery to listed peers.
-         Use with CYCLONEDDS_URI=file:///etc/gtos/dds/cluster.xml (see README.md).
-         Required environment (participant creation fails with a message naming what is missing):
-           GTOS_DDS_INTERFACE  this host's interface on the cluster network (eth0, ens3, ...)
-           GTOS_DDS_PEERS      comma-separated hosts to send discovery to, no spaces, e.g.
-                               "coord.lab,trainer.lab" or "10.0.0.5,10.0.0.6:7410". Listing a host on
-                               one side of a pair suffices; names are resolved once, at start.
-         Optional: GTOS_DDS_LEASE (default 10 s), GTOS_DDS_VERBOSITY, GTOS_DDS_LOG as in loopback.xml. -->
-    <CycloneDDS xmlns="https://cdds.io/config">
-      <Domain Id="any">
-        <General>
-          <Interfaces>
-            <NetworkInterface name="${GTOS_DDS_INTERFACE:?set GTOS_DDS_INTERFACE to the cluster network interface, e.g. eth0}"/>
-          </Interfaces>
-          <AllowMulticast>false</AllowMulticast>
-        </General>
-        <Discovery>
-          <ParticipantIndex>auto</ParticipantIndex>
-          <MaxAutoParticipantIndex>49</MaxAutoParticipantIndex>
-          <Peers>
-            <Peer address="${GTOS_DDS_PEERS:?set GTOS_DDS_PEERS to comma-separated peer hosts}"/>
-          </Peers>
-          <!-- Longer than on loopback: a network hiccup shorter than the lease loses nothing. -->
-          <LeaseDuration>${GTOS_DDS_LEASE:-10 s}</LeaseDuration>
-        </Discovery>
-        <Tracing>
-          <Verbosity>${GTOS_DDS_VERBOSITY:-none}</Verbosity>
-          <OutputFile>${GTOS_DDS_LOG:-stderr}</OutputFile>
-        </Tracing>
-      </Domain>
-    </CycloneDDS>
 ---
 apiVersion: v1
 kind: Service
@@ -105,28 +73,24 @@ spec:
       terminationGracePeriodSeconds: 20
       containers:
         - name: worker
-          image: gtos:latest
+          image: gtos:0.1.0
           imagePullPolicy: IfNotPresent
-          command: [gtos-worker, --threads, "1", --cache, /cache]
+          command: [/usr/bin/gtos-worker, --threads, "1"]
           env:
-            - {name: CYCLONEDDS_URI, value: "file:///etc/gtos/dds/cluster.xml"}
-            - {name: GTOS_DDS_INTERFACE, value: eth0}
             - {name: GTOS_DDS_PEERS, value: "gtos-coordinator,gtos-trainer"}
           resources:
             requests: {cpu: "1", memory: 1Gi}
             limits: {cpu: "1", memory: 2Gi}
           volumeMounts:
-            - {name: dds, mountPath: /etc/gtos/dds, readOnly: true}
-            - {name: cache, mountPath: /cache}
+            - {name: cache, mountPath: /var/cache/gtos}
           securityContext:
             runAsNonRoot: true
             runAsUser: 10001
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
             capabilities: {drop: [ALL]}
+      securityContext: {fsGroup: 10001}
       volumes:
-        - name: dds
-          configMap: {name: gtos-dds}
         - name: cache
           emptyDir: {}
 ---
@@ -145,30 +109,25 @@ spec:
     spec:
       containers:
         - name: trainer
-          image: gtos:latest
+          image: gtos:0.1.0
           imagePullPolicy: IfNotPresent
-          command: [gtos-trainer, --watch]
+          command: [/usr/bin/gtos-trainer, --watch]
           env:
-            - {name: CYCLONEDDS_URI, value: "file:///etc/gtos/dds/cluster.xml"}
-            - {name: GTOS_DDS_INTERFACE, value: eth0}
             - {name: GTOS_DDS_PEERS, value: "gtos-coordinator,gtos-trainer"}
           resources:
             requests: {cpu: "2", memory: 2Gi}
             limits: {cpu: "2", memory: 4Gi}
           volumeMounts:
-            - {name: dds, mountPath: /etc/gtos/dds, readOnly: true}
-            - {name: work, mountPath: /work}
-          workingDir: /work
+            - {name: cache, mountPath: /var/cache/gtos}
           securityContext:
             runAsNonRoot: true
             runAsUser: 10001
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
             capabilities: {drop: [ALL]}
+      securityContext: {fsGroup: 10001}
       volumes:
-        - name: dds
-          configMap: {name: gtos-dds}
-        - name: work
+        - name: cache
           emptyDir: {}
 ---
 apiVersion: batch/v1
@@ -188,20 +147,18 @@ spec:
       securityContext: {fsGroup: 10001}
       containers:
         - name: coordinator
-          image: gtos:latest
+          image: gtos:0.1.0
           imagePullPolicy: IfNotPresent
-          command: [gtos-coordinator, run, --config, /opt/gtos/deploy/presets/quick.yaml,
-                    --run-dir, /runs/main, --deploy-dir, /opt/gtos/deploy, --executor, dds]
+          command: [/usr/bin/gtos-coordinator, run, --config, /usr/share/gtos/presets/quick.yaml,
+                    --run-dir, /var/lib/gtos/runs/main, --executor, dds]
           env:
-            - {name: CYCLONEDDS_URI, value: "file:///etc/gtos/dds/cluster.xml"}
-            - {name: GTOS_DDS_INTERFACE, value: eth0}
             - {name: GTOS_DDS_PEERS, value: "gtos-coordinator,gtos-trainer"}
           resources:
             requests: {cpu: "1", memory: 2Gi}
             limits: {cpu: "2", memory: 4Gi}
           volumeMounts:
-            - {name: dds, mountPath: /etc/gtos/dds, readOnly: true}
-            - {name: runs, mountPath: /runs}
+            - {name: runs, mountPath: /var/lib/gtos/runs}
+            - {name: cache, mountPath: /var/cache/gtos}
           securityContext:
             runAsNonRoot: true
             runAsUser: 10001
@@ -209,7 +166,7 @@ spec:
             readOnlyRootFilesystem: true
             capabilities: {drop: [ALL]}
       volumes:
-        - name: dds
-          configMap: {name: gtos-dds}
         - name: runs
           persistentVolumeClaim: {claimName: gtos-runs}
+        - name: cache
+          emptyDir: {}

@@ -3,7 +3,7 @@
 # refuses unknown elements and bad values at participant creation); loopback.xml carries data
 # and admits more than the 10 processes per host of Cyclone's default; the configs that need
 # environment variables fail with a message naming the missing one; the systemd units verify and
-# the Kubernetes manifest parses and carries cluster.xml.
+# the Kubernetes manifest parses and names only what the package installs.
 # usage: check_configs.sh PROBE DEPLOY_DIR      exit 0 pass, 1 fail
 set -uo pipefail
 PROBE=$1 DEPLOY=$2
@@ -82,7 +82,7 @@ units() {
   mkdir -p "$d/bin"
   for b in gtos-worker gtos-coordinator gtos-trainer; do printf '#!/bin/sh\n' >"$d/bin/$b"; chmod +x "$d/bin/$b"; done
   cp -r "$DEPLOY/systemd/gtos-.service.d" "$d/"
-  for b in "$DEPLOY"/systemd/*.service; do sed "s|/usr/local/bin/|$d/bin/|" "$b" >"$d/$(basename "$b")"; done
+  for b in "$DEPLOY"/systemd/*.service; do sed "s|/usr/bin/|$d/bin/|" "$b" >"$d/$(basename "$b")"; done
   cp "$d/gtos-worker@.service" "$d/gtos-worker@0.service"
   out=$(cd "$d" && SYSTEMD_UNIT_PATH="$d:" systemd-analyze verify gtos-worker@0.service \
     gtos-coordinator.service gtos-trainer.service 2>&1)
@@ -95,23 +95,44 @@ else
   say "skip systemd units: no systemd-analyze"
 fi
 
-# The Kubernetes manifest parses, and its ConfigMap carries deploy/dds/cluster.xml unchanged.
+# The Kubernetes manifest parses, has its objects, runs the gtos image, and every absolute path
+# in its commands is a program or data file the package installs (/usr/bin/gtos-*, a file of
+# /usr/share/gtos = deploy/) or lies under one of the pod's volumes.
 manifest() {
-  python3 - "$DEPLOY/k8s/gtos.yaml" "$DEPLOY/dds/cluster.xml" <<'EOF'
-import sys, yaml
+  python3 - "$DEPLOY/k8s/gtos.yaml" "$DEPLOY" <<'EOF'
+import os, sys, yaml
 docs = [d for d in yaml.safe_load_all(open(sys.argv[1])) if d]
+deploy = sys.argv[2]
 kinds = sorted((d["kind"], d["metadata"]["name"]) for d in docs)
-need = {("ConfigMap", "gtos-dds"), ("Deployment", "gtos-worker"), ("Deployment", "gtos-trainer"),
-        ("Job", "gtos-coordinator"), ("PersistentVolumeClaim", "gtos-runs")}
-missing = need - set(kinds)
-cm = next(d for d in docs if d["kind"] == "ConfigMap")
-same = cm["data"]["cluster.xml"] == open(sys.argv[2]).read()
-print("     objects:", ", ".join(f"{k}/{n}" for k, n in kinds), "| ConfigMap == cluster.xml:", same)
-sys.exit(0 if same and not missing else 1)
+need = {("Deployment", "gtos-worker"), ("Deployment", "gtos-trainer"), ("Job", "gtos-coordinator"),
+        ("PersistentVolumeClaim", "gtos-runs"), ("Service", "gtos-coordinator"), ("Service", "gtos-trainer")}
+bad = [f"missing {k}/{n}" for k, n in sorted(need - set(kinds))]
+for d in docs:
+    spec = d.get("spec", {}).get("template", {}).get("spec")
+    if not spec:
+        continue
+    for c in spec["containers"]:
+        if not c["image"].startswith("gtos:"):
+            bad.append(f"{c['name']}: image {c['image']} is not the gtos image")
+        mounts = [m["mountPath"] for m in c.get("volumeMounts", [])]
+        for a in c["command"]:
+            a = str(a)
+            if not a.startswith("/") or any(a == m or a.startswith(m + "/") for m in mounts):
+                continue
+            if a.startswith("/usr/bin/gtos"):
+                ok = a[len("/usr/bin/"):] in ("gtos", "gtos-coordinator", "gtos-worker", "gtos-trainer")
+            elif a.startswith("/usr/share/gtos/"):
+                ok = os.path.exists(os.path.join(deploy, a[len("/usr/share/gtos/"):]))
+            else:
+                ok = False
+            if not ok:
+                bad.append(f"{c['name']}: {a} is not installed by the package nor a volume")
+print("     objects:", ", ".join(f"{k}/{n}" for k, n in kinds), "|", "; ".join(bad) or "paths: installed or volumes")
+sys.exit(1 if bad else 0)
 EOF
 }
 if python3 -c 'import yaml' 2>/dev/null; then
-  check "k8s/gtos.yaml parses, has its objects, carries cluster.xml" manifest
+  check "k8s/gtos.yaml parses, has its objects, names only installed paths and volumes" manifest
 else
   say "skip k8s manifest: no python3 yaml module"
 fi

@@ -61,7 +61,7 @@ case_install() {
   # The units name this prefix's files, and only files the install put there (besides the state
   # and cache folders systemd makes for them).
   local paths
-  paths=$(grep -ohE '/[A-Za-z0-9_./@%-]+' "$p"/lib/systemd/system/*.service | grep -vE '^/(var|run)/' | sort -u)
+  paths=$(grep -ohE '/[A-Za-z0-9_.@%-][A-Za-z0-9_./@%-]*' "$p"/lib/systemd/system/*.service | grep -vE '^/(var|run)/' | sort -u)
   for f in $paths; do
     [[ $f == "$p"/* ]] || fail "a unit names $f, outside the install $p"
     [[ -e $f ]] || fail "a unit names $f, which the install did not put there"
@@ -82,7 +82,7 @@ case_install() {
   need_root
   command -v unshare >/dev/null || skip "unshare is missing (util-linux)"
   mkdir -p "$run/home"
-  env -u CYCLONEDDS_URI GTOS_DDS_DOMAIN=$((150 + RANDOM % 80)) HOME="$run/home" SRC="$SRC" P="$p" RUN="$run" \
+  env -u CYCLONEDDS_URI GTOS_DDS_DOMAIN=230 HOME="$run/home" SRC="$SRC" P="$p" RUN="$run" \
     unshare --mount --propagation private bash -c '
       set -e
       mount -t tmpfs -o ro,size=1m gtos-hidden-checkout "$SRC"
@@ -90,6 +90,16 @@ case_install() {
       cd "$RUN"
       timeout 300 "$P/bin/gtos" run --preset quick --stages synthesize --run-dir quick --quiet >quick.log 2>&1
       timeout 300 "$P/bin/gtos" run --preset tiny --stages synthesize,enumerate,train,race --run-dir tiny --quiet >tiny.log 2>&1
+      # The README'"'"'s bare-binaries cluster, on this one host (interface lo).
+      export CYCLONEDDS_URI=file://$P/share/gtos/dds/cluster.xml GTOS_DDS_INTERFACE=lo GTOS_DDS_PEERS=127.0.0.1
+      timeout 300 "$P/bin/gtos-trainer" --watch >bare-trainer.log 2>&1 & t=$!
+      timeout 300 "$P/bin/gtos-worker" --threads 1 --id bare-1 >bare-w1.log 2>&1 & w1=$!
+      timeout 300 "$P/bin/gtos-worker" --threads 1 --id bare-2 >bare-w2.log 2>&1 & w2=$!
+      rc=0
+      timeout 300 "$P/bin/gtos-coordinator" run --config "$P/share/gtos/presets/tiny.yaml" --run-dir bare --executor dds \
+        --stages synthesize,enumerate,train,race >bare.log 2>&1 || rc=$?
+      kill -TERM $t $w1 $w2; wait $t $w1 $w2 || true
+      exit $rc
     ' || { tail -n 5 "$run"/*.log 2>/dev/null; fail "the installed tree did not run with the checkout hidden"; }
   [[ -s $run/quick/population.csv ]] || fail "gtos run --preset quick wrote no population"
   grep -q "$p/share/gtos/presets/quick.yaml" "$run/quick.log" || fail "gtos run did not use the installed quick preset"
@@ -97,7 +107,10 @@ case_install() {
     fail "gtos run did not use the installed loopback.xml"
   [[ ! -e $run/home/.cache/gtos ]] || fail "the installed programs wrote a spiral table cache (the shipped table was not used)"
   golden "$run/tiny" || fail "the installed programs' tiny pipeline differs from the golden hashes"
-  say "PASS: the install in $p runs without the checkout (quick preset, golden hashes, shipped spiral table)"
+  golden "$run/bare" || fail "the installed programs' bare cluster differs from the golden hashes"
+  [[ $(sqlite3 "$run/bare/jobs.sqlite" "select count(distinct worker) from results where worker like 'bare-%'") == 2 ]] ||
+    fail "the bare cluster's two workers did not both work"
+  say "PASS: the install in $p runs without the checkout (quick preset; gtos run and bare binaries to the golden hashes; shipped spiral table)"
 }
 
 case_package() {
@@ -128,6 +141,9 @@ case_package() {
   for d in postinst prerm postrm; do [[ -x $ctl/$d ]] || fail "the package has no executable $d"; done
   grep -q "adduser --system" "$ctl/postinst" || fail "postinst makes no gtos system user"
   if grep -qE "systemctl (enable|start)|deb-systemd-helper" "$ctl/postinst"; then fail "postinst enables or starts units"; fi
+  # The image the manifest names is the one deploy/container/build.sh tags from this package.
+  [[ $(grep -c "image: gtos:$(version)\$" "$SRC/deploy/k8s/gtos.yaml") == 3 ]] ||
+    fail "deploy/k8s/gtos.yaml does not name gtos:$(version) in its three pods"
   say "PASS: $deb"
 }
 
@@ -154,6 +170,14 @@ case_root() {
   say "PASS: debootstrap made $base in $((SECONDS - t0)) s ($(du -sh "$base" | cut -f1))"
 }
 
+# Refuses to go on (before an rm -rf) if ROOT's /dev or /proc is mounted here.
+no_mounts() {
+  local m
+  for m in "$1/dev" "$1/proc" "$1/var/cache/apt/archives"; do
+    if mountpoint -q "$m" 2>/dev/null; then fail "$m is mounted in this namespace; not removing $1"; fi
+  done
+}
+
 # in_root_ns ROOT CMD...: CMD in a mount namespace of its own where ROOT has /proc, /dev and the
 # shared apt archive: nothing stays mounted when it ends, however it ends.
 in_root_ns() {
@@ -174,6 +198,7 @@ case_host() {
   deb=$(deb_file)
   [[ -n $deb ]] || fail "no package in $BUILD (the package test makes it)"
   [[ -x $WORK/base/usr/bin/apt-get ]] || fail "no Debian root in $WORK/base (the root test makes it)"
+  no_mounts "$root"
   rm -rf "$root" && cp -a "$WORK/base" "$root"
   [[ ! -e $root$SRC && ! -e $root$BUILD ]] || fail "the root holds the checkout's path"
   cp "$deb" "$root/tmp/"
@@ -202,7 +227,9 @@ case_host() {
   rm -f "$root/etc/systemd/system/gtos-broken@.service"
   say "systemd-analyze verify: the installed units are clean (a broken copy is not)"
   # The three hosts, in a mount namespace that holds the root's mounts and the network namespaces.
-  in_root_ns "$root" bash "$0" host-cluster "$SRC" "$BUILD" "$WORK"
+  in_root_ns "$root" bash "$0" host-cluster "$SRC" "$BUILD" "$WORK" || exit $?
+  no_mounts "$root"
+  rm -rf "$root"  # 1 GB; the logs stay in WORK/host-logs
 }
 
 # Inside in_root_ns (called by case_host): the tiny pipeline on three hosts from the root.
@@ -256,12 +283,16 @@ case_host_cluster() {
   [[ $(stat -c %u "$run/jobs.sqlite") == "$uid" ]] || fail "the run was not written by the gtos user"
   if grep -rqF "$SRC" "$logs"; then fail "a program's log names the checkout"; fi
   say "PASS: fresh host: apt-get install ./gtos_*.deb, the units' commands on 3 hosts, golden hashes"
+  trap - EXIT
+  stop_all
+  bash "$ns" down
 }
 
 case_container() {
   need_root
   need podman podman
-  local deb pc=$WORK/podman-conf store=$WORK/podman tag=localhost/gtos:deploy-test base=localhost/gtos-base:bookworm
+  local deb pc=$WORK/podman-conf store=$WORK/podman
+  tag=localhost/gtos:deploy-test base=localhost/gtos-base:bookworm net=gtos-ct$$  # (globals: the EXIT trap uses them)
   deb=$(deb_file)
   [[ -n $deb ]] || fail "no package in $BUILD (the package test makes it)"
   [[ -x $WORK/base/usr/bin/apt-get ]] || fail "no Debian root in $WORK/base (the root test makes it)"
@@ -269,15 +300,25 @@ case_container() {
   mkdir -p "$pc" "$store"
   printf '[storage]\ndriver = "overlay"\ngraphroot = "%s/root"\nrunroot = "%s/run"\n' "$store" "$store" >"$pc/storage.conf"
   export CONTAINERS_STORAGE_CONF=$pc/storage.conf CONTAINERS_CONF=$pc/containers.conf
+  cleanup_pods() {
+    podman rm -f -t 2 "$net-trainer" "$net-coordinator" "$net-w1" "$net-w2" >/dev/null 2>&1
+    podman network rm -f "$net" >/dev/null 2>&1
+    podman rmi -f "$tag" "$base" >/dev/null 2>&1
+  }
+  trap cleanup_pods EXIT
   # What this machine allows, found by trying (a sandbox without CAP_SYS_RESOURCE cannot raise
   # rlimits to podman's defaults; crun refuses a hybrid cgroup v1 + v2 layout, runc does not).
+  conf() {
+    printf '[containers]\ndefault_ulimits = ["nofile=4096:4096", "nproc=4096:4096"]\n[engine]\nruntime = "%s"\ncgroup_manager = "cgroupfs"\nevents_logger = "file"\n' \
+      "$1" >"$pc/containers.conf"
+  }
+  conf crun
   tar -C "$WORK/base" -c . | podman import - "$base" >"$WORK/podman-import.log" 2>&1 ||
     skip "podman import of the debootstrap root failed: $(tail -n 1 "$WORK/podman-import.log")"
-  local rt why="" ok=""
+  local rt why="" ok="" out
   for rt in crun runc; do
     command -v "$rt" >/dev/null || { why+=" $rt: not installed;"; continue; }
-    printf '[containers]\ndefault_ulimits = ["nofile=4096:4096", "nproc=4096:4096"]\n[engine]\nruntime = "%s"\ncgroup_manager = "cgroupfs"\nevents_logger = "file"\n' \
-      "$rt" >"$pc/containers.conf"
+    conf "$rt"
     if out=$(podman run --rm --network none "$base" true 2>&1); then ok=$rt; break; fi
     why+=" $rt: $(tail -n 1 <<<"$out");"
   done
@@ -290,14 +331,8 @@ case_container() {
   say "image $tag built in $((SECONDS - t0)) s"
   [[ $(podman image inspect "$tag" --format '{{json .Config.Cmd}}') == '["gtos-worker","--threads","1"]' ]] ||
     fail "the image's default command is not gtos-worker"
-  local net=gtos-ct$$ runs=$WORK/container-runs c
+  local runs=$WORK/container-runs c
   podman network create "$net" >/dev/null || fail "podman network create"
-  cleanup_pods() {
-    podman rm -f -t 2 "$net-trainer" "$net-coordinator" "$net-w1" "$net-w2" >/dev/null 2>&1
-    podman network rm -f "$net" >/dev/null 2>&1
-    podman rmi -f "$tag" "$base" >/dev/null 2>&1
-  }
-  trap cleanup_pods EXIT
   rm -rf "$runs" && mkdir -p "$runs" && chown 10001:10001 "$runs"
   # As deploy/k8s/gtos.yaml runs them: uid 10001 (the image's USER), read-only root, no
   # capabilities, a scratch /var/cache/gtos, the run directory on a volume, peers by name.
