@@ -46,8 +46,12 @@ pids=()
 stop_all() { local p; for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done; wait 2>/dev/null; pids=(); }
 
 case_install() {
-  local p=$WORK/prefix run=$WORK/install-runs f
-  rm -rf "$p" "$run"
+  # Outside the checkout (and so outside a build folder in it), which will be hidden.
+  local top p run f
+  top=$(mktemp -d "${TMPDIR:-/tmp}/gtos-install.XXXXXX") || fail "mktemp"
+  [[ $top != "$SRC"/* ]] || fail "$top is inside the checkout $SRC (set TMPDIR elsewhere)"
+  trap 'rm -rf "$top"' EXIT
+  p=$top/prefix run=$top/runs
   cmake --install "$BUILD" --prefix "$p" >"$WORK/install.log" 2>&1 || { tail -n 5 "$WORK/install.log"; fail "cmake --install"; }
   for f in bin/gtos bin/gtos-coordinator bin/gtos-worker bin/gtos-trainer share/gtos/presets/quick.yaml \
            share/gtos/presets/tiny.yaml share/gtos/tracks/Spielberg/Spielberg_map.yaml share/gtos/agents/default.yaml \
@@ -61,7 +65,8 @@ case_install() {
   # The units name this prefix's files, and only files the install put there (besides the state
   # and cache folders systemd makes for them).
   local paths
-  paths=$(grep -ohE '/[A-Za-z0-9_.@%-][A-Za-z0-9_./@%-]*' "$p"/lib/systemd/system/*.service | grep -vE '^/(var|run)/' | sort -u)
+  paths=$(grep -hv '^#' "$p"/lib/systemd/system/*.service | grep -oE '/[A-Za-z0-9_.@%-][A-Za-z0-9_./@%-]*' |
+    grep -vE '^/(var|run)/' | sort -u)
   for f in $paths; do
     [[ $f == "$p"/* ]] || fail "a unit names $f, outside the install $p"
     [[ -e $f ]] || fail "a unit names $f, which the install did not put there"
@@ -105,7 +110,7 @@ case_install() {
   grep -q "$p/share/gtos/presets/quick.yaml" "$run/quick.log" || fail "gtos run did not use the installed quick preset"
   grep -q "CYCLONEDDS_URI=file://$p/share/gtos/dds/loopback.xml" "$run/tiny.log" ||
     fail "gtos run did not use the installed loopback.xml"
-  [[ ! -e $run/home/.cache/gtos ]] || fail "the installed programs wrote a spiral table cache (the shipped table was not used)"
+  [[ -z $(find "$run/home" -name 'spiral_lut*') ]] || fail "the installed programs built a spiral table (the shipped one was not used)"
   golden "$run/tiny" || fail "the installed programs' tiny pipeline differs from the golden hashes"
   golden "$run/bare" || fail "the installed programs' bare cluster differs from the golden hashes"
   [[ $(sqlite3 "$run/bare/jobs.sqlite" "select count(distinct worker) from results where worker like 'bare-%'") == 2 ]] ||
