@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="utf-8"?>
 <!-- GTOS across hosts: one network interface, no multicast, unicast discovery to listed peers.
-     Use with CYCLONEDDS_URI=file:///etc/gtos/dds/cluster.xml (see README.md).
+     Use with CYCLONEDDS_URI=file:///usr/share/gtos/dds/cluster.xml (installed; see README.md).
      Required environment (participant creation fails with a message naming what is missing):
        GTOS_DDS_INTERFACE  this host's interface on the cluster network (eth0, ens3, ...)
        GTOS_DDS_PEERS      comma-separated hosts to send discovery to, no spaces, e.g.

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="utf-8"?>
 <!-- DDS Security for GTOS: a fragment to list after a network config in CYCLONEDDS_URI, e.g.
-       CYCLONEDDS_URI=file:///etc/gtos/dds/cluster.xml,file:///etc/gtos/dds/security.xml
+       CYCLONEDDS_URI=file:///usr/share/gtos/dds/cluster.xml,file:///usr/share/gtos/dds/security.xml
      Needs (see README.md):
        GTOS_DDS_SECURITY_DIR  the folder made by deploy/security/make-security.sh
        GTOS_DDS_IDENTITY      this process's identity there (coordinator, worker, trainer, client)
