@@ -56,6 +56,9 @@ endif()
 # --track always takes an explicit folder.
 set(GTOS_DEPLOY_DIR ${CMAKE_SOURCE_DIR}/deploy)
 
+# Stage units: gtos_stage() / gtos_stage_run() and the generated registration (docs/stages.md).
+include(cmake/GtosStage.cmake)
+
 add_subdirectory(idl)
 add_subdirectory(common)
 # The role programs: each links common/ and idl/ only, never another role (tests/layering/).

@@ -15,3 +15,14 @@ foreach(area io stats planner opt game nn rl dds config jobs objective regret ta
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# The stages, one line each, in the pipeline's default order (cmake/GtosStage.cmake): the stage's
+# common part (common/stages/<name>.cc, compiled into gtos_config, with the light libraries it
+# needs), then per role its task-kinds sources (common/tasks/<id>_task.cc) and their libraries.
+# Its Run is its gtos_stage_run() line in coordinator/CMakeLists.txt.
+target_sources(gtos_config PRIVATE stages/report_text.cc)
+gtos_stage(synthesize stages/synthesize.cc WORKER tasks/synthesize_task.cc gtos_objective)
+gtos_stage(enumerate stages/enumerate.cc WORKER tasks/enumerate_task.cc gtos_objective gtos_game)
+gtos_stage(train stages/train.cc gtos_game TRAINER tasks/train_task.cc gtos_regret gtos_space)
+gtos_stage(race stages/race.cc gtos_game gtos_stats WORKER tasks/race_task.cc gtos_objective gtos_task_enumerate gtos_control)
+gtos_stage(single stages/single.cc WORKER tasks/single_task.cc gtos_planner gtos_objective gtos_rl TRAINER tasks/ppo_task.cc gtos_rl)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <span>
 
 #include <nlohmann/json.hpp>
@@ -15,9 +16,10 @@
 namespace gtos::coord {
 namespace fs = std::filesystem;
 
-EnumerationSummary RunEnumeration(const config::RunConfig& config, const EnumerationOptions& options) {
+EnumerationSummary RunEnumeration(const StageContext& options) {
+  const config::RunConfig& config = *options.config;
   const auto t0 = std::chrono::steady_clock::now();
-  const config::EnumerateSection& e = config.enumerate;
+  const stages::EnumerateSection& e = config.Get<stages::EnumerateSection>();
   game::SolveOptions solve;
   solve.cfr = e.cfr_plus == 1 ? game::CfrOptions::Plus() : game::CfrOptions::Vanilla();
   solve.max_iterations = e.max_iterations;
@@ -51,7 +53,7 @@ EnumerationSummary RunEnumeration(const config::RunConfig& config, const Enumera
 
   // Merge, solve and collect, in pair order.
   EnumerationSummary sum;
-  game::RegretDataset dataset(g, tasks::FeatureKindOf(config.enumerate));
+  game::RegretDataset dataset(g, tasks::FeatureKindOf(config.Get<stages::EnumerateSection>()));
   nlohmann::json trees = nlohmann::json::array();
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     const std::span<const game::SubtreeResult> parts(results.data() + p * J, static_cast<std::size_t>(J));
@@ -95,6 +97,25 @@ EnumerationSummary RunEnumeration(const config::RunConfig& config, const Enumera
   fs::create_directories(options.run_dir / "enumerate");
   io::WriteJsonAtomic(options.run_dir / "enumerate" / "report.json", report);
   return sum;
+}
+
+void PrintEnumerationSummary(const EnumerationSummary& s, const StageContext& c, double) {
+  std::fprintf(stderr,
+               "enumerate: %d trees, %lld games, %lld segments simulated (full replay: %lld), NashConv mean "
+               "%.2e max %.2e m, %lld dataset rows, %.1f s (%.1f games/s); outputs in %s/dataset\n",
+               s.trees, static_cast<long long>(s.games), static_cast<long long>(s.segments_simulated),
+               static_cast<long long>(s.segments_naive), s.mean_nash_conv, s.max_nash_conv,
+               static_cast<long long>(s.dataset_rows), s.seconds,
+               s.seconds > 0 ? static_cast<double>(s.games) / s.seconds : 0.0, c.run_dir.c_str());
+}
+
+GTOS_STAGE_RUN(enumerate) {
+  return StageRunOf<EnumerationSummary>(
+      [](const StageContext& c) {
+        VerifyPopulation(c);
+        return RunEnumeration(c);
+      },
+      PrintEnumerationSummary);
 }
 
 }  // namespace gtos::coord

@@ -18,19 +18,9 @@
 #include <string>
 
 #include "common/config/run_config.h"
-#include "common/jobs/runtime.h"
+#include "coordinator/stage.h"
 
 namespace gtos::coord {
-
-struct EnumerationOptions {
-  std::filesystem::path run_dir;
-  std::filesystem::path deploy_dir;
-  std::filesystem::path lut_path;     // empty: SpiralLut::DefaultPath()
-  int workers = 2;                    // threads of the in-process executor (when `jobs` is null)
-  jobs::JobExecutor* jobs = nullptr;  // not owned: runs the tasks as job "<run_id>/enumerate/0"
-  std::string run_id = "local";
-  bool progress = true;
-};
 
 struct EnumerationSummary {
   int trees = 0;
@@ -42,6 +32,9 @@ struct EnumerationSummary {
   std::int64_t dataset_rows = 0;
 };
 
-EnumerationSummary RunEnumeration(const config::RunConfig& config, const EnumerationOptions& options);
+// Runs the stage as job "<run_id>/enumerate/0".
+EnumerationSummary RunEnumeration(const StageContext& options);
+// "enumerate: N trees, G games, ... ; outputs in DIR/dataset".
+void PrintEnumerationSummary(const EnumerationSummary& s, const StageContext& c, double wall_s);
 
 }  // namespace gtos::coord

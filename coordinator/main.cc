@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -122,11 +123,33 @@ int Run(const Cli& cli) {
   return 0;
 }
 
+// `gtos-coordinator stages`: the stage table as the registry holds it.
+int ListStages() {
+  for (const gtos::coord::Stage& s : gtos::coord::Stages()) {
+    const gtos::config::Stage& d = *s.declared;
+    std::string kinds;
+    for (const gtos::config::StageKind& k : d.kinds) kinds += (kinds.empty() ? "" : ", ") + k.kind + " (" + k.role + ")";
+    std::string report;
+    for (const auto& [hook, on] : {std::pair<const char*, bool>{"collect", static_cast<bool>(d.report.collect)},
+                                   {"tables", static_cast<bool>(d.report.tables)},
+                                   {"summary", static_cast<bool>(d.report.summary)},
+                                   {"compare", static_cast<bool>(d.report.compare)},
+                                   {"details", static_cast<bool>(d.report.details)}}) {
+      if (on) report += (report.empty() ? "" : ", ") + std::string(hook);
+    }
+    std::printf("%s: %s\n  config section: %s; seed stream: %s; task kinds: %s; report: %s%s\n", d.name.c_str(),
+                d.summary.c_str(), d.section.make ? (d.name + ":").c_str() : "none",
+                d.seed_stream != 0 ? std::to_string(d.seed_stream).c_str() : "none", kinds.empty() ? "none" : kinds.c_str(),
+                report.empty() ? "none" : report.c_str(), d.updates_report ? " (rewrites report.md after it)" : "");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"gtos-coordinator: owns a GTOS run directory and drives its offline stages.\n"
-               "Run `gtos-coordinator run --help` for the options."};
+               "Run `gtos-coordinator run --help` for the options, `gtos-coordinator stages` for the stages."};
   app.require_subcommand(1);
   CLI::App* run = app.add_subcommand("run", "Run stages of a run (resumes a run directory where it stopped)");
   Cli c;
@@ -161,9 +184,11 @@ int main(int argc, char** argv) {
   run->add_option("--deploy-dir", c.deploy, "Where shipped tracks live (run.track by name)")->capture_default_str();
   run->add_option("--parent-pid", c.parent_pid, "Stop when this process (the gtos run that started it) dies");
   run->add_flag("--quiet", c.quiet, "No progress output on stderr");
+  CLI::App* list = app.add_subcommand("stages", "List the stages: config section, seed stream, task kinds, report");
   if (const auto rc = gtos::cli::Parse(app, argc, argv, "gtos-coordinator")) return *rc;
   try {
     if (run->parsed()) return Run(c);
+    if (list->parsed()) return ListStages();
   } catch (const gtos::Error& e) {
     std::fprintf(stderr, "gtos-coordinator: error: %s\n", gtos::OneLine(e.what()).c_str());
     return 1;

@@ -131,7 +131,7 @@ nlohmann::json KindJson(const Acc& a, int num_actions) {
           {"gt_action_counts", actions}};
 }
 
-fs::path ModelPath(const RaceStageOptions& options) {
+fs::path ModelPath(const StageContext& options) {
   const fs::path p = options.model.empty() ? options.run_dir / "model" / "regret_mlp.gtosnn" : options.model;
   std::error_code ec;
   if (!fs::is_regular_file(p, ec)) {
@@ -222,7 +222,7 @@ void WriteFigures(const fs::path& dir, const std::string& prefix, const RaceMode
 // The paper's Fig. 4: one decision and its effect on the race. The first start (in start order)
 // where the GT ego wins and the non-GT ego, from the same snapshot, loses, replayed with poses
 // (common/report/replay_figure.h). Returns the start drawn (-1: no such start).
-int WriteDecisionEffect(const config::RunConfig& config, const RaceStageOptions& options, const fs::path& track_dir,
+int WriteDecisionEffect(const config::RunConfig& config, const StageContext& options, const fs::path& track_dir,
                         const fs::path& model_path, const std::vector<RaceOutcome>& out, const fs::path& png) {
   int start = -1;
   for (std::size_t t = 0; t < out.size() && start < 0; ++t) {
@@ -236,7 +236,7 @@ int WriteDecisionEffect(const config::RunConfig& config, const RaceStageOptions&
 }
 
 // One track's races: its job, games.csv, report.json and figures in run_dir/<folder>.
-nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions& options, const std::string& track,
+nlohmann::json RunTrack(const config::RunConfig& config, const StageContext& options, const std::string& track,
                         const std::string& folder) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path track_dir = config::ResolveTrack(track, options.deploy_dir);
@@ -299,7 +299,7 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
         a.ctl_coll += o.control.CollisionBy(d);
         bool deviates = false;
         for (std::size_t x = 0; x < o.gt.ego.actions.size() && static_cast<int>(x) < d; ++x) {
-          deviates = deviates || o.gt.ego.actions[x] != config.race.control_action;
+          deviates = deviates || o.gt.ego.actions[x] != config.Get<stages::RaceSection>().control_action;
         }
         if (deviates) {
           const double cg = o.control.GapAfter(d);
@@ -350,19 +350,19 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
       {"decisions_per_race", decisions},
       {"decisions_reported", cuts},
       {"tree_decisions", tree},
-      {"start", config.race.start},
-      {"lateral_m", config.race.lateral_m},
+      {"start", config.Get<stages::RaceSection>().start},
+      {"lateral_m", config.Get<stages::RaceSection>().lateral_m},
       {"ego_variants", model.egos.size()},
       {"opponent_variants", model.non_gt.size()},
       {"agents", fresh ? "egos P_DPP3, non-GT opponents P_DPP4 (not used by the training trees)"
                        : "egos P_DPP1, non-GT opponents P_DPP2 (the training trees' agents)"},
-      {"unseen_opponent", config.race.unseen},
-      {"control_action", config.race.control_action},
+      {"unseen_opponent", config.Get<stages::RaceSection>().unseen},
+      {"control_action", config.Get<stages::RaceSection>().control_action},
       {"objective_space", {{"units", config.objective.units}, {"inverse_over", config.objective.inverse_over},
                            {"scale_f_agg_m", model.space.spec().scale.agg}, {"scale_f_res_s", model.space.spec().scale.res}}},
-      {"features", config.enumerate.features},
+      {"features", config.Get<stages::EnumerateSection>().features},
       {"start_lines_s_m", model.line_s},
-      {"sides", config.race.sides},
+      {"sides", config.Get<stages::RaceSection>().sides},
       {"model", {{"file", model_path.string()}, {"layout_hash", model.model.feature_layout_hash}}},
       {"win", "the ego is further along (start offsets counted) after the given decisions; a collision ends the race"},
       {"per_opponent_kind", per_kind},
@@ -386,12 +386,13 @@ std::string RaceStageFolder(const config::RunConfig& config, const std::string& 
   return "race_" + fs::path(track).filename().string();
 }
 
-std::vector<std::string> RaceStageTracks(const config::RunConfig& config, const RaceStageOptions& options) {
-  if (!options.track.empty()) return {options.track};
-  return config::RaceTracks(config);
+std::vector<std::string> RaceStageTracks(const config::RunConfig& config, const StageContext& options) {
+  if (!options.race_track.empty()) return {options.race_track};
+  return stages::RaceTracks(config);
 }
 
-nlohmann::json RunRaceStage(const config::RunConfig& config, const RaceStageOptions& options) {
+nlohmann::json RunRaceStage(const StageContext& options) {
+  const config::RunConfig& config = *options.config;
   nlohmann::json all = nlohmann::json::array();
   for (const std::string& track : RaceStageTracks(config, options)) {
     nlohmann::json r = RunTrack(config, options, track, RaceStageFolder(config, track));
@@ -399,6 +400,67 @@ nlohmann::json RunRaceStage(const config::RunConfig& config, const RaceStageOpti
     all.push_back(std::move(r));
   }
   return {{"tracks", all}};
+}
+
+RaceSummary RaceSummaryOf(const nlohmann::json& all) {
+  auto num = [](const nlohmann::json& j, const char* key) {
+    return j.is_object() && j[key].is_number() ? j[key].get<double>() : std::nan("");
+  };
+  RaceSummary out;
+  for (const nlohmann::json& r : all["tracks"]) {
+    RaceSummary::Track t;
+    t.track = r["track"].get<std::string>();
+    t.folder = r["folder"].get<std::string>();
+    t.races = r["races"].get<int>();
+    t.wall_s = r["wall_s"].get<double>();
+    for (const auto& [kind, k] : r["per_opponent_kind"].items()) {
+      const nlohmann::json& tt = k["win_ttest_over_variants"];
+      const nlohmann::json& gt = k["gt_win_rate_by_variant"];
+      const nlohmann::json& ng = k["non_gt_win_rate_by_variant"];
+      RaceSummary::Kind c;
+      c.kind = kind;
+      c.games = k["games"].get<int>();
+      c.ego_variants = k["ego_variants"].get<int>();
+      c.gt_mean = num(gt, "mean");
+      c.gt_sd = num(gt, "sd");
+      c.non_gt_mean = num(ng, "mean");
+      c.non_gt_sd = num(ng, "sd");
+      c.mean_diff = num(tt, "mean_diff");
+      c.p = num(tt, "p_two_sided");
+      c.theta_differs_rate = k["theta_differs_rate"].get<double>();
+      c.outcome_differs_rate = k["outcome_differs_rate"].get<double>();
+      c.gt_collision_rate = k["gt_collision_rate"].get<double>();
+      c.non_gt_collision_rate = k["non_gt_collision_rate"].get<double>();
+      t.kinds.push_back(std::move(c));
+    }
+    out.tracks.push_back(std::move(t));
+  }
+  return out;
+}
+
+void PrintRaceSummary(const RaceSummary& s, const StageContext& c, double) {
+  for (const RaceSummary::Track& r : s.tracks) {
+    for (const RaceSummary::Kind& k : r.kinds) {
+      std::fprintf(stderr,
+                   "race %s vs %s: %d starts, %d ego variants; win rate GT %.3f ± %.3f, non-GT %.3f ± %.3f "
+                   "(Δ %+.3f, paired t-test over variants p = %.3g); θ differs in %.0f %% of starts, the outcome in "
+                   "%.0f %%; collisions GT %.3f, non-GT %.3f\n",
+                   r.track.c_str(), k.kind.c_str(), k.games, k.ego_variants, k.gt_mean, k.gt_sd, k.non_gt_mean,
+                   k.non_gt_sd, k.mean_diff, k.p, 100 * k.theta_differs_rate, 100 * k.outcome_differs_rate,
+                   k.gt_collision_rate, k.non_gt_collision_rate);
+    }
+    std::fprintf(stderr, "race (%s): %d races in %.1f s; outputs in %s/%s and %s/figures\n", r.track.c_str(), r.races,
+                 r.wall_s, c.run_dir.c_str(), r.folder.c_str(), c.run_dir.c_str());
+  }
+}
+
+GTOS_STAGE_RUN(race) {
+  return StageRunOf<RaceSummary>(
+      [](const StageContext& c) {
+        VerifyPopulation(c);
+        return RaceSummaryOf(RunRaceStage(c));
+      },
+      PrintRaceSummary);
 }
 
 }  // namespace gtos::coord

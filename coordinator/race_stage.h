@@ -33,31 +33,41 @@
 #include <nlohmann/json.hpp>
 
 #include "common/config/run_config.h"
-#include "common/jobs/runtime.h"
+#include "coordinator/stage.h"
 
 namespace gtos::coord {
 
-struct RaceStageOptions {
-  std::filesystem::path run_dir;
-  std::filesystem::path deploy_dir;
-  std::filesystem::path lut_path;     // empty: SpiralLut::DefaultPath()
-  std::filesystem::path model;        // empty: run_dir/model/regret_mlp.gtosnn
-  std::string track;                  // empty: race.tracks; else races on this track only (name or
-                                      // folder): a track other than run.track is an unseen map
-  int workers = 2;                    // threads of the in-process executor (when `jobs` is null)
-  jobs::JobExecutor* jobs = nullptr;  // not owned: runs the tasks as job "<run_id>/race/0"
-  std::string run_id = "local";
-  bool progress = true;
+// The stage's summary lines: per track and opponent kind, the figures of its report.json.
+struct RaceSummary {
+  struct Kind {
+    std::string kind;
+    int games = 0, ego_variants = 0;
+    double gt_mean = 0, gt_sd = 0, non_gt_mean = 0, non_gt_sd = 0;  // win rates over variants (NaN: none)
+    double mean_diff = 0, p = 0;                                     // paired t-test over variants
+    double theta_differs_rate = 0, outcome_differs_rate = 0, gt_collision_rate = 0, non_gt_collision_rate = 0;
+  };
+  struct Track {
+    std::string track, folder;
+    int races = 0;
+    double wall_s = 0;
+    std::vector<Kind> kinds;
+  };
+  std::vector<Track> tracks;
 };
 
 // "race", or "race_<track name>" for another track than the run's: the output folder, the figures'
 // prefix and the job's stage name.
 std::string RaceStageFolder(const config::RunConfig& config, const std::string& track);
-// The tracks raced: options.track when given, else race.tracks (run.track when empty).
-std::vector<std::string> RaceStageTracks(const config::RunConfig& config, const RaceStageOptions& options);
+// The tracks raced: options.race_track when given, else race.tracks (run.track when empty).
+std::vector<std::string> RaceStageTracks(const config::RunConfig& config, const StageContext& options);
 
 // Races on every track; returns {"tracks": [each track's report.json, with its "folder"]}.
 // Throws gtos::Error when the population or model is missing.
-nlohmann::json RunRaceStage(const config::RunConfig& config, const RaceStageOptions& options);
+// The model: options.model, else run_dir/model/regret_mlp.gtosnn.
+nlohmann::json RunRaceStage(const StageContext& options);
+// The summary of those reports.
+RaceSummary RaceSummaryOf(const nlohmann::json& reports);
+// Per track and opponent kind "race T vs K: ..." and per track "race (T): N races in S s; outputs in ...".
+void PrintRaceSummary(const RaceSummary& s, const StageContext& c, double wall_s);
 
 }  // namespace gtos::coord

@@ -13,6 +13,8 @@
 #include "common/objective/population_file.h"
 #include "common/objective/space.h"
 #include "common/stats/ttest.h"
+#include "common/stages/race.h"
+#include "common/stages/single.h"
 #include "common/tasks/ppo_task.h"
 #include "common/tasks/single_task.h"
 #include "common/viz/plot.h"
@@ -63,7 +65,7 @@ json CellJson(const Cell& c) {
 }
 
 // Trains (or reuses) the PPO policy of one mode; returns its file.
-fs::path PpoPolicy(const config::RunConfig& config, const SingleStageOptions& o, const fs::path& seen_dir,
+fs::path PpoPolicy(const config::RunConfig& config, const StageContext& o, const fs::path& seen_dir,
                    const std::string& mode, int mode_index, json* summary) {
   const std::vector<jobs::AssetFile> assets = jobs::TrackAssets(seen_dir);
   const std::string track_asset = "track/" + seen_dir.filename().string();
@@ -73,8 +75,8 @@ fs::path PpoPolicy(const config::RunConfig& config, const SingleStageOptions& o,
   job.kind = tasks::kKindSinglePpo;
   job.assets = assets;
   const std::uint64_t seed =
-      DeriveSeed(config::StageSeed(config.run.seed, config::StageStream::kSingle), 100 + static_cast<std::uint64_t>(mode_index));
-  job.spec = json{{"track", track_asset}, {"mode", mode}, {"steps", config.single.ppo_steps}, {"seed", seed}, {"threads", o.workers}}
+      DeriveSeed(config::StageSeed(config.run.seed, stages::kSingleSeedStream), 100 + static_cast<std::uint64_t>(mode_index));
+  job.spec = json{{"track", track_asset}, {"mode", mode}, {"steps", config.Get<stages::SingleSection>().ppo_steps}, {"seed", seed}, {"threads", o.workers}}
                  .dump();
   std::string key = job.spec;
   for (const jobs::AssetFile& a : assets) key += "\n" + a.name + " " + a.sha256;
@@ -115,13 +117,14 @@ json PaperTable1() {
             {{"agent", "PPO (continuous)"}, {"seen", {{"success_rate", 0.0}}}, {"unseen", {{"success_rate", 0.0}}}}}}};
 }
 
-json RunSingleStage(const config::RunConfig& config, const SingleStageOptions& o) {
+json RunSingleStage(const StageContext& o) {
+  const config::RunConfig& config = *o.config;
   const auto t0 = std::chrono::steady_clock::now();
-  const config::SingleSection& sc = config.single;
+  const stages::SingleSection& sc = config.Get<stages::SingleSection>();
   const objective::Population pop = objective::ReadPopulation(o.run_dir / "population.csv");
   std::vector<int> egos = !pop.dpp3.empty() ? pop.dpp3 : pop.dpp1;
   if (sc.egos > 0 && static_cast<int>(egos.size()) > sc.egos) egos.resize(static_cast<std::size_t>(sc.egos));
-  const std::vector<std::string> track_names = config::RaceTracks(config);
+  const std::vector<std::string> track_names = stages::RaceTracks(config);
   std::vector<fs::path> track_dirs;
   for (const std::string& t : track_names) track_dirs.push_back(config::ResolveTrack(t, o.deploy_dir));
 
@@ -142,7 +145,7 @@ json RunSingleStage(const config::RunConfig& config, const SingleStageOptions& o
     for (const jobs::AssetFile& a : jobs::TrackAssets(d)) assets.push_back(a);
   }
   json ppo = json::object();
-  const std::vector<std::string> modes = config::SinglePpoModes(sc);
+  const std::vector<std::string> modes = stages::SinglePpoModes(sc);
   for (std::size_t m = 0; m < modes.size(); ++m) {
     json summary;
     const fs::path policy = PpoPolicy(config, o, track_dirs.at(0), modes[m], static_cast<int>(m), &summary);
@@ -170,7 +173,7 @@ json RunSingleStage(const config::RunConfig& config, const SingleStageOptions& o
   job.assets = assets;
   json tracks = json::array();
   for (const fs::path& d : track_dirs) tracks.push_back("track/" + d.filename().string());
-  const std::uint64_t seed = config::StageSeed(config.run.seed, config::StageStream::kSingle);
+  const std::uint64_t seed = config::StageSeed(config.run.seed, stages::kSingleSeedStream);
   job.spec = json{{"tracks", tracks}, {"trials", sc.trials}, {"laps", sc.laps}, {"seed", seed},
                   {"agents", tasks::SingleAgentsJson(agents)}}
                  .dump();
@@ -285,6 +288,47 @@ json RunSingleStage(const config::RunConfig& config, const SingleStageOptions& o
   SavePlots(o.run_dir / "figures" / "single_table1.png", panels, 2, 1200, 480);
   io::WriteJsonAtomic(dir / "report.json", out);
   return out;
+}
+
+SingleSummary SingleSummaryOf(const json& r) {
+  SingleSummary s;
+  for (const json& row : r["rows"]) {
+    SingleSummary::Row out;
+    out.agent = row["agent"].get<std::string>();
+    for (const json& t : row["per_track"]) {
+      out.cells.push_back({t["track"].get<std::string>(), t["successes"].get<int>(), t["trials"].get<int>(),
+                           t["time_mean_s"].is_number() ? t["time_mean_s"].get<double>() : std::nan("")});
+    }
+    s.rows.push_back(std::move(out));
+  }
+  s.wall_s = r["wall_s"].get<double>();
+  return s;
+}
+
+void PrintSingleSummary(const SingleSummary& s, const StageContext& c, double) {
+  for (const SingleSummary::Row& row : s.rows) {
+    std::string cells;
+    for (const SingleSummary::Cell& t : row.cells) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s%s %d/%d", cells.empty() ? "" : ", ", t.track.c_str(), t.successes, t.trials);
+      cells += buf;
+      if (std::isfinite(t.time_mean_s)) {
+        std::snprintf(buf, sizeof buf, " in %.1f s", t.time_mean_s);
+        cells += buf;
+      }
+    }
+    std::fprintf(stderr, "single %s: %s\n", row.agent.c_str(), cells.c_str());
+  }
+  std::fprintf(stderr, "single: %.1f s; Table 1 in %s/single/report.json and report.md\n", s.wall_s, c.run_dir.c_str());
+}
+
+GTOS_STAGE_RUN(single) {
+  return StageRunOf<SingleSummary>(
+      [](const StageContext& c) {
+        VerifyPopulation(c);
+        return SingleSummaryOf(RunSingleStage(c));
+      },
+      PrintSingleSummary);
 }
 
 }  // namespace gtos::coord

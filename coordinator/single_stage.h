@@ -15,22 +15,28 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "common/config/run_config.h"
-#include "common/jobs/runtime.h"
+#include "coordinator/stage.h"
 
 namespace gtos::coord {
 
-struct SingleStageOptions {
-  std::filesystem::path run_dir;
-  std::filesystem::path deploy_dir;
-  std::filesystem::path lut_path;
-  int workers = 2;                    // threads of the in-process executor (and of PPO's envs)
-  jobs::JobExecutor* jobs = nullptr;  // not owned
-  std::string run_id = "local";
-  bool progress = true;
+// The stage's summary lines: per agent and track, successes of trials and the mean time.
+struct SingleSummary {
+  struct Cell {
+    std::string track;
+    int successes = 0, trials = 0;
+    double time_mean_s = 0;  // NaN: no success
+  };
+  struct Row {
+    std::string agent;
+    std::vector<Cell> cells;
+  };
+  std::vector<Row> rows;
+  double wall_s = 0;
 };
 
 // The paper's Table 1 (Zheng et al.): success rate and 2-lap time per agent, seen / unseen map.
@@ -38,6 +44,10 @@ nlohmann::json PaperTable1();
 
 // Runs the stage; returns single/report.json's content. Throws gtos::Error when the population is
 // missing or a task fails.
-nlohmann::json RunSingleStage(const config::RunConfig& config, const SingleStageOptions& options);
+nlohmann::json RunSingleStage(const StageContext& options);
+// The summary of that report.
+SingleSummary SingleSummaryOf(const nlohmann::json& report);
+// Per agent "single A: T s/n in X s, ..." and "single: S s; Table 1 in ...".
+void PrintSingleSummary(const SingleSummary& s, const StageContext& c, double wall_s);
 
 }  // namespace gtos::coord

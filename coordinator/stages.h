@@ -1,45 +1,32 @@
-// The stage table: every stage the coordinator can run, in the default order, with the function
-// that plans it, runs its jobs on the executor, writes its outputs and prints its summary line.
-// A new stage is one task kind (common/tasks/), one stage file here, one row in stages.cc and
-// one config section (common/config/run_config.h).
+// The stage table: every stage the coordinator can run, in the default order — each stage's
+// declaration (common/config/stage.h: name, summary, config section, ...) with its Run
+// (coordinator/stage.h: GTOS_STAGE_RUN). A new stage is its own files plus two CMake lines
+// (docs/stages.md#adding-a-stage); this file names none.
 #pragma once
 
-#include <filesystem>
-#include <functional>
 #include <string>
 #include <vector>
 
-#include "common/config/run_config.h"
-#include "common/jobs/runtime.h"
+#include "common/config/stage.h"
+#include "coordinator/stage.h"
 
 namespace gtos::coord {
 
-// What every stage is given.
-struct StageContext {
-  const config::RunConfig* config = nullptr;
-  std::filesystem::path run_dir, deploy_dir, lut_path;
-  jobs::JobExecutor* jobs = nullptr;  // null: threads in this process
-  std::string run_id = "local";
-  int workers = 2;                    // threads of the in-process executor
-  int train_threads = 2;
-  bool progress = true;
-  std::filesystem::path model;        // race: the regret model (empty: the run's)
-  std::string race_track;             // race: another track than run.track (empty: the run's)
-};
-
 struct Stage {
-  std::string name;
-  std::string summary;  // one line for --help
-  std::function<void(const StageContext&)> run;
+  const config::Stage* declared = nullptr;  // name, summary, section, kinds, report
+  StageRun run;
+  const std::string& name() const { return declared->name; }
 };
 
-// Runs one stage, records its wall time in RUN_DIR/stage_times.json and, after the race and single
-// stages, rewrites RUN_DIR/report.md and report.json.
+// Runs one stage, records its wall time in RUN_DIR/stage_times.json and, after a stage that
+// updates the report (the race and single stages: Stage::updates_report), rewrites
+// RUN_DIR/report.md and report.json.
 void RunStage(const Stage& stage, const StageContext& c);
 
-// In the default order (the order `--stages` runs them in is the order given).
+// In the default order (the order `--stages` runs them in is the order given). Throws
+// gtos::Error when a declared stage has no Run linked or a Run has no declaration.
 const std::vector<Stage>& Stages();
-// "synthesize,enumerate,train,race": every stage, in the default order.
+// "synthesize,enumerate,train,race,single": every stage, in the default order.
 std::string DefaultStages();
 // The stages of a comma-separated list, in its order; throws gtos::Error naming an unknown one.
 std::vector<const Stage*> ParseStages(const std::string& list);

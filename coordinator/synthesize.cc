@@ -36,7 +36,7 @@ namespace fs = std::filesystem;
 namespace ej = opt::exact_json;
 using nlohmann::json;
 using config::RunConfig;
-using config::SynthesizeSection;
+using stages::SynthesizeSection;
 
 namespace {
 
@@ -47,7 +47,7 @@ constexpr int kStateVersion = 2;
 std::string ReadText(const fs::path& p) { return ReadRegularFile(p, "synthesis state", kMaxInputFileBytes); }
 
 opt::MoCmaesOptions OptimizerOptions(const RunConfig& c) {
-  const SynthesizeSection& s = c.synthesize;
+  const SynthesizeSection& s = c.Get<stages::SynthesizeSection>();
   opt::MoCmaesOptions o;
   for (int i = 0; i < AgentParams::kDim; ++i) {
     o.lower.push_back(AgentParams::Lower(i));
@@ -55,7 +55,7 @@ opt::MoCmaesOptions OptimizerOptions(const RunConfig& c) {
   }
   o.mu = s.population;
   o.sigma0 = s.sigma0;
-  o.seed = DeriveSeed(config::StageSeed(c.run.seed, config::StageStream::kSynthesize), 0x0C3A5ULL);
+  o.seed = DeriveSeed(config::StageSeed(c.run.seed, stages::kSynthesizeSeedStream), 0x0C3A5ULL);
   o.reference_point = {-s.ref_agg_m, -s.ref_res_s};
   return o;
 }
@@ -177,8 +177,8 @@ void RestoreChecked(const fs::path& state_path, const RunConfig& config, const s
     throw Error(where + ": the optimizer's settings (population, box, sigma0, seed, reference point) are not this "
                 "config's" + fix);
   }
-  const int pop = config.synthesize.population;
-  if (optimizer->generation() < 0 || optimizer->generation() > config.synthesize.generations ||
+  const int pop = config.Get<stages::SynthesizeSection>().population;
+  if (optimizer->generation() < 0 || optimizer->generation() > config.Get<stages::SynthesizeSection>().generations ||
       archive->size() != optimizer->generation() * pop) {
     throw Error(where + ": the archive holds " + std::to_string(archive->size()) + " records, expected " +
                 std::to_string(pop) + " per finished generation (" + std::to_string(optimizer->generation()) + ")" + fix);
@@ -392,9 +392,10 @@ void WriteSummary(const fs::path& path, const std::vector<GenerationStats>& hist
 
 }  // namespace
 
-SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& options) {
+SynthesisSummary RunSynthesis(const StageContext& options, int max_generations) {
+  const RunConfig& config = *options.config;
   config.Validate();
-  const SynthesizeSection& sc = config.synthesize;
+  const SynthesizeSection& sc = config.Get<stages::SynthesizeSection>();
   const std::string hash = ConfigHash(config);
   const fs::path stage_dir = options.run_dir / "synthesize";
   fs::create_directories(stage_dir);
@@ -422,7 +423,7 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   for (int j = 0; j < sc.scenarios; ++j) all_scenarios[static_cast<std::size_t>(j)] = j;
   std::vector<objective::EvalTask> tasks(static_cast<std::size_t>(sc.population));
   while (optimizer.generation() < sc.generations &&
-         (options.max_generations < 0 || summary.generations_run < options.max_generations)) {
+         (max_generations < 0 || summary.generations_run < max_generations)) {
     const int g = optimizer.generation();
     for (int i = 0; i < sc.population; ++i) {
       objective::EvalTask& t = tasks[static_cast<std::size_t>(i)];
@@ -509,7 +510,7 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   so.dpp.k = sc.dpp_size;
   so.dpp.count = 2;
   if (sc.eval_dpp_size > 0) so.dpp.extra_sizes = {sc.eval_dpp_size, sc.eval_dpp_size};
-  so.seed = DeriveSeed(config::StageSeed(config.run.seed, config::StageStream::kSynthesize), 0xD99ULL);
+  so.seed = DeriveSeed(config::StageSeed(config.run.seed, stages::kSynthesizeSeedStream), 0xD99ULL);
   opt::PopulationSets sets;
   std::string sets_error;
   try {
@@ -540,6 +541,20 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   }
   summary.finished = true;
   return summary;
+}
+
+void PrintSynthesisSummary(const SynthesisSummary& s, const StageContext& c, double wall_s) {
+  std::string dpp;
+  for (int d : s.dpp_sizes) dpp += (dpp.empty() ? "" : ", ") + std::to_string(d);
+  std::fprintf(stderr,
+               "synthesize: %d generations (%d in this call) in %.1f s on %d workers; P_all %d, P_pf %d, "
+               "P_no %d, DPP [%s]; outputs in %s\n",
+               s.generations_done, s.generations_run, wall_s, c.workers, s.p_all, s.p_pf, s.p_no, dpp.c_str(),
+               c.run_dir.c_str());
+}
+
+GTOS_STAGE_RUN(synthesize) {
+  return StageRunOf<SynthesisSummary>([](const StageContext& c) { return RunSynthesis(c); }, PrintSynthesisSummary);
 }
 
 }  // namespace gtos::coord

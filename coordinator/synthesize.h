@@ -19,20 +19,9 @@
 #include <vector>
 
 #include "common/config/run_config.h"
-#include "common/jobs/runtime.h"
+#include "coordinator/stage.h"
 
 namespace gtos::coord {
-
-struct SynthesisOptions {
-  std::filesystem::path run_dir;
-  std::filesystem::path deploy_dir;   // where shipped tracks live (run.track by name)
-  std::filesystem::path lut_path;     // spiral table; empty: SpiralLut::DefaultPath()
-  int workers = 2;                    // threads of the in-process executor (when `jobs` is null)
-  jobs::JobExecutor* jobs = nullptr;  // not owned: runs each generation as job "<run_id>/synthesize/g<n>"
-  std::string run_id = "local";
-  int max_generations = -1;           // run at most this many generations in this call (tests)
-  bool progress = true;               // progress bar / per-generation lines on stderr
-};
 
 struct GenerationStats {
   int generation = 0;
@@ -51,6 +40,10 @@ struct SynthesisSummary {
   std::vector<int> dpp_sizes;
 };
 
-SynthesisSummary RunSynthesis(const config::RunConfig& config, const SynthesisOptions& options);
+// Runs the stage (the generations not yet done, at most max_generations of them in this call when
+// >= 0: tests), each generation as job "<run_id>/synthesize/g<n>".
+SynthesisSummary RunSynthesis(const StageContext& options, int max_generations = -1);
+// "synthesize: N generations (M in this call) in T s on W workers; P_all ..., DPP [...]; outputs in DIR".
+void PrintSynthesisSummary(const SynthesisSummary& s, const StageContext& c, double wall_s);
 
 }  // namespace gtos::coord

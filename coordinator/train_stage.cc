@@ -1,5 +1,6 @@
 #include "coordinator/train_stage.h"
 
+#include <cstdio>
 #include <vector>
 
 #include "common/core/error.h"
@@ -10,8 +11,9 @@
 namespace gtos::coord {
 namespace fs = std::filesystem;
 
-nlohmann::json RunTrainStage(const config::RunConfig& config, const TrainStageOptions& options) {
-  const jobs::JobSpec job = tasks::TrainJob(config, options.run_id, options.run_dir, options.threads);
+nlohmann::json RunTrainStage(const StageContext& options) {
+  const config::RunConfig& config = *options.config;
+  const jobs::JobSpec job = tasks::TrainJob(config, options.run_id, options.run_dir, options.train_threads);
   jobs::LocalJobExecutor local(1, jobs::JobEnvironment{{}, options.progress});
   jobs::JobExecutor* executor = options.jobs != nullptr ? options.jobs : &local;
   const std::vector<std::string> out = executor->Run(job, {jobs::EncodeTaskIndex(0)}, {});
@@ -24,6 +26,30 @@ nlohmann::json RunTrainStage(const config::RunConfig& config, const TrainStageOp
     if (name == "model/regret_mlp.json") metrics = nlohmann::json::parse(bytes, nullptr, false);
   }
   return metrics;
+}
+
+TrainSummary TrainSummaryOf(const nlohmann::json& m) {
+  const nlohmann::json v = m.value("validation", nlohmann::json::object());
+  const nlohmann::json b = m.value("baselines", nlohmann::json::object());
+  auto agreement = [](const nlohmann::json& j) { return j.value("argmax_agreement", -1.0); };
+  TrainSummary s;
+  s.argmax_agreement = agreement(v);
+  s.constant_per_action = agreement(b.value("constant_per_action", nlohmann::json::object()));
+  s.uniform_random = agreement(b.value("uniform_random", nlohmann::json::object()));
+  s.l1_m = v.value("l1_m", -1.0);
+  return s;
+}
+
+void PrintTrainSummary(const TrainSummary& s, const StageContext& c, double wall_s) {
+  std::fprintf(stderr,
+               "train: %.1f s; held-out argmax agreement %.3f (constant per action %.3f, random %.3f), L1 %.4f "
+               "m; model in %s/model\n",
+               wall_s, s.argmax_agreement, s.constant_per_action, s.uniform_random, s.l1_m, c.run_dir.c_str());
+}
+
+GTOS_STAGE_RUN(train) {
+  return StageRunOf<TrainSummary>([](const StageContext& c) { return TrainSummaryOf(RunTrainStage(c)); },
+                                  PrintTrainSummary);
 }
 
 }  // namespace gtos::coord

@@ -16,19 +16,22 @@
 #include <nlohmann/json.hpp>
 
 #include "common/config/run_config.h"
-#include "common/jobs/runtime.h"
+#include "coordinator/stage.h"
 
 namespace gtos::coord {
 
-struct TrainStageOptions {
-  std::filesystem::path run_dir;
-  jobs::JobExecutor* jobs = nullptr;  // not owned; null: in this process
-  std::string run_id = "local";
-  int threads = 2;                    // threads of the training (its results do not depend on them)
-  bool progress = true;
+// The stage's summary line: the model's held-out argmax agreement against its baselines (-1: not
+// in the sidecar).
+struct TrainSummary {
+  double argmax_agreement = -1, constant_per_action = -1, uniform_random = -1;
+  double l1_m = -1;
 };
 
 // Returns the model's metrics (its sidecar). Throws gtos::Error when the dataset is missing.
-nlohmann::json RunTrainStage(const config::RunConfig& config, const TrainStageOptions& options);
+nlohmann::json RunTrainStage(const StageContext& options);
+// The summary of those metrics.
+TrainSummary TrainSummaryOf(const nlohmann::json& metrics);
+// "train: T s; held-out argmax agreement ... ; model in DIR/model".
+void PrintTrainSummary(const TrainSummary& s, const StageContext& c, double wall_s);
 
 }  // namespace gtos::coord

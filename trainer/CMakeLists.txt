@@ -1,8 +1,9 @@
 # gtos-trainer: fits the regret MLP (common/regret) on a run's dataset, or with --watch serves the
-# train kind on the DDS bus (common/dds/task_server.h) and publishes each model. It links the
-# train task only: no planner, no simulator, no job store.
+# trainer task kinds on the DDS bus (common/dds/task_server.h: train, and single.ppo for Table 1)
+# and publishes each model. It links the trainer kinds only (gtos_tasks_trainer): no planner, no
+# job store; PPO's kind and commands bring the simulator (common/rl trains on common/sim).
 add_executable(gtos-trainer main.cc watch.cc)
-target_link_libraries(gtos-trainer PRIVATE gtos_task_train gtos_task_ppo gtos_regret gtos_task_server gtos_dds CLI11::CLI11
+target_link_libraries(gtos-trainer PRIVATE gtos_tasks_trainer gtos_regret gtos_task_server gtos_dds CLI11::CLI11
   nlohmann_json::nlohmann_json gtos_options)
 
 # `gtos-trainer ppo` / `ppo-eval` (issue 15), when the rl area is built: PPO trains on the

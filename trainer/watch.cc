@@ -4,19 +4,14 @@
 #include <map>
 #include <memory>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "common/dds/model_topic.h"
 #include "common/dds/task_server.h"
-#include "common/regret/fit.h"
-#include "common/tasks/ppo_task.h"
-#include "common/tasks/train_task.h"
+#include "common/jobs/runtime.h"
+#include "common/tasks/register.h"
 
 namespace gtos::trainer {
-namespace {
-constexpr const char* kRacerName = "racer";
-}  // namespace
 
 int RunWatch(const WatchOptions& options) {
   dds::TaskServerOptions o;
@@ -28,24 +23,22 @@ int RunWatch(const WatchOptions& options) {
   o.run_id = options.run_id;
   auto publishers = std::make_shared<std::map<std::string, std::unique_ptr<dds::ModelPublisher>>>();
   const std::string name = options.model_name;
+  // Every result whose kind carries models (jobs::TaskKind::published_models): each published on
+  // the bus under its name (the regret model under --model-name).
   o.on_result = [publishers, name, log = options.log](dds::Participant& p, const dds::JobAnnouncement& job,
                                                       const std::string& payload) {
-    if (job.kind != tasks::kKindTrain) return;
-    std::string blob, sidecar, racer;
-    for (const auto& [file, bytes] : tasks::DecodeBundle(payload)) {
-      if (file == std::string("model/") + regret::kModelFile) blob = bytes;
-      if (file == std::string("model/") + regret::kModelSidecar) sidecar = bytes;
-      if (file == std::string("model/") + tasks::kRacerFile) racer = bytes;
+    const jobs::TaskKind kind = jobs::FindTaskKind(job.kind);
+    if (!kind.published_models) return;
+    std::vector<jobs::PublishedModel> models;
+    try {
+      models = kind.published_models(payload);
+    } catch (const Error& e) {
+      throw Error("the " + job.kind + " result of " + job.job_id + " " + e.what());
     }
-    if (blob.empty()) throw Error("the train result of " + job.job_id + " holds no model file");
     auto& pub = (*publishers)[job.run_id];
     if (!pub) pub = std::make_unique<dds::ModelPublisher>(&p, job.run_id);
-    // The regret model under --model-name, and the racer bundle (model + population + Objective
-    // Space: what `gtos race --pull racer` races) under "racer".
-    std::vector<std::pair<std::string, const std::string*>> out = {{name, &blob}};
-    if (!racer.empty()) out.emplace_back(kRacerName, &racer);
-    for (const auto& [n, bytes] : out) {
-      const dds::Model m = pub->Publish(n, *bytes, sidecar);
+    for (const jobs::PublishedModel& model : models) {
+      const dds::Model m = pub->Publish(model.name.empty() ? name : model.name, model.blob, model.sidecar);
       if (log) {
         std::fprintf(stderr, "gtos-trainer: published model '%s' version %llu of run %s (%zu bytes, SHA-256 %s)\n",
                      m.name.c_str(), static_cast<unsigned long long>(m.version), m.run_id.c_str(), m.blob.size(),
@@ -53,8 +46,7 @@ int RunWatch(const WatchOptions& options) {
       }
     }
   };
-  tasks::RegisterTrainTask();
-  tasks::RegisterPpoTask();  // Table 1's PPO policies (issue 15)
+  tasks::RegisterTrainerTasks();  // every linked task kind of role "trainer"
   return dds::ServeTasks(o, dds::InstallStopSignals());
 }
 

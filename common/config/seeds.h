@@ -1,7 +1,9 @@
 // The run's random streams, one per stage: every draw of a stage derives from
 // DeriveSeed(run.seed, stream) and then from the task's own index, so a result does not depend on
-// which thread, process or host computes it (DESIGN §3). The values are part of the outputs'
-// identity: changing one changes every result of that stage.
+// which thread, process or host computes it (DESIGN §3). Each stage declares its stream in its
+// own file (common/stages/<name>.h: kSeedStream, registered as Stage::seed_stream; the registry
+// refuses two stages on one stream, and `gtos-coordinator stages` lists the streams taken).
+// The values are part of the outputs' identity: changing one changes every result of that stage.
 #pragma once
 
 #include <cstdint>
@@ -10,15 +12,6 @@
 
 namespace gtos::config {
 
-enum class StageStream : std::uint64_t {
-  kSynthesize = 5,  // scenarios, optimizer, DPP subsets
-  kEnumerate = 6,   // the trees' starts
-  kRace = 8,        // start lines, random opponents, race seeds
-  kSingle = 9,      // Table 1: trial starts, PPO seeds
-};
-
-inline std::uint64_t StageSeed(std::uint64_t run_seed, StageStream stream) {
-  return DeriveSeed(run_seed, static_cast<std::uint64_t>(stream));
-}
+inline std::uint64_t StageSeed(std::uint64_t run_seed, std::uint64_t stream) { return DeriveSeed(run_seed, stream); }
 
 }  // namespace gtos::config

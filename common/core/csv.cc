@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 #include "common/core/error.h"
 #include "common/core/file.h"
@@ -24,6 +25,12 @@ bool ParseDouble(std::string_view text, double* out) {
   const char* end = text.data() + text.size();
   auto [ptr, ec] = std::from_chars(text.data(), end, *out);
   return ec == std::errc() && ptr == end;
+}
+
+std::string FormatExact(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", x);
+  return buf;
 }
 
 std::string ReadFileText(const std::filesystem::path& path) {

@@ -39,6 +39,9 @@ NumericTable ReadNumericCsv(const std::filesystem::path& path, const CsvOptions&
 
 // Parses one double in full (no trailing characters). Returns false on failure.
 bool ParseDouble(std::string_view text, double* out);
+// The text of a double with 17 significant digits ("%.17g"): ParseDouble reads it back bit for
+// bit. The one formatter of every file and message that must not round a value (configs, CSVs).
+std::string FormatExact(double x);
 
 // Whole file as a string; throws gtos::Error naming the file when it cannot be read.
 std::string ReadFileText(const std::filesystem::path& path);

@@ -37,6 +37,11 @@ std::int64_t ObjectiveGameConfig::LevelOffset(int level) const {
   return s;
 }
 
+const char* ActionName(int action) {
+  static const char* kNames[] = {"f_agg+eps", "f_agg-eps", "f_res+eps", "f_res-eps"};
+  return action >= 0 && action < 4 ? kNames[action] : "none";
+}
+
 ObjectivePoint ApplyAction(const ObjectivePoint& v, int action, const ObjectiveGameConfig& config) {
   GTOS_CHECK(action >= 0 && action < config.num_actions(), "action out of range");
   ObjectivePoint out = v;

@@ -70,6 +70,8 @@ struct ObjectiveGameConfig {
 
 // V moved by action a.
 ObjectivePoint ApplyAction(const ObjectivePoint& v, int action, const ObjectiveGameConfig& config);
+// "f_agg+eps", "f_agg-eps", "f_res+eps", "f_res-eps" (the action order above, k = 2), "none".
+const char* ActionName(int action);
 
 // What a simulator returns for one segment. progress_*: Frenet progress (metres) of each car
 // since the race start, at the end of the segment (cumulative, including any start offset);

@@ -3,7 +3,7 @@
 // JobExecutor interface with its in-process implementation, and the task-index codec.
 //
 // A process knows the kinds it registered: a worker registers the worker kinds
-// (tasks::RegisterWorkerTasks), the trainer the train kind, the coordinator all of them (it
+// (tasks::RegisterWorkerTasks), the trainer the trainer kinds, the coordinator all of them (it
 // runs jobs in process and checks every result it is sent). A job's constant model (track, line,
 // spiral table, population, ...) is built once per process by the kind's factory; each thread
 // runs tasks through its own TaskRunner (mutable scratch).
@@ -44,6 +44,12 @@ struct JobEnvironment {
 using JobContextFactory = std::function<std::unique_ptr<JobContext>(const std::string& spec, const AssetLocator& assets,
                                                                     const JobEnvironment& env)>;
 
+// A model that a result carries, for the trainer to publish on the bus (common/dds/model_topic.h).
+struct PublishedModel {
+  std::string name;  // empty: the trainer's --model-name
+  std::string blob, sidecar;
+};
+
 struct TaskKind {
   std::string name;                  // "synthesize.eval", "enumerate.subtree", "race.h2h", "train", ...
   std::string role = "worker";       // who takes its tasks: "worker" or "trainer"
@@ -51,6 +57,9 @@ struct TaskKind {
   // Throws gtos::Error when a result payload is not a well-formed result of this kind (the
   // coordinator checks every result it receives, and every one it resumes from its store).
   std::function<void(std::string_view result)> check_result;
+  // The models a trainer publishes from a result of this kind (empty: the kind publishes none).
+  // Throws gtos::Error when the result lacks one it must carry.
+  std::function<std::vector<PublishedModel>(std::string_view result)> published_models;
 };
 
 // Adds a kind (or replaces the one of that name). Thread-safe.

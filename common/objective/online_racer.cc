@@ -158,11 +158,6 @@ OnlineRaceResult OnlineRacer::Run(const RaceSnapshot& start, const game::Objecti
   return r;
 }
 
-const char* ActionName(int action) {
-  static const char* kNames[] = {"f_agg+eps", "f_agg-eps", "f_res+eps", "f_res-eps"};
-  return action >= 0 && action < 4 ? kNames[action] : "none";
-}
-
 std::string DecisionCaption(const RacerTrace& t, std::size_t k) {
   char buf[200];
   std::snprintf(buf, sizeof buf, "decision %zu: opponent located at (%.2f, %.2f) -> %s, V = (%.2f, %.2f), planner #%d",

@@ -87,8 +87,8 @@ struct OnlineRaceResult {
   bool CollisionBy(int decisions) const;  // the race ended in a collision within those segments
 };
 
-// "f_agg+eps", "f_agg-eps", "f_res+eps", "f_res-eps" (game::ObjectiveGame's action order), "none".
-const char* ActionName(int action);
+// "f_agg+eps", "f_agg-eps", ... (common/game/objective_game.h).
+using game::ActionName;
 // One line for decision k of a trace: the located opponent, the action, the new V and planner.
 std::string DecisionCaption(const RacerTrace& trace, std::size_t k);
 

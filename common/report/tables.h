@@ -1,12 +1,14 @@
-// A run's report (DESIGN §7): report.json and report.md, laid out as the paper's tables, built
-// from the stages' own JSON (race*/report.json for Table 2; single*/report.json for Table 1 when
-// that stage ran), never typed by hand. One run, or several runs of one config with different
-// run seeds: then every row shows each seed's Δ and whether its sign holds across the seeds
-// (a row counts only if it does), and the paired t-test over the ego variants of all the runs
-// pooled (each run's variants are an independent draw of egos: n = variants x runs).
+// A run's report (DESIGN §7): report.json and report.md, built from the stages' own outputs, never
+// typed by hand. Each stage says what it shows (common/config/stage.h: Stage::report, in its file
+// in common/stages/): what it reads from the run directory, its tables (the paper's, laid out as
+// the paper's), its summary entries, its line in a comparison of configs and its further sections;
+// this file puts them together in the stages' order and adds the stage wall times. One run, or
+// several runs of one config with different run seeds (the stages' tables then pool or compare
+// them; the race stage's Table 2 shows each seed's Δ and whether its sign holds).
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,37 +16,24 @@
 
 namespace gtos::report {
 
-// The paper's Table 2 (Zheng et al. 2024): the GT ego's win-rate gain over the non-GT ego, seen
-// and unseen map, per opponent kind.
-nlohmann::json PaperTable2();
-
-// The report of one run directory: its race stage's tracks (seen first) and, when present, its
-// single-agent table. Throws gtos::Error naming the file when a stage report is malformed;
-// a run without race reports has an empty Table 2.
+// The report of one run directory: its seed, track and objective (config.yaml), then what each
+// stage reads from its outputs (a stage that did not run adds nothing), and the stage wall times.
+// Throws gtos::Error naming the file when a stage report is malformed.
 nlohmann::json RunReport(const std::filesystem::path& run_dir);
 
-// Table 2 (and Table 1) of one or more runs as Markdown: per opponent kind and map, GT and non-GT
-// win rates as mean ± SD over ego variants, Δμ with its 95 % CI, the paired t-test over variants,
-// how often θ and the outcome differ, and the paper's Δ beside; with several runs, each run's Δ (p)
-// and whether the sign holds across them. `decisions`: which cut of the races (0: the race's own).
-// `with_table1`: append each run's Table 1 (when its single stage ran).
-std::string Markdown(const std::vector<nlohmann::json>& runs, int decisions = 0, bool with_table1 = true);
+// Every stage's tables of one or more runs as Markdown, in the stages' order (Table 2, Table 1).
+// `decisions`: which cut of the races (0: the race's own).
+std::string Markdown(const std::vector<nlohmann::json>& runs, int decisions = 0);
+// Every stage's summary entries of those runs (report.json's top level: "table2", ...).
 nlohmann::json Summary(const std::vector<nlohmann::json>& runs, int decisions = 0);
-
-// One line per run (runs of different configs): its settings (units, F⁻¹ set, features, start,
-// segment length), the mean Δμ over its Table 2 rows, how many are positive and p < 0.05, how
-// often the outcome differs, and the regret model's held-out agreement against its baselines.
+// One line per run of different configs, from every stage that compares runs.
 std::string CompareMarkdown(const std::vector<nlohmann::json>& runs, int decisions = 0);
 
-// A run's regret-model section (held-out agreement and regret given up against the per-action
-// constant and uniform random; how training ended) and its stage wall times, as Markdown ("" when
-// the run has none).
-std::string ModelMarkdown(const nlohmann::json& run);
+// The run's stage wall times (stage_times.json) as Markdown ("" when the run has none).
 std::string StagesMarkdown(const nlohmann::json& run);
-// How often the GT ego took each action, per opponent kind and map ("" without race reports).
-std::string DecisionsMarkdown(const nlohmann::json& run);
 
-// Writes run_dir/report.json and run_dir/report.md (atomically) for one run.
+// Writes run_dir/report.json and run_dir/report.md (atomically) for one run: the stages' tables,
+// their further sections, the stage wall times.
 void WriteRunReport(const std::filesystem::path& run_dir);
 
 }  // namespace gtos::report

@@ -12,11 +12,12 @@
 #include "common/io/bytes.h"
 #include "common/jobs/runtime.h"
 #include "common/objective/segment_simulator.h"
+#include "common/tasks/register.h"
 
 namespace gtos::tasks {
 namespace fs = std::filesystem;
 
-game::ObjectiveGameConfig GameConfigOf(const config::EnumerateSection& e) {
+game::ObjectiveGameConfig GameConfigOf(const stages::EnumerateSection& e) {
   game::ObjectiveGameConfig g;
   g.num_segments = e.segments;
   g.num_objectives = 2;
@@ -26,7 +27,7 @@ game::ObjectiveGameConfig GameConfigOf(const config::EnumerateSection& e) {
   return g;
 }
 
-game::FeatureKind FeatureKindOf(const config::EnumerateSection& e) {
+game::FeatureKind FeatureKindOf(const stages::EnumerateSection& e) {
   return game::ParseFeatureKind(e.features, "enumerate.features");
 }
 
@@ -50,15 +51,15 @@ objective::SpaceSpec SpaceSpecOf(const config::RunConfig& config, const fs::path
 
 EnumerationModel::EnumerationModel(const config::RunConfig& config, const fs::path& population_csv,
                                    const fs::path& space_json, const fs::path& track_dir, const fs::path& lut_path)
-    : g(GameConfigOf(config.enumerate)),
+    : g(GameConfigOf(config.Get<stages::EnumerateSection>())),
       pop(objective::ReadPopulation(population_csv)),
       space(&pop, SpaceSpecOf(config, space_json)),
       world(track_dir, lut_path) {
-  const config::EnumerateSection& e = config.enumerate;
+  const stages::EnumerateSection& e = config.Get<stages::EnumerateSection>();
   const RaceLine& line = world.line;
   rollout.lidar_hz = e.lidar_hz;
   // Pairs and their starts (a pure function of the run seed and the pair index).
-  const std::uint64_t stage = config::StageSeed(config.run.seed, config::StageStream::kEnumerate);
+  const std::uint64_t stage = config::StageSeed(config.run.seed, stages::kEnumerateSeedStream);
   for (int a : pop.dpp1) {
     for (int b : pop.dpp2) {
       const int idx = static_cast<int>(pairs.size());
@@ -184,7 +185,7 @@ game::SubtreeResult DecodeSubtreeResult(std::string_view bytes) {
   return s;
 }
 
-void RegisterEnumerateTask() {
+GTOS_TASK_KINDS(enumerate) {
   jobs::RegisterTaskKind({kKindEnumerate, "worker", MakeContext,
                           [](std::string_view r) { (void)DecodeSubtreeResult(r); }});
 }

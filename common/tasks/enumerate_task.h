@@ -19,14 +19,15 @@
 #include "common/objective/population_file.h"
 #include "common/objective/race_world.h"
 #include "common/objective/space.h"
+#include "common/stages/enumerate.h"
 
 namespace gtos::tasks {
 
-inline constexpr const char* kKindEnumerate = "enumerate.subtree";
+inline constexpr const char* kKindEnumerate = stages::kEnumerateKind;
 
 // The game of the enumerate section (k = 2 basis functions); validated.
-game::ObjectiveGameConfig GameConfigOf(const config::EnumerateSection& e);
-game::FeatureKind FeatureKindOf(const config::EnumerateSection& e);
+game::ObjectiveGameConfig GameConfigOf(const stages::EnumerateSection& e);
+game::FeatureKind FeatureKindOf(const stages::EnumerateSection& e);
 
 // The run's Objective Space: the objective section's units and inverse set with the scale the
 // synthesize stage measured (objective_space.json next to population.csv). Throws gtos::Error
@@ -70,7 +71,5 @@ jobs::JobSpec EnumerateJob(const config::RunConfig& config, const std::string& r
 
 std::string EncodeSubtreeResult(const game::SubtreeResult& r);
 game::SubtreeResult DecodeSubtreeResult(std::string_view bytes);
-
-void RegisterEnumerateTask();
 
 }  // namespace gtos::tasks

@@ -9,6 +9,7 @@
 #include "common/rl/policy_file.h"
 #include "common/rl/ppo.h"
 #include "common/rl/racing_env.h"
+#include "common/tasks/register.h"
 
 namespace gtos::tasks {
 namespace fs = std::filesystem;
@@ -128,7 +129,7 @@ PpoResult DecodePpoResult(std::string_view bytes) {
   return r;
 }
 
-void RegisterPpoTask() {
+GTOS_TASK_KINDS(ppo) {
   jobs::RegisterTaskKind({kKindSinglePpo, "trainer", MakeContext, [](std::string_view r) { (void)DecodePpoResult(r); }});
 }
 

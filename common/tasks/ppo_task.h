@@ -12,9 +12,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/stages/single.h"
+
 namespace gtos::tasks {
 
-inline constexpr const char* kKindSinglePpo = "single.ppo";
+inline constexpr const char* kKindSinglePpo = stages::kSinglePpoKind;
 
 struct PpoResult {
   nlohmann::json summary;  // steps, episodes, return of the last 20, wall_s, steps_per_s
@@ -23,7 +25,5 @@ struct PpoResult {
 
 std::string EncodePpoResult(const PpoResult& r);
 PpoResult DecodePpoResult(std::string_view bytes);  // checks the policy file too
-
-void RegisterPpoTask();
 
 }  // namespace gtos::tasks

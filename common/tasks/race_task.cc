@@ -14,13 +14,14 @@
 #include "common/jobs/runtime.h"
 #include "common/sim/collision.h"
 #include "common/tasks/enumerate_task.h"
+#include "common/tasks/register.h"
 
 namespace gtos::tasks {
 namespace fs = std::filesystem;
 
 namespace {
 
-std::uint64_t RaceStream(std::uint64_t run_seed) { return config::StageSeed(run_seed, config::StageStream::kRace); }
+std::uint64_t RaceStream(std::uint64_t run_seed) { return config::StageSeed(run_seed, stages::kRaceSeedStream); }
 
 constexpr double kStartClearance = 0.1;  // m: both start footprints grown by this must be clear of walls
 constexpr int kMaxLineDraws = 200;
@@ -38,26 +39,26 @@ bool StartClear(const TrackModel& track, const CarStart& c, const VehicleParams&
 }  // namespace
 
 std::string ModelLayoutHash(const config::RunConfig& config) {
-  return nn::FeatureLayoutHash(game::FeatureLayout(GameConfigOf(config.enumerate), FeatureKindOf(config.enumerate)).Names());
+  return nn::FeatureLayoutHash(game::FeatureLayout(GameConfigOf(config.Get<stages::EnumerateSection>()), FeatureKindOf(config.Get<stages::EnumerateSection>())).Names());
 }
 
 RaceModel::RaceModel(const config::RunConfig& cfg, const fs::path& population_csv, const fs::path& space_json,
                      const fs::path& track_dir, const fs::path& lut_path, const fs::path& model_path)
     : config(cfg),
-      g(GameConfigOf(cfg.enumerate)),
-      kinds(config::RaceOpponentKinds(cfg.race)),
+      g(GameConfigOf(cfg.Get<stages::EnumerateSection>())),
+      kinds(stages::RaceOpponentKinds(cfg.Get<stages::RaceSection>())),
       pop(objective::ReadPopulation(population_csv)),
       space(&pop, SpaceSpecOf(cfg, space_json)),
       world(track_dir, lut_path),
       unseen_line(DriveLine(world.track, world.vehicle, SoloLapsOptions{}.profile, SoloLapsOptions{}.min_clearance)),
       model(nn::LoadModel(model_path, ModelLayoutHash(cfg))) {
-  const config::RaceSection& r = cfg.race;
+  const stages::RaceSection& r = cfg.Get<stages::RaceSection>();
   online.game = g;
-  online.features = FeatureKindOf(cfg.enumerate);
-  online.decisions = config::RaceDecisions(cfg);
-  online.population_segment_s = cfg.synthesize.segment_s;
-  online.rollout.lidar_hz = cfg.enumerate.lidar_hz;
-  online.rollout.tau_max = cfg.synthesize.tau_max_s;
+  online.features = FeatureKindOf(cfg.Get<stages::EnumerateSection>());
+  online.decisions = stages::RaceDecisions(cfg);
+  online.population_segment_s = cfg.Get<stages::SynthesizeSection>().segment_s;
+  online.rollout.lidar_hz = cfg.Get<stages::EnumerateSection>().lidar_hz;
+  online.rollout.tau_max = cfg.Get<stages::SynthesizeSection>().tau_max_s;
   // Fresh agents for the experiment when the run drew them (population.csv's P_DPP3, P_DPP4).
   const bool fresh = !pop.dpp3.empty() && !pop.dpp4.empty();
   egos = fresh ? pop.dpp3 : pop.dpp1;
@@ -145,9 +146,9 @@ objective::OpponentSpec RaceModel::Opponent(const RaceStart& t) const {
 }
 
 void RaceModel::Starts(const RaceStart& t, CarStart out[2]) const {
-  const config::RaceSection& r = config.race;
+  const stages::RaceSection& r = config.Get<stages::RaceSection>();
   const double s = line_s[static_cast<std::size_t>(t.line)];
-  const double v_cap = config.enumerate.start_speed_mps;
+  const double v_cap = config.Get<stages::EnumerateSection>().start_speed_mps;
   if (r.start == "side_by_side") {
     const double d = t.side == 0 ? r.lateral_m : -r.lateral_m;  // side 0: the ego on the left
     const double v = std::min(v_cap, world.line.SpeedAt(s));
@@ -155,7 +156,7 @@ void RaceModel::Starts(const RaceStart& t, CarStart out[2]) const {
     out[1] = Race::OnLine(world.line, s, -d, v);
     return;
   }
-  const double gap = config.enumerate.gap_m;
+  const double gap = config.Get<stages::EnumerateSection>().gap_m;
   const double s_ego = t.side == 1 ? s + gap : s, s_opp = t.side == 1 ? s : s + gap;
   out[0] = world.StartOnLine(s_ego, v_cap);
   out[1] = world.StartOnLine(s_opp, v_cap);
@@ -275,7 +276,7 @@ class RaceRunner : public jobs::TaskRunner {
         predictor_(m.model, m.g.num_actions()),
         gt_(&race_, objective::GtPolicy{&m.space, &predictor_}, online),
         non_gt_(&race_, objective::GtPolicy{&m.space, nullptr}, online),
-        control_(&race_, objective::GtPolicy{&m.space, nullptr, std::max(0, m.config.race.control_action)}, online) {}
+        control_(&race_, objective::GtPolicy{&m.space, nullptr, std::max(0, m.config.Get<stages::RaceSection>().control_action)}, online) {}
   explicit RaceRunner(const RaceModel& m) : RaceRunner(m, m.online) {}
 
   std::string Run(std::string_view payload) override {
@@ -288,7 +289,7 @@ class RaceRunner : public jobs::TaskRunner {
  private:
   const RaceModel& m_;
   Race race_;
-  objective::OnlineRacer* Control() { return m_.config.race.control_action >= 0 ? &control_ : nullptr; }
+  objective::OnlineRacer* Control() { return m_.config.Get<stages::RaceSection>().control_action >= 0 ? &control_ : nullptr; }
 
   nn::Predictor predictor_;
   objective::OnlineRacer gt_, non_gt_, control_;
@@ -364,7 +365,7 @@ RaceReplay ReplayRaceStart(const config::RunConfig& config, const fs::path& popu
   return r;
 }
 
-void RegisterRaceTask() {
+GTOS_TASK_KINDS(race) {
   jobs::RegisterTaskKind({kKindRace, "worker", MakeContext, [](std::string_view r) { (void)DecodeRaceOutcome(r); }});
 }
 

@@ -33,10 +33,13 @@
 #include "common/objective/race_world.h"
 #include "common/objective/space.h"
 #include "common/planner/frenet_planner.h"
+#include "common/stages/enumerate.h"
+#include "common/stages/race.h"
+#include "common/stages/synthesize.h"
 
 namespace gtos::tasks {
 
-inline constexpr const char* kKindRace = "race.h2h";
+inline constexpr const char* kKindRace = stages::kRaceKind;
 
 struct RaceStart {
   int kind;  // index into the opponent kinds
@@ -114,7 +117,5 @@ RaceReplay ReplayRaceStart(const config::RunConfig& config, const std::filesyste
 
 // The layout hash a run's regret model must carry.
 std::string ModelLayoutHash(const config::RunConfig& config);
-
-void RegisterRaceTask();
 
 }  // namespace gtos::tasks

@@ -1,13 +1,10 @@
 #include "common/tasks/register.h"
-#include "common/tasks/ppo_task.h"
-#include "common/tasks/train_task.h"
 
 namespace gtos::tasks {
 
 void RegisterAllTasks() {
   RegisterWorkerTasks();
-  RegisterTrainTask();
-  RegisterPpoTask();
+  RegisterTrainerTasks();
 }
 
 }  // namespace gtos::tasks

@@ -10,6 +10,7 @@
 #include "common/planner/frenet_planner.h"
 #include "common/rl/evaluate.h"
 #include "common/rl/policy_file.h"
+#include "common/tasks/register.h"
 
 namespace gtos::tasks {
 namespace fs = std::filesystem;
@@ -253,7 +254,7 @@ json SingleAgentsJson(const std::vector<SingleAgent>& agents) {
   return out;
 }
 
-void RegisterSingleTrialsTask() {
+GTOS_TASK_KINDS(single) {
   jobs::RegisterTaskKind(
       {kKindSingleTrials, "worker", MakeContext, [](std::string_view r) { (void)DecodeSingleResult(r); }});
 }

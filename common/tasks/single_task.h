@@ -19,10 +19,11 @@
 #include <nlohmann/json.hpp>
 
 #include "common/planner/agent.h"
+#include "common/stages/single.h"
 
 namespace gtos::tasks {
 
-inline constexpr const char* kKindSingleTrials = "single.trials";
+inline constexpr const char* kKindSingleTrials = stages::kSingleTrialsKind;
 
 struct SingleAgent {
   std::string name;    // the row's label, e.g. "lattice (P_DPP3 #2)"
@@ -51,7 +52,5 @@ SingleResult DecodeSingleResult(std::string_view bytes);
 
 // The job spec's agent list.
 nlohmann::json SingleAgentsJson(const std::vector<SingleAgent>& agents);
-
-void RegisterSingleTrialsTask();
 
 }  // namespace gtos::tasks

@@ -8,19 +8,20 @@
 #include "common/core/error.h"
 #include "common/io/bytes.h"
 #include "common/jobs/runtime.h"
+#include "common/tasks/register.h"
 
 namespace gtos::tasks {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 objective::ScenarioOptions ScenarioOptionsOf(const config::RunConfig& config) {
-  const config::SynthesizeSection& s = config.synthesize;
+  const stages::SynthesizeSection& s = config.Get<stages::SynthesizeSection>();
   objective::ScenarioOptions o;
   o.count = s.scenarios;
   o.gap_min_m = s.gap_min_m;
   o.gap_max_m = s.gap_max_m;
   o.start_speed_mps = s.start_speed_mps;
-  o.stage_seed = config::StageSeed(config.run.seed, config::StageStream::kSynthesize);
+  o.stage_seed = config::StageSeed(config.run.seed, stages::kSynthesizeSeedStream);
   return o;
 }
 
@@ -31,8 +32,8 @@ SynthesisModel::SynthesisModel(const config::RunConfig& config, const fs::path& 
   ctx.track = &world.track;
   ctx.line = &world.line;
   ctx.lut = world.lut;
-  ctx.rollout.duration = config.synthesize.segment_s;
-  ctx.rollout.tau_max = config.synthesize.tau_max_s;
+  ctx.rollout.duration = config.Get<stages::SynthesizeSection>().segment_s;
+  ctx.rollout.tau_max = config.Get<stages::SynthesizeSection>().tau_max_s;
   ctx.scenarios = objective::MakeScenarios(ScenarioOptionsOf(config), world.line);
 }
 
@@ -155,7 +156,7 @@ objective::EvalResult DecodeEvalResult(std::string_view bytes) {
   return res;
 }
 
-void RegisterSynthesizeTask() {
+GTOS_TASK_KINDS(synthesize) {
   jobs::RegisterTaskKind({kKindSynthesize, "worker", MakeContext,
                           [](std::string_view r) { (void)DecodeEvalResult(r); }});
 }

@@ -13,10 +13,11 @@
 #include "common/jobs/job.h"
 #include "common/objective/evaluation.h"
 #include "common/objective/race_world.h"
+#include "common/stages/synthesize.h"
 
 namespace gtos::tasks {
 
-inline constexpr const char* kKindSynthesize = "synthesize.eval";
+inline constexpr const char* kKindSynthesize = stages::kSynthesizeKind;
 
 // The scenario set's options of a run config (its synthesize section and the stage's stream).
 objective::ScenarioOptions ScenarioOptionsOf(const config::RunConfig& config);
@@ -41,7 +42,5 @@ std::string EncodeEvalTask(const objective::EvalTask& t);
 objective::EvalTask DecodeEvalTask(std::string_view bytes);
 std::string EncodeEvalResult(const objective::EvalResult& r);
 objective::EvalResult DecodeEvalResult(std::string_view bytes);
-
-void RegisterSynthesizeTask();
 
 }  // namespace gtos::tasks

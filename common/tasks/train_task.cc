@@ -19,6 +19,10 @@
 #include "common/jobs/runtime.h"
 #include "common/objective/racer_bundle.h"
 #include "common/regret/fit.h"
+#include "common/stages/enumerate.h"
+#include "common/stages/race.h"
+#include "common/stages/synthesize.h"
+#include "common/tasks/register.h"
 
 namespace gtos::tasks {
 namespace fs = std::filesystem;
@@ -172,6 +176,22 @@ std::unique_ptr<jobs::JobContext> MakeContext(const std::string& spec, const job
                                         env.progress, std::move(racer));
 }
 
+// What the trainer publishes from a train result: the regret model under its --model-name, and
+// the racer bundle (model + population + Objective Space: what `gtos race --pull racer` races)
+// under "racer", both with the model's sidecar.
+std::vector<jobs::PublishedModel> PublishedModels(std::string_view result) {
+  std::string blob, sidecar, racer;
+  for (const auto& [file, bytes] : DecodeBundle(result)) {
+    if (file == std::string("model/") + regret::kModelFile) blob = bytes;
+    if (file == std::string("model/") + regret::kModelSidecar) sidecar = bytes;
+    if (file == std::string("model/") + kRacerFile) racer = bytes;
+  }
+  if (blob.empty()) throw Error("holds no model file");
+  std::vector<jobs::PublishedModel> out = {{"", blob, sidecar}};
+  if (!racer.empty()) out.push_back({"racer", racer, sidecar});
+  return out;
+}
+
 }  // namespace
 
 jobs::JobSpec TrainJob(const config::RunConfig& config, const std::string& run_id, const fs::path& run_dir,
@@ -194,23 +214,24 @@ jobs::JobSpec TrainJob(const config::RunConfig& config, const std::string& run_i
   job.assets.push_back(jobs::FileAsset("population.csv", run_dir / "population.csv"));
   job.assets.push_back(jobs::FileAsset("objective_space.json", run_dir / "objective_space.json"));
   const nlohmann::json racer = {{"run_id", run_id},
-                                {"num_segments", config.enumerate.segments},
+                                {"num_segments", config.Get<stages::EnumerateSection>().segments},
                                 {"num_objectives", 2},
-                                {"step", config.enumerate.step},
-                                {"horizon_s", config.enumerate.horizon_s},
-                                {"features", config.enumerate.features},
-                                {"decisions", config::RaceDecisions(config)},
-                                {"population_segment_s", config.synthesize.segment_s},
-                                {"lidar_hz", config.enumerate.lidar_hz},
-                                {"tau_max_s", config.synthesize.tau_max_s},
+                                {"step", config.Get<stages::EnumerateSection>().step},
+                                {"horizon_s", config.Get<stages::EnumerateSection>().horizon_s},
+                                {"features", config.Get<stages::EnumerateSection>().features},
+                                {"decisions", stages::RaceDecisions(config)},
+                                {"population_segment_s", config.Get<stages::SynthesizeSection>().segment_s},
+                                {"lidar_hz", config.Get<stages::EnumerateSection>().lidar_hz},
+                                {"tau_max_s", config.Get<stages::SynthesizeSection>().tau_max_s},
                                 {"units", config.objective.units},
                                 {"inverse_over", config.objective.inverse_over}};
-  job.spec = nlohmann::json{{"train", config::ToYaml(config.train)}, {"threads", threads}, {"racer", racer}}.dump();
+  job.spec = nlohmann::json{{"train", config::ToYaml(config.Get<config::TrainConfig>())}, {"threads", threads}, {"racer", racer}}.dump();
   return job;
 }
 
-void RegisterTrainTask() {
-  jobs::RegisterTaskKind({kKindTrain, "trainer", MakeContext, [](std::string_view r) { (void)DecodeBundle(r); }});
+GTOS_TASK_KINDS(train) {
+  jobs::RegisterTaskKind({kKindTrain, "trainer", MakeContext, [](std::string_view r) { (void)DecodeBundle(r); },
+                          PublishedModels});
 }
 
 }  // namespace gtos::tasks

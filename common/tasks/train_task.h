@@ -18,10 +18,11 @@
 
 #include "common/config/run_config.h"
 #include "common/jobs/job.h"
+#include "common/stages/train.h"
 
 namespace gtos::tasks {
 
-inline constexpr const char* kKindTrain = "train";
+inline constexpr const char* kKindTrain = stages::kTrainKind;
 
 inline constexpr const char* kRacerFile = "racer.gtosracer";  // in model/, next to the regret model
 
@@ -36,7 +37,5 @@ jobs::JobSpec TrainJob(const config::RunConfig& config, const std::string& run_i
 using FileBundle = std::vector<std::pair<std::string, std::string>>;
 std::string EncodeBundle(const FileBundle& files);
 FileBundle DecodeBundle(std::string_view bytes);
-
-void RegisterTrainTask();
 
 }  // namespace gtos::tasks

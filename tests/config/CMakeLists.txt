@@ -1,1 +1,1 @@
-gtos_test(config_test SOURCES run_config_test.cc LIBS gtos_config gtos_io)
+gtos_test(config_test SOURCES run_config_test.cc stage_registry_test.cc LIBS gtos_config gtos_io)

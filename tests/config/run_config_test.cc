@@ -7,6 +7,8 @@
 #include "common/core/error.h"
 #include "common/io/sha256.h"
 #include "common/config/run_config.h"
+#include "common/stages/enumerate.h"
+#include "common/stages/synthesize.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos::config {
@@ -33,16 +35,16 @@ void ExpectOneLineError(const std::string& yaml, const std::string& key, const s
 
 TEST(ConfigTest, EmptyFileGivesThePapersDefaults) {
   const RunConfig c = ParseConfig("", "cfg.yaml");
-  EXPECT_EQ(c.synthesize.population, 100);
-  EXPECT_EQ(c.synthesize.scenarios, 120);
-  EXPECT_EQ(c.synthesize.segment_s, 8.0);
-  EXPECT_EQ(c.synthesize.dpp_size, 20);
-  EXPECT_EQ(c.synthesize.d_near, 0.3);
-  EXPECT_EQ(c.synthesize.overtake_agg_bonus, 0.1);
-  EXPECT_EQ(c.synthesize.crash_agg_bonus, 0.1);
-  EXPECT_EQ(c.synthesize.crash_res_bonus, 1.0);
+  EXPECT_EQ(c.Get<stages::SynthesizeSection>().population, 100);
+  EXPECT_EQ(c.Get<stages::SynthesizeSection>().scenarios, 120);
+  EXPECT_EQ(c.Get<stages::SynthesizeSection>().segment_s, 8.0);
+  EXPECT_EQ(c.Get<stages::SynthesizeSection>().dpp_size, 20);
+  EXPECT_EQ(c.Get<stages::SynthesizeSection>().d_near, 0.3);
+  EXPECT_EQ(c.Get<stages::SynthesizeSection>().overtake_agg_bonus, 0.1);
+  EXPECT_EQ(c.Get<stages::SynthesizeSection>().crash_agg_bonus, 0.1);
+  EXPECT_EQ(c.Get<stages::SynthesizeSection>().crash_res_bonus, 1.0);
   EXPECT_EQ(c.run.track, "Spielberg");
-  EXPECT_EQ(c.enumerate.start, "random");
+  EXPECT_EQ(c.Get<stages::EnumerateSection>().start, "random");
 }
 
 TEST(ConfigTest, UnknownKeysAndSectionsAreRejected) {
@@ -72,7 +74,7 @@ TEST(ConfigTest, OutOfRangeValuesAreRejected) {
   ExpectOneLineError("enumerate:\n  start: grid\n", "enumerate.start", "expected \"random\" or \"fixed\"");
   ExpectOneLineError("enumerate:\n  start_s_m: -1\n", "enumerate.start_s_m", "outside");
   RunConfig c;
-  c.synthesize.dpp_size = 0;
+  c.Get<stages::SynthesizeSection>().dpp_size = 0;
   EXPECT_THROW(c.Validate(), Error);
 }
 
@@ -98,12 +100,14 @@ TEST(ConfigTest, SizesWhoseProductsExceedTheMemoryBudgetAreRefused) {
   ExpectOneLineError("train: {hidden: [65536, 65536, 65536]}\n", "train.hidden = [65536, 65536, 65536]", "to train");
   // The presets are far inside it, by the documented estimates.
   const auto presets = testing::TracksDir().parent_path() / "presets";
-  const MemoryEstimate quick = EstimateMemory(LoadConfig(presets / "quick.yaml"));
-  const MemoryEstimate paper = EstimateMemory(LoadConfig(presets / "paper.yaml"));
-  const MemoryEstimate medium = EstimateMemory(LoadConfig(presets / "medium.yaml"));
-  for (double b : {quick.synthesize, quick.enumerate, quick.train, quick.race}) EXPECT_LT(b, 0.5 * 1073741824.0);
-  for (double b : {medium.synthesize, medium.enumerate, medium.train, medium.race}) EXPECT_LT(b, 2.0 * 1073741824.0);
-  for (double b : {paper.synthesize, paper.enumerate, paper.train, paper.race}) EXPECT_LT(b, 2.0 * 1073741824.0);
+  const std::map<std::string, double> quick = EstimateMemory(LoadConfig(presets / "quick.yaml"));
+  const std::map<std::string, double> paper = EstimateMemory(LoadConfig(presets / "paper.yaml"));
+  const std::map<std::string, double> medium = EstimateMemory(LoadConfig(presets / "medium.yaml"));
+  // Every stage that estimates its memory: synthesize, enumerate, train, race.
+  EXPECT_EQ(quick.size(), 4u);
+  for (const auto& [stage, b] : quick) EXPECT_LT(b, 0.5 * 1073741824.0) << stage;
+  for (const auto& [stage, b] : medium) EXPECT_LT(b, 2.0 * 1073741824.0) << stage;
+  for (const auto& [stage, b] : paper) EXPECT_LT(b, 2.0 * 1073741824.0) << stage;
   setenv("GTOS_MEMORY_BUDGET_GIB", "nope", 1);
   EXPECT_NE(ErrorOf("run: {seed: 1}\n").find("GTOS_MEMORY_BUDGET_GIB='nope'"), std::string::npos);
   unsetenv("GTOS_MEMORY_BUDGET_GIB");
@@ -129,15 +133,15 @@ TEST(ConfigTest, CanonicalYamlRoundTripsAndHashes) {
   RunConfig c;
   c.run.seed = 12345678901234ULL;
   c.run.track = "a \"quoted\" \\ path";
-  c.synthesize.segment_s = 0.1 + 0.2;  // not a short decimal: needs 17 digits
-  c.synthesize.population = 7;
-  c.enumerate.start = "fixed";
-  c.enumerate.start_s_m = 12.25;
+  c.Get<stages::SynthesizeSection>().segment_s = 0.1 + 0.2;  // not a short decimal: needs 17 digits
+  c.Get<stages::SynthesizeSection>().population = 7;
+  c.Get<stages::EnumerateSection>().start = "fixed";
+  c.Get<stages::EnumerateSection>().start_s_m = 12.25;
   const std::string yaml = ToYaml(c);
   EXPECT_TRUE(ParseConfig(yaml, "canonical") == c) << yaml;
   EXPECT_EQ(ConfigHash(c), io::Sha256Hex(yaml));
   RunConfig d = c;
-  d.synthesize.dpp_size = 19;
+  d.Get<stages::SynthesizeSection>().dpp_size = 19;
   EXPECT_NE(ConfigHash(c), ConfigHash(d));
   EXPECT_EQ(ConfigHash(c), ConfigHash(ParseConfig(yaml, "canonical")));
 }
@@ -145,11 +149,11 @@ TEST(ConfigTest, CanonicalYamlRoundTripsAndHashes) {
 TEST(ConfigTest, PresetsLoad) {
   const auto presets = testing::TracksDir().parent_path() / "presets";
   const RunConfig paper = LoadConfig(presets / "paper.yaml");
-  EXPECT_EQ(paper.synthesize.population, 100);
-  EXPECT_EQ(paper.synthesize.scenarios, 120);
-  EXPECT_EQ(paper.synthesize.segment_s, 8.0);
-  EXPECT_EQ(paper.synthesize.dpp_size, 20);
-  EXPECT_EQ(paper.synthesize.d_near, 0.3);
+  EXPECT_EQ(paper.Get<stages::SynthesizeSection>().population, 100);
+  EXPECT_EQ(paper.Get<stages::SynthesizeSection>().scenarios, 120);
+  EXPECT_EQ(paper.Get<stages::SynthesizeSection>().segment_s, 8.0);
+  EXPECT_EQ(paper.Get<stages::SynthesizeSection>().dpp_size, 20);
+  EXPECT_EQ(paper.Get<stages::SynthesizeSection>().d_near, 0.3);
   const RunConfig quick = LoadConfig(presets / "quick.yaml");
   EXPECT_EQ(quick.run.track, "Spielberg");
   EXPECT_NO_THROW(ResolveTrack(quick.run.track, testing::TracksDir().parent_path()));

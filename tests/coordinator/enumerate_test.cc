@@ -14,6 +14,7 @@
 #include "coordinator/run_dir.h"
 #include "coordinator/synthesize.h"
 #include "tests/support/test_paths.h"
+#include "tests/coordinator/with_config.h"
 
 namespace gtos::coord {
 namespace {
@@ -38,20 +39,20 @@ std::filesystem::path RunTiny(int workers, const std::string& enumerate_extra = 
   const auto dir = testing::MakeTempDir("enumerate");
   const RunConfig c = Tiny(enumerate_extra);
   PrepareRunDir(c, dir);
-  SynthesisOptions s;
+  StageContext s;
   s.run_dir = dir;
   s.deploy_dir = testing::TracksDir().parent_path();
   s.lut_path = testing::TestLutPath();
   s.workers = 2;
   s.progress = false;
-  EXPECT_TRUE(RunSynthesis(c, s).finished);
-  EnumerationOptions e;
+  EXPECT_TRUE(RunSynthesis(With(c, s)).finished);
+  StageContext e;
   e.run_dir = dir;
   e.deploy_dir = s.deploy_dir;
   e.lut_path = s.lut_path;
   e.workers = workers;
   e.progress = false;
-  const EnumerationSummary sum = RunEnumeration(c, e);
+  const EnumerationSummary sum = RunEnumeration(With(c, e));
   // 2 x 2 DPP pairs; m = 2, k = 2: 16 games a tree; a subtree task replays the root segment.
   EXPECT_EQ(sum.trees, 4);
   EXPECT_EQ(sum.games, 4 * 16);
@@ -109,11 +110,11 @@ TEST(EnumerateTest, FixedStartPutsEveryTreeAtTheRaceStart) {
 
 TEST(EnumerateTest, WithoutAPopulationItSaysWhichStageToRun) {
   const auto dir = testing::MakeTempDir("enumerate-empty");
-  EnumerationOptions e;
+  StageContext e;
   e.run_dir = dir;
   e.deploy_dir = testing::TracksDir().parent_path();
   try {
-    RunEnumeration(Tiny(), e);
+    RunEnumeration(With(Tiny(), e));
     FAIL() << "no error";
   } catch (const Error& err) {
     EXPECT_NE(std::string(err.what()).find("run the synthesize stage first"), std::string::npos);

@@ -21,19 +21,21 @@
 #include "common/stats/ttest.h"
 #include "common/tasks/enumerate_task.h"
 #include "common/tasks/race_task.h"
+#include "common/stages/race.h"
 #include "coordinator/enumerate.h"
 #include "coordinator/race_stage.h"
 #include "coordinator/run_dir.h"
 #include "coordinator/synthesize.h"
 #include "coordinator/train_stage.h"
 #include "tests/support/test_paths.h"
+#include "tests/coordinator/with_config.h"
 
 namespace gtos::coord {
 namespace {
 
 using config::ParseConfig;
-using config::RaceOpponentKinds;
-using config::RaceSection;
+using stages::RaceOpponentKinds;
+using stages::RaceSection;
 using config::RunConfig;
 
 namespace fs = std::filesystem;
@@ -60,29 +62,29 @@ const fs::path& TinyRun() {
     const fs::path d = testing::MakeTempDir("race-stage");
     const RunConfig c = Tiny();
     PrepareRunDir(c, d);
-    SynthesisOptions s;
+    StageContext s;
     s.run_dir = d;
     s.deploy_dir = testing::TracksDir().parent_path();
     s.lut_path = testing::TestLutPath();
     s.progress = false;
-    EXPECT_TRUE(RunSynthesis(c, s).finished);
-    EnumerationOptions e;
+    EXPECT_TRUE(RunSynthesis(With(c, s)).finished);
+    StageContext e;
     e.run_dir = d;
     e.deploy_dir = s.deploy_dir;
     e.lut_path = s.lut_path;
     e.progress = false;
-    RunEnumeration(c, e);
-    TrainStageOptions t;
+    RunEnumeration(With(c, e));
+    StageContext t;
     t.run_dir = d;
     t.progress = false;
-    RunTrainStage(c, t);
+    RunTrainStage(With(c, t));
     return d;
   }();
   return dir;
 }
 
-RaceStageOptions Options(const fs::path& run) {
-  RaceStageOptions o;
+StageContext Options(const fs::path& run) {
+  StageContext o;
   o.run_dir = run;
   o.deploy_dir = testing::TracksDir().parent_path();
   o.lut_path = testing::TestLutPath();
@@ -91,9 +93,9 @@ RaceStageOptions Options(const fs::path& run) {
 }
 
 nlohmann::json RunRaces(const RunConfig& c, const fs::path& run, int workers) {
-  RaceStageOptions o = Options(run);
+  StageContext o = Options(run);
   o.workers = workers;
-  const nlohmann::json all = RunRaceStage(c, o);
+  const nlohmann::json all = RunRaceStage(With(c, o));
   EXPECT_EQ(all["tracks"].size(), 1u);
   return all["tracks"][0];
 }
@@ -113,9 +115,9 @@ std::vector<std::vector<std::string>> CsvRows(const std::string& text) {
 }
 
 // The race client's replay of one start of the stage (common/tasks/race_task.h).
-tasks::RaceReplay Replay(const RunConfig& c, const RaceStageOptions& o, int start, int every,
+tasks::RaceReplay Replay(const RunConfig& c, const StageContext& o, int start, int every,
                          const StepObserver& observer = {}) {
-  const fs::path track = config::ResolveTrack(o.track.empty() ? c.run.track : o.track, o.deploy_dir);
+  const fs::path track = config::ResolveTrack(o.race_track.empty() ? c.run.track : o.race_track, o.deploy_dir);
   const fs::path model = o.model.empty() ? o.run_dir / "model" / "regret_mlp.gtosnn" : o.model;
   return tasks::ReplayRaceStart(c, o.run_dir / "population.csv", track, o.lut_path, model, start, every, observer);
 }
@@ -244,7 +246,7 @@ TEST(RaceStageTest, SideBySideStartsAreMirrorImages) {
   m.world.line.line.PointAt(m.line_s[0], &x, &y);
   EXPECT_NEAR(0.5 * (s0[0].x + s0[1].x), x, 1e-12);
   EXPECT_NEAR(0.5 * (s0[0].y + s0[1].y), y, 1e-12);
-  EXPECT_NEAR(std::hypot(s0[0].x - s0[1].x, s0[0].y - s0[1].y), 2 * c.race.lateral_m, 1e-12);
+  EXPECT_NEAR(std::hypot(s0[0].x - s0[1].x, s0[0].y - s0[1].y), 2 * c.Get<stages::RaceSection>().lateral_m, 1e-12);
   EXPECT_EQ(s0[0].yaw, s0[1].yaw);
   // Side 0 puts the ego on the left of the line's heading.
   EXPECT_GT(-std::sin(s0[0].yaw) * (s0[0].x - x) + std::cos(s0[0].yaw) * (s0[0].y - y), 0.0);
@@ -254,7 +256,7 @@ TEST(RaceStageTest, AReplayedStartIsTheStagesRaceWithItsPoses) {
   const fs::path run = TinyRun();
   RunRaces(Tiny(), run, 2);
   const auto rows = CsvRows(Bytes(run / "race" / "games.csv"));
-  const RaceStageOptions o = Options(run);
+  const StageContext o = Options(run);
   int steps = 0;
   for (int start : {0, 5, 15}) {
     const tasks::RaceReplay r =
@@ -283,9 +285,9 @@ TEST(RaceStageTest, WithoutAModelItSaysWhichStageToRun) {
   const fs::path dir = testing::MakeTempDir("race-no-model");
   fs::copy_file(TinyRun() / "population.csv", dir / "population.csv");
   fs::copy_file(TinyRun() / "objective_space.json", dir / "objective_space.json");
-  const RaceStageOptions o = Options(dir);
+  const StageContext o = Options(dir);
   try {
-    RunRaceStage(Tiny(), o);
+    RunRaceStage(With(Tiny(), o));
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("run the train stage first"), std::string::npos) << e.what();
@@ -297,8 +299,8 @@ TEST(RaceStageTest, UnseenOpponentsArePlannersOfAnotherKindOutsideThePopulation)
   const fs::path run = TinyRun();
   for (const char* unseen : {"frenet", "pursuit"}) {
     RunConfig c = Tiny();
-    c.race.opponents = "unseen";
-    c.race.unseen = unseen;
+    c.Get<stages::RaceSection>().opponents = "unseen";
+    c.Get<stages::RaceSection>().unseen = unseen;
     const nlohmann::json r = RunRaces(c, run, 2);
     EXPECT_EQ(r["starts"], 8);  // 2 egos x 2 unseen variants x 2 sides
     EXPECT_EQ(r["unseen_opponent"], unseen);
@@ -323,11 +325,11 @@ TEST(RaceStageTest, UnseenOpponentsArePlannersOfAnotherKindOutsideThePopulation)
 TEST(RaceStageTest, SeenAndUnseenMapsInOneRun) {
   const fs::path run = TinyRun();
   RunConfig c = Tiny();
-  c.race.opponents = "non_gt";
-  c.race.tracks = "Spielberg,Oschersleben";
+  c.Get<stages::RaceSection>().opponents = "non_gt";
+  c.Get<stages::RaceSection>().tracks = "Spielberg,Oschersleben";
   EXPECT_EQ(RaceStageFolder(c, "Spielberg"), "race");
   EXPECT_EQ(RaceStageFolder(c, "Oschersleben"), "race_Oschersleben");
-  const nlohmann::json all = RunRaceStage(c, Options(run));
+  const nlohmann::json all = RunRaceStage(With(c, Options(run)));
   ASSERT_EQ(all["tracks"].size(), 2u);
   EXPECT_EQ(all["tracks"][0]["seen_track"], true);
   EXPECT_EQ(all["tracks"][1]["track"], "Oschersleben");
@@ -335,9 +337,9 @@ TEST(RaceStageTest, SeenAndUnseenMapsInOneRun) {
   EXPECT_EQ(all["tracks"][1]["starts"], 8);
   EXPECT_EQ(CsvRows(Bytes(run / "race_Oschersleben" / "games.csv")).size(), 9u);
   EXPECT_TRUE(fs::is_regular_file(run / "figures" / "race_Oschersleben_win_rates.png"));
-  RaceStageOptions o = Options(run);
-  o.track = "NoSuchTrack";
-  EXPECT_THROW(RunRaceStage(c, o), Error);
+  StageContext o = Options(run);
+  o.race_track = "NoSuchTrack";
+  EXPECT_THROW(RunRaceStage(With(c, o)), Error);
 }
 
 TEST(RaceStageTest, OpponentKindsAndTracksAreChecked) {
@@ -354,7 +356,7 @@ TEST(RaceStageTest, OpponentKindsAndTracksAreChecked) {
   EXPECT_THROW(ParseConfig("race: {start: grid}\n", "cfg.yaml"), Error);
   EXPECT_THROW(ParseConfig("race: {decisions: 5}\n", "cfg.yaml"), Error);  // > enumerate.segments
   const RunConfig two = ParseConfig("race: {tracks: [Spielberg, Monza]}\n", "cfg.yaml");
-  EXPECT_EQ(config::RaceTracks(two), (std::vector<std::string>{"Spielberg", "Monza"}));
+  EXPECT_EQ(stages::RaceTracks(two), (std::vector<std::string>{"Spielberg", "Monza"}));
   EXPECT_EQ(ParseConfig(config::ToYaml(two), "canonical"), two);
 }
 

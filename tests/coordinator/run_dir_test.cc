@@ -7,6 +7,7 @@
 
 #include "common/core/error.h"
 #include "common/io/sha256.h"
+#include "common/stages/synthesize.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos::coord {
@@ -18,7 +19,7 @@ using config::RunConfig;
 TEST(RunDirTest, RunDirRecordsTheConfigAndRefusesAnother) {
   const auto dir = testing::MakeTempDir("coord-config") / "run";
   RunConfig c;
-  c.synthesize.population = 10;
+  c.Get<stages::SynthesizeSection>().population = 10;
   PrepareRunDir(c, dir);
   const RunConfig back = LoadConfig(dir / "config.yaml");
   EXPECT_TRUE(back == c);

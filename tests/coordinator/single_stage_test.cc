@@ -22,6 +22,7 @@
 #include "coordinator/single_stage.h"
 #include "coordinator/synthesize.h"
 #include "tests/support/test_paths.h"
+#include "tests/coordinator/with_config.h"
 
 namespace gtos::coord {
 namespace {
@@ -130,18 +131,18 @@ TEST(SingleStageTest, FillsTable1FromItsTrialsAndKeepsItsPolicies) {
       "single: {trials: 2, laps: 2, egos: 2, ppo_steps: 7000, ppo_modes: 'discrete,continuous'}\n",
       "tiny");
   PrepareRunDir(c, d);
-  SynthesisOptions s;
+  StageContext s;
   s.run_dir = d;
   s.deploy_dir = testing::TracksDir().parent_path();
   s.lut_path = testing::TestLutPath();
   s.progress = false;
-  ASSERT_TRUE(RunSynthesis(c, s).finished);
-  SingleStageOptions o;
+  ASSERT_TRUE(RunSynthesis(With(c, s)).finished);
+  StageContext o;
   o.run_dir = d;
   o.deploy_dir = s.deploy_dir;
   o.lut_path = s.lut_path;
   o.progress = false;
-  const json r = RunSingleStage(c, o);
+  const json r = RunSingleStage(With(c, o));
   ASSERT_EQ(r["rows"].size(), 4u);  // lattice (2 egos pooled), PPO x 2, Frenet
   EXPECT_TRUE(r["markdown"].get<std::string>().find("Table 1") != std::string::npos);
   // trials.csv: (2 + 2 + 1) agents x 2 tracks x 2 trials; the cells recomputed from it.
@@ -177,7 +178,7 @@ TEST(SingleStageTest, FillsTable1FromItsTrialsAndKeepsItsPolicies) {
   const std::string policy = Bytes(d / "single" / "ppo_discrete" / "policy.gtospol");
   const std::string table = Bytes(d / "single" / "trials.csv");
   o.workers = 1;
-  const json again = RunSingleStage(c, o);
+  const json again = RunSingleStage(With(c, o));
   EXPECT_EQ(Bytes(d / "single" / "ppo_discrete" / "policy.gtospol"), policy);
   EXPECT_EQ(Bytes(d / "single" / "trials.csv"), table);
   EXPECT_EQ(again["rows"], r["rows"]);

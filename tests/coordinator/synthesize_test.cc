@@ -20,9 +20,11 @@
 #include "common/objective/space.h"
 #include "common/stats/ttest.h"
 #include "common/tasks/synthesize_task.h"
+#include "common/stages/synthesize.h"
 #include "coordinator/run_dir.h"
 #include "coordinator/synthesize.h"
 #include "tests/support/test_paths.h"
+#include "tests/coordinator/with_config.h"
 
 namespace gtos::coord {
 namespace {
@@ -34,20 +36,20 @@ RunConfig Tiny() {
   RunConfig c;
   c.run.seed = 7;
   c.run.track = "Spielberg";
-  c.synthesize.generations = 2;
-  c.synthesize.population = 6;
-  c.synthesize.scenarios = 3;
-  c.synthesize.segment_s = 2.0;
-  c.synthesize.dpp_size = 2;
-  c.synthesize.eval_dpp_size = 0;  // the race stage's subsets: tested in race_stage_test
-  c.synthesize.d_near = 1.5;  // normalized: a wide P_no so that 2 x 2 DPP points fit
+  c.Get<stages::SynthesizeSection>().generations = 2;
+  c.Get<stages::SynthesizeSection>().population = 6;
+  c.Get<stages::SynthesizeSection>().scenarios = 3;
+  c.Get<stages::SynthesizeSection>().segment_s = 2.0;
+  c.Get<stages::SynthesizeSection>().dpp_size = 2;
+  c.Get<stages::SynthesizeSection>().eval_dpp_size = 0;  // the race stage's subsets: tested in race_stage_test
+  c.Get<stages::SynthesizeSection>().d_near = 1.5;  // normalized: a wide P_no so that 2 x 2 DPP points fit
   return c;
 }
 
 const fs::path Lut() { return testing::TestLutPath(); }
 
-SynthesisOptions Options(const fs::path& dir, int workers) {
-  SynthesisOptions o;
+StageContext Options(const fs::path& dir, int workers) {
+  StageContext o;
   o.run_dir = dir;
   o.deploy_dir = testing::TracksDir().parent_path();
   o.lut_path = Lut();
@@ -68,7 +70,7 @@ struct Reference {
   fs::path dir = testing::MakeTempDir("coord-ref");
   SynthesisSummary summary = [&] {
     PrepareRunDir(Tiny(), dir);
-    return RunSynthesis(Tiny(), Options(dir, 2));
+    return RunSynthesis(With(Tiny(), Options(dir, 2)));
   }();
 };
 
@@ -90,7 +92,7 @@ TEST(SynthesizeTest, OutputsAreIdenticalForAnyThreadCount) {
   ASSERT_TRUE(Ref().summary.finished);
   for (int workers : {1, 3}) {
     const fs::path dir = testing::MakeTempDir("coord-threads");
-    const SynthesisSummary s = RunSynthesis(Tiny(), Options(dir, workers));
+    const SynthesisSummary s = RunSynthesis(With(Tiny(), Options(dir, workers)));
     EXPECT_TRUE(s.finished);
     ExpectSameOutputs(Ref().dir, dir);
   }
@@ -122,9 +124,9 @@ TEST(SynthesizeTest, AnyExecutorPlugsIntoTheTaskInterface) {
   const fs::path dir = testing::MakeTempDir("coord-exec");
   std::atomic<int> count{0};
   ReverseExecutor reverse(&count);
-  SynthesisOptions o = Options(dir, 1);
+  StageContext o = Options(dir, 1);
   o.jobs = &reverse;
-  EXPECT_TRUE(RunSynthesis(Tiny(), o).finished);
+  EXPECT_TRUE(RunSynthesis(With(Tiny(), o)).finished);
   EXPECT_EQ(count.load(), 2 * 6);
   ExpectSameOutputs(Ref().dir, dir);
 }
@@ -132,27 +134,26 @@ TEST(SynthesizeTest, AnyExecutorPlugsIntoTheTaskInterface) {
 TEST(SynthesizeTest, ResumedRunEqualsUninterrupted) {
   const fs::path dir = testing::MakeTempDir("coord-resume");
   PrepareRunDir(Tiny(), dir);
-  SynthesisOptions o = Options(dir, 2);
-  o.max_generations = 1;  // "killed" after generation 0 was persisted
-  const SynthesisSummary first = RunSynthesis(Tiny(), o);
+  StageContext o = Options(dir, 2);
+  // "killed" after generation 0 was persisted
+  const SynthesisSummary first = RunSynthesis(With(Tiny(), o), /*max_generations=*/1);
   EXPECT_FALSE(first.finished);
   EXPECT_EQ(first.generations_done, 1);
   EXPECT_TRUE(fs::exists(dir / "synthesize" / "state.json"));
   EXPECT_FALSE(fs::exists(dir / "population.csv"));
-  o.max_generations = -1;
   o.workers = 1;
-  const SynthesisSummary second = RunSynthesis(Tiny(), o);
+  const SynthesisSummary second = RunSynthesis(With(Tiny(), o));
   EXPECT_TRUE(second.finished);
   EXPECT_EQ(second.generations_run, 1);
   ExpectSameOutputs(Ref().dir, dir);
   // Running a finished run again evaluates nothing and rewrites the same outputs.
-  const SynthesisSummary third = RunSynthesis(Tiny(), o);
+  const SynthesisSummary third = RunSynthesis(With(Tiny(), o));
   EXPECT_EQ(third.generations_run, 0);
   ExpectSameOutputs(Ref().dir, dir);
   // The state belongs to its config.
   RunConfig other = Tiny();
   other.run.seed = 8;
-  EXPECT_THROW(RunSynthesis(other, o), Error);
+  EXPECT_THROW(RunSynthesis(With(other, o)), Error);
 }
 
 struct Row {
@@ -229,7 +230,7 @@ TEST(SynthesizeTest, PopulationCsvHoldsTheSetsAsDefined) {
         nearest = std::min(nearest, std::hypot((o.f_agg - r.f_agg) / space.scale.agg, (o.f_res - r.f_res) / space.scale.res));
       }
     }
-    EXPECT_EQ(r.no, nearest <= c.synthesize.d_near) << i;
+    EXPECT_EQ(r.no, nearest <= c.Get<stages::SynthesizeSection>().d_near) << i;
     EXPECT_FALSE(r.d1 && r.d2) << i;  // disjoint
     if (r.d1 || r.d2) {
       EXPECT_TRUE(r.no) << i;
@@ -237,8 +238,8 @@ TEST(SynthesizeTest, PopulationCsvHoldsTheSetsAsDefined) {
     d1 += r.d1;
     d2 += r.d2;
   }
-  EXPECT_EQ(d1, c.synthesize.dpp_size);
-  EXPECT_EQ(d2, c.synthesize.dpp_size);
+  EXPECT_EQ(d1, c.Get<stages::SynthesizeSection>().dpp_size);
+  EXPECT_EQ(d2, c.Get<stages::SynthesizeSection>().dpp_size);
   EXPECT_EQ(ref.summary.dpp_sizes, (std::vector<int>{2, 2}));
 }
 
@@ -246,11 +247,11 @@ TEST(SynthesizeTest, PopulationCsvHoldsTheSetsAsDefined) {
 // standard deviation of generation 0's archived V on each axis; raw units keep V as measured.
 TEST(SynthesizeTest, TheScaleIsTheSpreadOfGenerationZero) {
   RunConfig c = Tiny();
-  c.synthesize.generations = 1;
-  c.synthesize.overtake_agg_bonus = c.synthesize.crash_agg_bonus = c.synthesize.crash_res_bonus = 0.0;
+  c.Get<stages::SynthesizeSection>().generations = 1;
+  c.Get<stages::SynthesizeSection>().overtake_agg_bonus = c.Get<stages::SynthesizeSection>().crash_agg_bonus = c.Get<stages::SynthesizeSection>().crash_res_bonus = 0.0;
   const fs::path dir = testing::MakeTempDir("coord-scale");
   PrepareRunDir(c, dir);
-  EXPECT_TRUE(RunSynthesis(c, Options(dir, 2)).finished);
+  EXPECT_TRUE(RunSynthesis(With(c, Options(dir, 2))).finished);
   const objective::Population p = objective::ReadPopulation(dir / "population.csv");
   std::vector<double> agg, res;
   for (const opt::GenomeRecord& r : p.archive.records()) {
@@ -263,7 +264,7 @@ TEST(SynthesizeTest, TheScaleIsTheSpreadOfGenerationZero) {
   c.objective.units = "raw";
   const fs::path raw_dir = testing::MakeTempDir("coord-raw");
   PrepareRunDir(c, raw_dir);
-  EXPECT_TRUE(RunSynthesis(c, Options(raw_dir, 2)).finished);
+  EXPECT_TRUE(RunSynthesis(With(c, Options(raw_dir, 2))).finished);
   const objective::SpaceSpec raw = objective::ReadSpaceSpec(raw_dir / "objective_space.json");
   EXPECT_EQ(raw.units, objective::Units::kRaw);
   EXPECT_EQ(raw.scale, objective::ObjectiveScale{});
@@ -290,10 +291,10 @@ TEST(SynthesizeTest, FrontHypervolumeNeverDecreasesAndFiguresExist) {
 TEST(SynthesizeTest, TooSmallNearOptimalSetIsAClearError) {
   const fs::path dir = testing::MakeTempDir("coord-small");
   RunConfig c = Tiny();
-  c.synthesize.generations = 1;
-  c.synthesize.dpp_size = 4;  // 2 x 4 > 6 genomes
+  c.Get<stages::SynthesizeSection>().generations = 1;
+  c.Get<stages::SynthesizeSection>().dpp_size = 4;  // 2 x 4 > 6 genomes
   try {
-    RunSynthesis(c, Options(dir, 2));
+    RunSynthesis(With(c, Options(dir, 2)));
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("synthesize.dpp_size"), std::string::npos) << e.what();
@@ -304,7 +305,7 @@ TEST(SynthesizeTest, TooSmallNearOptimalSetIsAClearError) {
 TEST(SynthesizeTest, ExecutorRethrowsATaskError) {
   const fs::path track_dir = testing::TrackDir("Spielberg");
   RunConfig c = Tiny();
-  c.synthesize.segment_s = 0.5;
+  c.Get<stages::SynthesizeSection>().segment_s = 0.5;
   jobs::LocalJobExecutor ex(2, jobs::JobEnvironment{Lut()});
   const jobs::JobSpec job = tasks::SynthesizeJob(c, "t", track_dir, 0);
   std::vector<EvalTask> t(3);

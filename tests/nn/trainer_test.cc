@@ -66,7 +66,7 @@ TEST(TrainConfigTest, DefaultsAreThePapersAndRoundTripCanonically) {
   // A run config's train section: the run config reader hands it over (and checks the rest);
   // the train reader alone takes only a train section.
   const std::string run_config = "run: {seed: 3}\nenumerate: {segments: 3}\ntrain: {epochs: 7, hidden: [16]}\n";
-  const TrainConfig e = config::ParseConfig(run_config, "p").train;
+  const TrainConfig e = config::ParseConfig(run_config, "p").Get<TrainConfig>();
   EXPECT_EQ(e.epochs, 7);
   EXPECT_EQ(e.hidden, std::vector<int>{16});
   EXPECT_THROW(ParseTrainConfig(run_config, "p"), Error);

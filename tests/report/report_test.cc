@@ -16,6 +16,8 @@
 #include "common/core/csv.h"
 #include "common/io/atomic_file.h"
 #include "common/report/tables.h"
+#include "common/stages/race.h"
+#include "common/stages/train.h"
 #include "common/stats/ttest.h"
 #include "tests/support/test_paths.h"
 
@@ -24,6 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using stages::DecisionsMarkdown;
+using stages::ModelMarkdown;
 
 const std::vector<double> kGroup1 = {0.7, -1.6, -0.2, -1.2, -0.1, 3.4, 3.7, 0.8, 0.0, 2.0};
 const std::vector<double> kGroup2 = {1.9, 0.8, 1.1, 0.1, -0.1, 4.4, 5.5, 1.6, 4.6, 3.4};
