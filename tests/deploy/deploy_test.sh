@@ -43,7 +43,12 @@ need() {  # need CMD PACKAGE: skip naming the install command when a tool is mis
 deb_file() { ls "$BUILD"/gtos_*_amd64.deb 2>/dev/null | head -n 1; }
 version() { sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' "$BUILD/CMakeCache.txt"; }
 pids=()
-stop_all() { local p; for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done; wait 2>/dev/null; pids=(); }
+killtree() {  # killtree PID: the process and all below it (timeout, env, setsid exec or fork)
+  local c
+  for c in $(pgrep -P "$1" 2>/dev/null); do killtree "$c"; done
+  kill -9 "$1" 2>/dev/null
+}
+stop_all() { local p; for p in "${pids[@]}"; do killtree "$p"; done; wait 2>/dev/null; pids=(); }
 
 case_install() {
   # Outside the checkout (and so outside a build folder in it), which will be hidden.
@@ -406,13 +411,26 @@ case_race_client() {
   grep -q '"role":"trainer"' monitor.json || fail "gtos monitor does not see shell 1's trainer"
   user timeout 60 build/bin/gtos pull-model --name regret_mlp --out pulled.gtosnn >pull.log 2>&1 || fail "gtos pull-model failed: $(cat pull.log)"
   cmp -s pulled.gtosnn runs/tiny/model/regret_mlp.gtosnn || fail "the pulled model is not shell 1's"
-  # One on another domain hears nobody and says where it listened.
+  # Those on another domain hear nobody and say where they listened: a coordinator (after 10 s
+  # without a worker), monitor, pull-model.
+  local where="config CYCLONEDDS_URI=file://$SRC/deploy/dds/loopback.xml (the default), domain 201, partition"
+  user env GTOS_DDS_DOMAIN=201 timeout 30 build/bin/gtos monitor --once --wait 1 >/dev/null 2>monitor-alone.log ||
+    fail "gtos monitor on domain 201 failed"
+  grep -q "no job and no worker seen yet; listening on $where gtos.run.\* and gtos.workers" monitor-alone.log ||
+    fail "monitor that heard nobody does not say where it listened: $(cat monitor-alone.log)"
+  env -u CYCLONEDDS_URI GTOS_DDS_DOMAIN=201 HOME="$d/home" timeout 14 build/bin/gtos-coordinator run \
+    --config deploy/presets/tiny.yaml --run-dir runs/alone --executor dds >alone.log 2>&1 &
+  local alone=$!
+  pids+=($alone)
   user env GTOS_DDS_DOMAIN=201 timeout 60 build/bin/gtos pull-model --name regret_mlp --out none.gtosnn --timeout 2 \
     >none.log 2>&1 && fail "pull-model on domain 201 found a model"
-  grep -q "listened on config CYCLONEDDS_URI=file://$SRC/deploy/dds/loopback.xml (the default), domain 201, partition gtos.run.\*" none.log ||
-    fail "pull-model that heard nobody does not say where it listened: $(cat none.log)"
+  grep -q "listened on $where gtos.run.\*" none.log || fail "pull-model that heard nobody does not say where it listened: $(cat none.log)"
   [[ $(grep -c . none.log) == 1 ]] || fail "the refusal is not one line: $(cat none.log)"
   say "nobody on domain 201: $(cat none.log)"
+  wait "$alone"
+  grep -q "waiting for a worker .*listening on $where gtos.run.[0-9a-f]*)" alone.log ||
+    fail "a coordinator without workers does not say where it listened: $(tail -n 2 alone.log)"
+  say "nobody on domain 201: $(grep -o 'gtos-coordinator: .*waiting for a worker.*' alone.log | head -n 1)"
   kill -TERM "$lone" && wait "$lone"
   [[ $(ps -o sid= -p "$shell1" | tr -d ' ') == "$shell1" ]] || fail "shell 1 is not a session of its own"
   kill -INT -- "-$shell1" || fail "cannot send Ctrl-C to shell 1"
