@@ -10,6 +10,7 @@
 # (-DGTOS_NATIVE=OFF: no -march=native; no tests or benchmarks) and built; an existing one is
 # used as configured (the deploy tests package the tested build/). Prints the package's path.
 set -euo pipefail
+if [[ ${1:-} == -h || ${1:-} == --help ]]; then sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
 cd "$(dirname "$0")/.."
 dir=${1:-build-pkg}
 bash deploy/setup.sh >/dev/null

@@ -5,13 +5,14 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <string>
 
 #include "common/planner/spiral_lut.h"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
+  if (argc != 2 || std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") {
     std::fprintf(stderr, "usage: gtos_spiral_lut DIR   (writes DIR/%s)\n", gtos::SpiralLut::FileName().c_str());
-    return 2;
+    return argc == 2 ? 0 : 2;
   }
   try {
     const gtos::SpiralLut lut = gtos::SpiralLut::Build(gtos::SpiralLutGrid{});
