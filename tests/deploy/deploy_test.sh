@@ -149,7 +149,7 @@ case_package() {
   rm -rf "$ctl" && dpkg-deb -e "$deb" "$ctl"
   [[ $(cat "$ctl/conffiles") == /etc/gtos/gtos.env ]] || fail "conffiles: $(cat "$ctl/conffiles")"
   for d in postinst prerm postrm; do [[ -x $ctl/$d ]] || fail "the package has no executable $d"; done
-  grep -q "adduser --system" "$ctl/postinst" || fail "postinst makes no gtos system user"
+  grep -qE "adduser .*--system .*gtos" "$ctl/postinst" || fail "postinst makes no gtos system user"
   if grep -qE "systemctl (enable|start)|deb-systemd-helper" "$ctl/postinst"; then fail "postinst enables or starts units"; fi
   # The image the manifest names is the one deploy/container/build.sh tags from this package.
   [[ $(grep -c "image: gtos:$(version)\$" "$SRC/deploy/k8s/gtos.yaml") == 3 ]] ||
