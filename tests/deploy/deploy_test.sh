@@ -17,7 +17,8 @@
 #                deploy/netns/) run the units' own command lines from that root as the gtos user:
 #                coordinator and trainer on h1, a worker on h2, one on h3, over cluster.xml; the
 #                outputs match the golden hashes and both workers did work. The root holds no file
-#                of the checkout and every program runs chrooted into it.
+#                of the checkout and every program runs chrooted into it. Then an edited
+#                gtos.env survives dpkg -i and dpkg -r; dpkg -P takes it.
 #   container    deploy/container/build.sh builds the image with podman on a base image made from
 #                the root (no registry); coordinator, trainer and two workers (the image's default
 #                command) run as containers on one podman network with the Kubernetes manifest's
@@ -238,6 +239,20 @@ case_host() {
   say "systemd-analyze verify: the installed units are clean (a broken copy is not)"
   # The three hosts, in a mount namespace that holds the root's mounts and the network namespaces.
   in_root_ns "$root" bash "$0" host-cluster "$SRC" "$BUILD" "$WORK" || exit $?
+  # The conffile and the maintainer scripts: an edited gtos.env survives a reinstall and a
+  # remove; purge takes it; the gtos user stays (Debian keeps system users).
+  echo "GTOS_DDS_PEERS=edited.example.org" >>"$root/etc/gtos/gtos.env"
+  in_root_ns "$root" bash -c '
+    chroot "$ROOT" sh -c "dpkg -i --force-confold /tmp/gtos_*_amd64.deb" >/dev/null
+    grep -q "^GTOS_DDS_PEERS=edited.example.org" "$ROOT/etc/gtos/gtos.env"
+    chroot "$ROOT" dpkg -r gtos >/dev/null
+    [ ! -e "$ROOT/usr/bin/gtos-worker" ] && [ ! -e "$ROOT/usr/lib/systemd/system/gtos-worker@.service" ]
+    grep -q "^GTOS_DDS_PEERS=edited.example.org" "$ROOT/etc/gtos/gtos.env"
+    chroot "$ROOT" dpkg -P gtos >/dev/null
+    [ ! -e "$ROOT/etc/gtos/gtos.env" ]
+    chroot "$ROOT" getent passwd gtos >/dev/null
+  ' >"$WORK/host-dpkg.log" 2>&1 || { cat "$WORK/host-dpkg.log"; fail "reinstall, remove or purge of the package"; }
+  say "an edited /etc/gtos/gtos.env survives reinstall and remove, purge takes it, the gtos user stays"
   no_mounts "$root"
   rm -rf "$root"  # 1 GB; the logs stay in WORK/host-logs
 }
