@@ -67,6 +67,9 @@ int Run(const Cli& cli) {
   gtos::config::ResolveTrack(config.run.track, cli.deploy);
   if (!cli.race_track.empty()) gtos::config::ResolveTrack(cli.race_track, cli.deploy);
   if (!cli.model.empty()) gtos::RequireRegularFile(cli.model, "--model");
+  // The job store is checked before the run directory is touched: a directory, a symlink (loop)
+  // or a file that is not an SQLite database in its place writes nothing.
+  if (cli.executor == "dds") gtos::coord::JobStore::CheckPath(std::filesystem::path(run_dir) / "jobs.sqlite");
   gtos::coord::PrepareRunDir(config, run_dir);
   gtos::tasks::RegisterAllTasks();  // the in-process executor runs them; the DDS one checks their results
   const std::string& deploy_dir = cli.deploy;
@@ -103,6 +106,9 @@ int Run(const Cli& cli) {
                         {"results_resumed_from_store", st.resumed},
                         {"duplicates_ignored", st.duplicates},
                         {"results_rejected", st.rejected},
+                        {"results_dropped", st.dropped},
+                        {"results_recomputed", st.recomputed},
+                        {"leases_expired", st.expired},
                         {"tasks_failed", st.failed},
                         {"tasks_reassigned", st.reassigned},
                         {"wall_s", st.wall_s},
@@ -113,10 +119,11 @@ int Run(const Cli& cli) {
     gtos::io::WriteJsonAtomic(std::filesystem::path(run_dir) / "executor_report.json", j);
     std::fprintf(stderr,
                  "gtos-coordinator: DDS executor: %lld results stored (%lld resumed, %lld duplicates ignored, %lld "
-                 "rejected, %lld reassigned), %.2f tasks/s, coordinator CPU %.2f ms per task\n",
+                 "rejected, %lld dropped from participants without the lease, %lld reassigned), %.2f tasks/s, "
+                 "coordinator CPU %.2f ms per task\n",
                  static_cast<long long>(st.stored), static_cast<long long>(st.resumed),
                  static_cast<long long>(st.duplicates), static_cast<long long>(st.rejected),
-                 static_cast<long long>(st.reassigned), st.wall_s > 0 ? tasks / st.wall_s : 0.0,
+                 static_cast<long long>(st.dropped), static_cast<long long>(st.reassigned), st.wall_s > 0 ? tasks / st.wall_s : 0.0,
                  tasks > 0 ? 1e3 * st.coordinator_cpu_s / tasks : 0.0);
   }
   return 0;
@@ -155,6 +162,11 @@ int main(int argc, char** argv) {
   run->add_option("--worker-timeout-s", c.dds.worker_timeout_s, "dds: a worker without heartbeat this long is lost")
       ->capture_default_str()
       ->check(gtos::cli::FiniteRange(1e-3, 1e7));
+  run->add_option("--lost-timeout-s", c.dds.lost_timeout_s,
+                  "dds: fail a job when the worker or trainer holding its task is lost and none comes back this long "
+                  "(0: wait for ever)")
+      ->capture_default_str()
+      ->check(gtos::cli::FiniteRange(0.0, 1e7));
   run->add_option("--max-failures", c.dds.max_failures, "dds: failures of one task before the job fails")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));

@@ -383,7 +383,7 @@ nlohmann::json RunTrack(const config::RunConfig& config, const RaceStageOptions&
 
 std::string RaceStageFolder(const config::RunConfig& config, const std::string& track) {
   if (track == config.run.track) return "race";
-  return "race_" + fs::path(track).filename().string();
+  return "race_" + config::TrackFolderName(track);  // "tracks/Monza/" is Monza too
 }
 
 std::vector<std::string> RaceStageTracks(const config::RunConfig& config, const RaceStageOptions& options) {

@@ -76,7 +76,8 @@ fs::path PpoPolicy(const config::RunConfig& config, const SingleStageOptions& o,
       DeriveSeed(config::StageSeed(config.run.seed, config::StageStream::kSingle), 100 + static_cast<std::uint64_t>(mode_index));
   job.spec = json{{"track", track_asset}, {"mode", mode}, {"steps", config.single.ppo_steps}, {"seed", seed}, {"threads", o.workers}}
                  .dump();
-  std::string key = job.spec;
+  // The policy is kept only for the same spec, track files and results semantics (issue 25).
+  std::string key = job.spec + "\nsemantics " + std::to_string(jobs::kResultsSemanticsVersion);
   for (const jobs::AssetFile& a : assets) key += "\n" + a.name + " " + a.sha256;
   const std::string spec_sha = io::Sha256Hex(key);
   const fs::path dir = o.run_dir / "single" / ("ppo_" + mode);

@@ -25,6 +25,7 @@
 #include "common/opt/mo_cmaes.h"
 #include "common/opt/pareto.h"
 #include "common/config/seeds.h"
+#include "common/jobs/job.h"
 #include "common/jobs/runtime.h"
 #include "common/objective/population_file.h"
 #include "common/objective/space.h"
@@ -190,6 +191,34 @@ void RestoreChecked(const fs::path& state_path, const RunConfig& config, const s
                   "), expected (" + std::to_string(r / pop) + ", " + std::to_string(r % pop) + ")" + fix);
     }
   }
+}
+
+// --- synthesize/inputs.json: what the state was computed from (issue 25) --------------------
+// The state holds every finished generation's results; they are a function of the config (its
+// hash is in the state), the track's files and the build's results semantics. Those two are
+// recorded beside it when the stage starts afresh; a resume with another track or semantics is
+// refused (never a population mixing two tracks).
+
+json InputsRecord(const jobs::JobSpec& job) {
+  return {{"results_semantics", jobs::kResultsSemanticsVersion}, {"assets", jobs::AssetListText(job)}};
+}
+
+void CheckInputs(const fs::path& inputs_path, const fs::path& state_path, const json& now) {
+  const std::string fix = "; delete " + state_path.string() + " to restart the stage, or use a new --run-dir";
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(inputs_path, ec))) {
+    throw Error(state_path.string() + ": no " + inputs_path.filename().string() +
+                " beside it records which track and build it was computed with (written by an older gtos?)" + fix);
+  }
+  const json was = io::ReadJsonFile(inputs_path, "synthesis inputs", 1 << 20);
+  const io::JsonView v(was, inputs_path.string());
+  const std::int64_t semantics = v.Int("results_semantics", 0, 1000000);
+  if (semantics != jobs::kResultsSemanticsVersion) {
+    throw Error(state_path.string() + ": computed by a build of results-semantics version " + std::to_string(semantics) +
+                ", this one is " + std::to_string(jobs::kResultsSemanticsVersion) + fix);
+  }
+  const std::string changes = jobs::AssetChanges(v.String("assets"), now["assets"].get<std::string>());
+  if (!changes.empty()) throw Error(state_path.string() + ": computed with other inputs than now (" + changes + ")" + fix);
 }
 
 // --- progress ------------------------------------------------------------------------------
@@ -409,8 +438,13 @@ SynthesisSummary RunSynthesis(const RunConfig& config, const SynthesisOptions& o
   ScaleState scale;
   if (units == objective::Units::kRaw) scale.known = true;  // (1, 1)
   std::error_code exists_ec;
+  const fs::path inputs_path = stage_dir / "inputs.json";
+  const json inputs = InputsRecord(tasks::SynthesizeJob(config, options.run_id, track_dir, 0));
   if (fs::exists(fs::symlink_status(state_path, exists_ec))) {
+    CheckInputs(inputs_path, state_path, inputs);
     RestoreChecked(state_path, config, hash, units, &optimizer, &archive, &scale);
+  } else {
+    io::WriteJsonAtomic(inputs_path, inputs);
   }
 
   SynthesisSummary summary;

@@ -4,6 +4,7 @@
 
 #include "common/core/error.h"
 #include "common/io/atomic_file.h"
+#include "common/io/json_file.h"
 #include "common/io/safe_path.h"
 #include "common/tasks/train_task.h"
 
@@ -21,7 +22,7 @@ nlohmann::json RunTrainStage(const config::RunConfig& config, const TrainStageOp
     const fs::path target = io::ConfinedPath(options.run_dir, name, "model bundle");
     fs::create_directories(target.parent_path());
     io::WriteFileAtomic(target, bytes);
-    if (name == "model/regret_mlp.json") metrics = nlohmann::json::parse(bytes, nullptr, false);
+    if (name == "model/regret_mlp.json") metrics = io::ParseJsonStrict(bytes, target.string());  // depth-limited
   }
   return metrics;
 }

@@ -11,6 +11,11 @@ target_compile_definitions(gtos_test_support PUBLIC
 target_link_libraries(gtos_test_support PUBLIC gtos_track gtos_core GTest::gtest
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 
+# Forged racer bundles (tests/objective, tests/dds/hostile_peer.cc).
+add_library(gtos_test_forge STATIC support/forge_bundle.cc)
+target_include_directories(gtos_test_forge PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gtos_test_forge PUBLIC gtos_io gtos_core)
+
 # One test binary per area of common/, mirroring its layout.
 function(gtos_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})

@@ -50,6 +50,8 @@ int main(int argc, char** argv) {
   app.add_option("--run-id", w.run_id, "--watch: serve only this run (its coordinator's --run-id); default: every run");
   long parent_pid = 0;
   app.add_option("--parent-pid", parent_pid, "--watch: stop when this process (the gtos run that started it) dies");
+  app.add_option("--fault", w.fault, "--watch, TEST ONLY: die:N kills this process (SIGKILL) when its N-th task starts; "
+                 "corrupt:N | version:N | fail:N spoil its N-th result");
   app.add_option("--model-name", w.model_name, "--watch: name the models are published under")->capture_default_str();
   app.add_option("--config", config, "A run config (deploy/presets/) or a YAML file with only a train: section (strict keys)");
   app.add_option("--epochs", epochs, "Override train.epochs")->check(CLI::Range(1, 1000000));

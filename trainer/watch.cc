@@ -26,6 +26,7 @@ int RunWatch(const WatchOptions& options) {
   o.cache_dir = options.cache_dir;
   o.log = options.log;
   o.run_id = options.run_id;
+  o.fault = options.fault;
   auto publishers = std::make_shared<std::map<std::string, std::unique_ptr<dds::ModelPublisher>>>();
   const std::string name = options.model_name;
   o.on_result = [publishers, name, log = options.log](dds::Participant& p, const dds::JobAnnouncement& job,

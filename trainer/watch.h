@@ -15,6 +15,7 @@ struct WatchOptions {
   std::string cache_dir;   // empty: the worker default
   std::string model_name = "regret_mlp";
   std::string run_id;      // serve only this run (TaskServerOptions::run_id); empty: every run
+  std::string fault;       // test only: TaskServerOptions::fault
   bool log = true;
 };
 

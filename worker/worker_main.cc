@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--cache", cache, "Asset cache folder (default $GTOS_CACHE_DIR/worker or ~/.cache/gtos/worker)");
   app.add_option("--lut", lut, "Spiral table file (default: the shared cache)");
   app.add_option("--max-tasks", o.max_tasks, "Exit after sending this many results (-1: never)")->capture_default_str();
-  app.add_option("--fault", o.fault, "TEST ONLY: corrupt:N | version:N | fail:N spoils this process's N-th result");
+  app.add_option("--fault", o.fault, "TEST ONLY: corrupt:N | version:N | fail:N spoils this process's N-th result; die:N kills it (SIGKILL) when its N-th task starts");
   int max_asset_mib = 1024;
   app.add_option("--max-asset-mib", max_asset_mib, "Ignore assets larger than this (MiB)")->capture_default_str()->check(CLI::Range(1, 65536));
   app.add_option("--parent-pid", parent_pid, "Stop when this process (the gtos run that started this worker) dies");

@@ -55,7 +55,7 @@ void VisitEnumerate(EnumerateSection& s, V& v) {
   v.Int("segments", &s.segments, 2, 6);
   v.Double("step", &s.step, 1e-6, 1000.0);
   v.Double("horizon_s", &s.horizon_s, 0.1, 3600.0);
-  v.Double("lidar_hz", &s.lidar_hz, 0.0, 100.0);
+  v.Double("lidar_hz", &s.lidar_hz, 1.0, 100.0);  // a racer bundle carries it: [1, 100] Hz there too
   v.Double("gap_m", &s.gap_m, 1.0, 50.0);
   v.Double("start_speed_mps", &s.start_speed_mps, 0.0, 20.0);
   v.String("start", &s.start);
@@ -478,12 +478,32 @@ std::string DefaultRunId(const RunConfig& config, const std::filesystem::path& r
   return io::Sha256Hex(ConfigHash(config) + "\n" + abs).substr(0, 16);
 }
 
+namespace {
+// The path without trailing separators and "." components ("a/b/" and "a/b/." are "a/b").
+std::filesystem::path WithoutTrailingSlash(const std::filesystem::path& p) {
+  std::string s = p.lexically_normal().string();
+  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  return s;
+}
+}  // namespace
+
+std::string TrackFolderName(const std::string& track) {
+  const std::filesystem::path p = WithoutTrailingSlash(track);
+  std::string name = p.filename().string();
+  if (name.empty() || name == "." || name == "..") {  // ".", "..", "/": the folder it names
+    std::error_code ec;
+    const std::filesystem::path c = std::filesystem::weakly_canonical(std::filesystem::absolute(p), ec);
+    if (!ec) name = WithoutTrailingSlash(c).filename().string();
+  }
+  return name;
+}
+
 std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir) {
-  const std::filesystem::path p(track);
+  const std::filesystem::path p = WithoutTrailingSlash(track);
   std::error_code ec;
-  if (std::filesystem::is_directory(p, ec)) return p;
-  const std::filesystem::path shipped = deploy_dir / "tracks" / track;
-  if (p.is_relative() && std::filesystem::is_directory(shipped, ec)) return shipped;
+  if (!track.empty() && std::filesystem::is_directory(p, ec)) return p;
+  const std::filesystem::path shipped = WithoutTrailingSlash(deploy_dir / "tracks" / track);
+  if (!track.empty() && p.is_relative() && std::filesystem::is_directory(shipped, ec)) return shipped;
   throw Error("run.track = '" + track + "': no such folder, nor a shipped track under " +
               (deploy_dir / "tracks").string());
 }

@@ -211,7 +211,11 @@ std::string ConfigHash(const RunConfig& config);  // SHA-256 hex of ToYaml
 // gives its private workers the same id as its coordinator.
 std::string DefaultRunId(const RunConfig& config, const std::filesystem::path& run_dir);
 
-// Resolves run.track to a folder (see RunSection::track). Throws gtos::Error when none exists.
+// Resolves run.track to a folder (see RunSection::track), spelled without a trailing '/' (so its
+// filename() is the track's name). Throws gtos::Error when none exists.
 std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir);
+// The name of a track folder however it is spelled ("tracks/Monza", "tracks/Monza/", "Monza/.",
+// "."): its last real component (race_<name>/, figures/race_<name>_*.png).
+std::string TrackFolderName(const std::string& track);
 
 }  // namespace gtos::config

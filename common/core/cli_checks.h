@@ -52,6 +52,11 @@ inline CLI::Validator FinitePositive() {
   return FiniteRange(std::numeric_limits<double>::min(), std::numeric_limits<double>::max());
 }
 
+// Seconds to wait for a model or racer bundle on the bus: `gtos pull-model --timeout` and
+// `gtos race --pull-timeout` (one check for both).
+inline constexpr double kPullTimeoutMinS = 0.01, kPullTimeoutMaxS = 86400.0;
+inline CLI::Validator PullTimeout() { return FiniteRange(kPullTimeoutMinS, kPullTimeoutMaxS); }
+
 // Parses the command line. Returns the exit code when the program should stop here (0 after
 // --help / --version, 1 after a usage error printed as one line), nullopt to go on.
 inline std::optional<int> Parse(CLI::App& app, int argc, const char* const* argv, const char* program) {

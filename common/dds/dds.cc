@@ -71,23 +71,37 @@ std::string GuidHex(const dds_guid_t& g) {
   }
   return s;
 }
-}  // namespace
 
-std::vector<std::string> MatchedReaderParticipants(dds_entity_t writer) {
+// The participants of the endpoints `get` lists for `entity` (matched subscriptions of a writer
+// or publications of a reader), `data` describing each.
+template <class List, class Data>
+std::vector<std::string> MatchedParticipants(dds_entity_t entity, List get, Data data, const char* what) {
   std::vector<dds_instance_handle_t> ih(64);
-  dds_return_t n = Check(dds_get_matched_subscriptions(writer, ih.data(), ih.size()), "matched subscriptions");
+  dds_return_t n = Check(get(entity, ih.data(), ih.size()), what);
   if (n > static_cast<dds_return_t>(ih.size())) {
     ih.resize(static_cast<std::size_t>(n) * 2);
-    n = Check(dds_get_matched_subscriptions(writer, ih.data(), ih.size()), "matched subscriptions");
+    n = Check(get(entity, ih.data(), ih.size()), what);
   }
   std::vector<std::string> out;
   for (int i = 0; i < std::min<int>(n, static_cast<int>(ih.size())); ++i) {
-    dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer, ih[static_cast<std::size_t>(i)]);
+    dds_builtintopic_endpoint_t* ep = data(entity, ih[static_cast<std::size_t>(i)]);
     if (ep == nullptr) continue;
     out.push_back(GuidHex(ep->participant_key));
     dds_builtintopic_free_endpoint(ep);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<std::string> MatchedReaderParticipants(dds_entity_t writer) {
+  return MatchedParticipants(writer, dds_get_matched_subscriptions, dds_get_matched_subscription_data,
+                             "matched subscriptions");
+}
+
+std::vector<std::string> MatchedWriterParticipants(dds_entity_t reader) {
+  return MatchedParticipants(reader, dds_get_matched_publications, dds_get_matched_publication_data,
+                             "matched publications");
 }
 
 std::string PublicationParticipant(dds_entity_t reader, dds_instance_handle_t publication) {

@@ -149,6 +149,8 @@ class Reader {
 
 // The participants (GUID as hex) of the readers matched by `writer` right now.
 std::vector<std::string> MatchedReaderParticipants(dds_entity_t writer);
+// The participants (GUID as hex) of the writers matched by `reader` right now.
+std::vector<std::string> MatchedWriterParticipants(dds_entity_t reader);
 // The participant (GUID as hex) of a writer matched by `reader` (a sample's publication handle);
 // empty if unknown (the writer is gone).
 std::string PublicationParticipant(dds_entity_t reader, dds_instance_handle_t publication);

@@ -1,7 +1,9 @@
 #include "common/dds/model_topic.h"
 
 #include <chrono>
+#include <cstdio>
 
+#include "common/io/safe_path.h"
 #include "common/io/sha256.h"
 
 namespace gtos::dds {
@@ -21,7 +23,8 @@ Model ModelPublisher::Publish(const std::string& name, const std::string& blob, 
   return m;
 }
 
-Model PullModel(Participant* p, const std::string& name, const std::string& run_id, double timeout_s, double settle_s) {
+Model PullModel(Participant* p, const std::string& name, const std::string& run_id, double timeout_s, double settle_s,
+                const ModelCheck& check) {
   Reader<Model> reader(*p, run_id.empty() ? std::string(kAllRunsPartition) : RunPartition(run_id));
   WaitSet ws(*p);
   ws.Attach(reader.get());
@@ -35,15 +38,24 @@ Model PullModel(Participant* p, const std::string& name, const std::string& run_
     ws.Wait(0.1);
     for (auto& s : reader.Take()) {
       if (!s.valid || s.data.name != name) continue;
+      const std::string which = "version " + std::to_string(s.data.version) + " of run '" + io::PrintableName(s.data.run_id) + "'";
       if (s.data.protocol_version != kProtocolVersion) {
-        bad = "a model of protocol " + std::to_string(s.data.protocol_version);
+        bad = which + " is of protocol " + std::to_string(s.data.protocol_version);
         continue;
       }
       if (io::Sha256Hex(s.data.blob) != s.data.sha256) {
-        bad = "model '" + name + "' version " + std::to_string(s.data.version) + " does not match its SHA-256";
+        bad = which + " does not match its SHA-256";
         continue;
       }
-      if (!have || s.data.version > best.version) best = std::move(s.data);
+      if (check) {
+        const std::string why = check(s.data);
+        if (!why.empty()) {
+          bad = which + ": " + why;
+          continue;
+        }
+      }
+      if (have && s.data.version <= best.version) continue;
+      best = std::move(s.data);
       if (!have) {
         deadline = std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                          std::chrono::duration<double>(settle_s)));
@@ -52,9 +64,11 @@ Model PullModel(Participant* p, const std::string& name, const std::string& run_
     }
   }
   if (!have) {
-    throw Error("no model named '" + name + "' on the bus within " + std::to_string(static_cast<int>(timeout_s)) +
-                " s" + (bad.empty() ? std::string(" (is a gtos-trainer --watch running with the same CYCLONEDDS_URI and GTOS_DDS_DOMAIN?)")
-                                    : " (rejected: " + bad + ")"));
+    char within[64];
+    std::snprintf(within, sizeof within, "%g", timeout_s);
+    throw Error("no model named '" + io::PrintableName(name) + "' on the bus within " + within + " s" +
+                (bad.empty() ? std::string(" (is a gtos-trainer --watch running with the same CYCLONEDDS_URI and GTOS_DDS_DOMAIN?)")
+                             : " passed the checks (refused: " + bad + ")"));
   }
   return best;
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -23,11 +24,15 @@ class ModelPublisher {
   Writer<Model> writer_;
 };
 
+// Why a pulled model must not be used ("" when it may): the caller's check of what it will load.
+using ModelCheck = std::function<std::string(const Model&)>;
+
 // Waits up to timeout_s for a model of that name (in run_id's partition, or any run's when
-// empty), gathers what arrives for settle_s more, and returns the newest version. Throws
-// gtos::Error if none arrives, or if its SHA-256 does not match its blob (never returns an
-// unverified model).
+// empty), gathers what arrives for settle_s more, and returns the newest version that passes
+// its SHA-256 and `check` (skipping, not trusting, any that fails: a junk "newer version" from
+// another participant does not hide the real one). Throws gtos::Error if none arrives, or none
+// passes (naming why the last one failed): never returns an unverified model.
 Model PullModel(Participant* p, const std::string& name, const std::string& run_id, double timeout_s,
-                double settle_s = 0.5);
+                double settle_s = 0.5, const ModelCheck& check = {});
 
 }  // namespace gtos::dds

@@ -102,8 +102,8 @@ Fault ParseFault(const std::string& s) {
   const auto colon = s.find(':');
   Fault f;
   f.kind = s.substr(0, colon);
-  if (colon == std::string::npos || (f.kind != "corrupt" && f.kind != "version" && f.kind != "fail")) {
-    throw Error("--fault '" + s + "': expected corrupt:N, version:N or fail:N");
+  if (colon == std::string::npos || (f.kind != "corrupt" && f.kind != "version" && f.kind != "fail" && f.kind != "die")) {
+    throw Error("--fault '" + s + "': expected corrupt:N, version:N, fail:N or die:N");
   }
   f.n = std::strtol(s.c_str() + colon + 1, nullptr, 10);
   if (f.n < 1) throw Error("--fault '" + s + "': N must be >= 1");
@@ -201,7 +201,7 @@ class Worker {
       if (!o_.run_id.empty() && a.run_id != o_.run_id) continue;  // another run's job in our partition
       if (a.protocol_version != kProtocolVersion) {
         if (warned_.insert("job-version " + a.job_id).second) {
-          Log("ignoring job " + a.job_id + ": protocol " + std::to_string(a.protocol_version) + " (this worker speaks " +
+          Log("ignoring job " + io::PrintableName(a.job_id) + ": protocol " + std::to_string(a.protocol_version) + " (this worker speaks " +
               std::to_string(kProtocolVersion) + ")");
         }
         continue;
@@ -222,7 +222,8 @@ class Worker {
       const auto old = jobs_.find(a.job_id);
       if (old != jobs_.end()) j->materialized = old->second->materialized && old->second->key == j->key;
       if (a.active && (old == jobs_.end() || !old->second->ann.active)) {
-        Log("job " + a.job_id + " (" + a.kind + ", " + std::to_string(a.num_tasks) + " tasks)");
+        Log("job " + io::PrintableName(a.job_id) + " (" + io::PrintableName(a.kind) + ", " + std::to_string(a.num_tasks) +
+            " tasks)");
       }
       jobs_[a.job_id] = j;
       if (!a.active) {
@@ -387,7 +388,7 @@ class Worker {
         try {
           o_.on_result(p_, r.job->ann, r.result.payload);
         } catch (const std::exception& e) {
-          Log("after " + r.result.job_id + ": " + e.what());
+          Log("after " + io::PrintableName(r.result.job_id) + ": " + e.what());
         }
       }
     }
@@ -423,6 +424,12 @@ class Worker {
         w = std::move(queue_.front());
         queue_.pop_front();
         ++running_;
+        if (fault_.kind == "die" && ++started_ == fault_.n) {  // kill -9 while holding the lease
+          std::fprintf(stderr, "gtos-%s: injecting fault 'die': SIGKILL at the start of %s task %u\n", o_.role.c_str(),
+                       w.task.job_id.c_str(), w.task.task_id);
+          std::fflush(stderr);
+          raise(SIGKILL);
+        }
       }
       TaskResult r;
       r.job_id = w.task.job_id;
@@ -460,7 +467,7 @@ class Worker {
       {
         std::lock_guard<std::mutex> lock(mu_);
         ++produced_;
-        if (fault_.n == produced_) {
+        if (fault_.n == produced_ && fault_.kind != "die") {
           if (fault_.kind == "corrupt" && !r.payload.empty()) r.payload[r.payload.size() / 2] ^= 0x5A;
           if (fault_.kind == "version") r.protocol_version = kProtocolVersion + 1;
           if (fault_.kind == "fail") {
@@ -512,6 +519,7 @@ class Worker {
   std::vector<std::string> recent_;
   int running_ = 0;
   long produced_ = 0;
+  long started_ = 0;
   bool quit_ = false;
 };
 

@@ -29,7 +29,8 @@ struct TaskServerOptions {
   std::filesystem::path lut_path;    // spiral table; empty: SpiralLut::DefaultPath()
   // Test-only fault injection, "<kind>:<n>": the n-th result (1-based) of this process is
   // corrupt:  its payload altered after the checksum, version: sent with another protocol
-  // version, fail: reported as TASK_FAILED.
+  // version, fail: reported as TASK_FAILED; "die:<n>": the process kills itself (SIGKILL) when
+  // its n-th task starts, holding that task's lease.
   std::string fault;
   long max_tasks = -1;               // exit after this many results (tests); -1: never
   std::size_t max_asset_bytes = std::size_t{1} << 30;  // larger assets are ignored (and so is their job)

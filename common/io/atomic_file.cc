@@ -18,6 +18,14 @@ std::atomic<unsigned long> g_temp_counter{0};
 
 std::string Errno() { return std::strerror(errno); }
 
+// A write error in words and what to do: a full disk (or quota) is named as such, with the file.
+std::string WriteError(const std::string& file, const char* what, const char* otherwise) {
+  if (errno == ENOSPC || errno == EDQUOT) {
+    return file + ": no space left on device (" + what + " failed; free space on that file system or write elsewhere)";
+  }
+  return file + ": " + what + " failed: " + Errno() + "; " + otherwise;
+}
+
 void FsyncDirectory(const std::filesystem::path& dir) {
   const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd < 0) throw Error(dir.string() + ": cannot open directory to fsync: " + Errno());
@@ -40,6 +48,7 @@ AtomicFileWriter::AtomicFileWriter(std::filesystem::path target) : target_(std::
   temp_ += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(g_temp_counter.fetch_add(1));
   fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd_ < 0) {
+    if (errno == ENOSPC || errno == EDQUOT) throw Error(WriteError(target_.string(), "creating a temporary file", ""));
     throw Error(target_.string() + ": cannot create temporary file " + temp_.string() + ": " + Errno() +
                 "; check that the directory exists and is writable");
   }
@@ -58,7 +67,7 @@ void AtomicFileWriter::Write(std::span<const std::byte> bytes) {
     const ssize_t n = ::write(fd_, p, left);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw Error(temp_.string() + ": write failed: " + Errno() + "; check free disk space");
+      throw Error(WriteError(target_.string(), "writing", "check the disk"));
     }
     p += n;
     left -= static_cast<std::size_t>(n);
@@ -69,10 +78,10 @@ void AtomicFileWriter::Write(std::string_view text) { Write(std::as_bytes(std::s
 
 void AtomicFileWriter::Commit() {
   GTOS_CHECK(!committed_ && fd_ >= 0, "AtomicFileWriter::Commit called twice");
-  if (::fsync(fd_) != 0) throw Error(temp_.string() + ": fsync failed: " + Errno() + "; check the disk");
+  if (::fsync(fd_) != 0) throw Error(WriteError(target_.string(), "fsync", "check the disk"));
   const int rc = ::close(fd_);
   fd_ = -1;
-  if (rc != 0) throw Error(temp_.string() + ": close failed: " + Errno() + "; check the disk");
+  if (rc != 0) throw Error(WriteError(target_.string(), "close", "check the disk"));
   if (std::rename(temp_.c_str(), target_.c_str()) != 0) {
     throw Error(target_.string() + ": rename from " + temp_.string() + " failed: " + Errno() +
                 "; check that the target is not a directory and the file system is writable");

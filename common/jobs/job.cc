@@ -1,6 +1,8 @@
 #include "common/jobs/job.h"
 
 #include <algorithm>
+#include <map>
+#include <vector>
 
 #include "common/core/error.h"
 #include "common/io/sha256.h"
@@ -50,6 +52,45 @@ fs::path AssetLocator::Dir(const std::string& prefix) const {
     if (name.rfind(p, 0) == 0) return src.parent_path();
   }
   throw Error("job assets hold no folder '" + prefix + "'");
+}
+
+std::string AssetListText(const JobSpec& job) {
+  std::string out;
+  for (const AssetFile& a : job.assets) out += a.name + " " + a.sha256 + "\n";
+  return out;
+}
+
+namespace {
+std::map<std::string, std::string> AssetMap(const std::string& text) {
+  std::map<std::string, std::string> out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    std::size_t e = text.find('\n', i);
+    if (e == std::string::npos) e = text.size();
+    const std::string line = text.substr(i, e - i);
+    const std::size_t sp = line.rfind(' ');
+    if (sp != std::string::npos) out[line.substr(0, sp)] = line.substr(sp + 1);
+    i = e + 1;
+  }
+  return out;
+}
+}  // namespace
+
+std::string AssetChanges(const std::string& was, const std::string& now, std::size_t shown) {
+  const auto a = AssetMap(was), b = AssetMap(now);
+  std::vector<std::string> what;
+  for (const auto& [name, sha] : b) {
+    const auto it = a.find(name);
+    if (it == a.end()) what.push_back("asset '" + name + "' is new");
+    else if (it->second != sha) what.push_back("asset '" + name + "' changed");
+  }
+  for (const auto& [name, sha] : a) {
+    if (!b.count(name)) what.push_back("asset '" + name + "' is gone");
+  }
+  std::string out;
+  for (std::size_t i = 0; i < what.size() && i < shown; ++i) out += (i ? ", " : "") + what[i];
+  if (what.size() > shown) out += " and " + std::to_string(what.size() - shown) + " more";
+  return out;
 }
 
 JobSpec TrackPopulationJob(const std::string& run_id, const std::string& stage, const std::string& kind,

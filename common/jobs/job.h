@@ -12,6 +12,14 @@
 
 namespace gtos::jobs {
 
+// The results-semantics version of this build: what a task's result means for given inputs.
+// Bump it with any change that gives another result for the same kind, spec, assets and
+// payload (the simulator, the planner, a task's codec, ...): the coordinator's job store keys
+// every stored result by it and never reuses a result stored under another version
+// (coordinator/job_store.h). The golden hashes (tests/data/pipeline_hashes.txt) record the
+// version they were made with, and recording new ones without bumping it is refused.
+inline constexpr int kResultsSemanticsVersion = 1;
+
 struct AssetFile {
   std::string name;                 // relative path in the job's folder, e.g. "track/Spielberg/Spielberg_map.png"
   std::string sha256;               // hex of the content
@@ -29,6 +37,13 @@ struct JobSpec {
   std::string spec;     // JSON text (canonical: the same job gives the same bytes)
   std::vector<AssetFile> assets;
 };
+
+// "<name> <sha256>" lines of the job's assets, in the job's order: what a job's inputs beyond its
+// spec are (the job store keys results by them; a change names the asset).
+std::string AssetListText(const JobSpec& job);
+// What differs between two AssetListText()s, in words ("asset 'population.csv' changed, asset
+// 'x' is new"), at most `shown` items and a count of the rest; "" when they are the same.
+std::string AssetChanges(const std::string& was, const std::string& now, std::size_t shown = 3);
 
 // Where a job's assets are in this process: the coordinator's sources, or a worker's cache
 // folder (root / name).

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "common/core/error.h"
+#include "common/io/json_file.h"
 #include "common/io/bytes.h"
 
 namespace gtos::jobs {
@@ -59,7 +60,11 @@ std::string RoleOf(const std::string& kind) { return FindTaskKind(kind).role; }
 
 std::unique_ptr<JobContext> MakeJobContext(const std::string& kind, const std::string& spec, const AssetLocator& assets,
                                            const JobEnvironment& env) {
-  return FindTaskKind(kind).make_context(spec, assets, env);
+  const TaskKind k = FindTaskKind(kind);
+  // A spec from the bus is parsed as a file is before any kind sees it: one JSON value, no key
+  // twice, nested at most 64 deep (100,000 brackets are refused, not recursed into).
+  io::ParseJsonStrict(spec, "the " + kind + " job's spec");
+  return k.make_context(spec, assets, env);
 }
 
 void CheckResult(const std::string& kind, std::string_view result) { FindTaskKind(kind).check_result(result); }

@@ -1,5 +1,7 @@
 #include "common/objective/racer_bundle.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include <nlohmann/json.hpp>
@@ -8,6 +10,8 @@
 #include "common/core/error.h"
 #include "common/io/atomic_file.h"
 #include "common/io/bytes.h"
+#include "common/io/json_file.h"
+#include "common/io/safe_path.h"
 #include "common/io/sha256.h"
 #include "common/opt/exact_json.h"
 
@@ -19,19 +23,86 @@ namespace {
 
 json Ids(const std::vector<int>& ids) { return ids; }
 
-std::vector<int> ReadIds(const json& j, const char* field, int n, const std::string& where) {
-  if (!j.is_array()) throw Error(where + ": header field '" + field + "' must be a list of ids");
-  std::vector<int> out;
-  for (const json& x : j) {
-    if (!x.is_number_integer() || x.get<long long>() < 0 || x.get<long long>() >= n) {
-      throw Error(where + ": header field '" + field + "' holds an id outside the population of " + std::to_string(n));
-    }
-    const int id = x.get<int>();
-    if (!out.empty() && id <= out.back()) throw Error(where + ": header field '" + field + "' must ascend");
-    out.push_back(id);
+// The bundle's header, read field by field with the bundle named in every message and every value
+// held to a range that means something (issue 25): a forged or damaged bundle is refused on load,
+// never raced with a subnormal scale, a zero LiDAR rate or a segment of 2^1000 s.
+class HeaderReader {
+ public:
+  explicit HeaderReader(std::string where) : where_(std::move(where)) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& what) const {
+    throw Error(where_ + ": header field '" + field + "' " + what);
   }
-  return out;
+  const json& Get(const json& obj, const std::string& key, const std::string& field) const {
+    if (!obj.is_object() || !obj.contains(key)) Fail(field, "is missing (not a racer bundle of this version of gtos)");
+    return obj.at(key);
+  }
+  std::string String(const json& j, const std::string& field) const {
+    if (!j.is_string()) Fail(field, "must be a string");
+    return j.get<std::string>();
+  }
+  // An exact double (a hex-float string) in [lo, hi].
+  double Number(const json& j, const std::string& field, double lo, double hi, const char* what) const {
+    if (!j.is_string()) Fail(field, "must be a hex-float string (e.g. \"0x1p+0\")");
+    const std::string t = j.get<std::string>();
+    char* end = nullptr;
+    const double x = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size()) Fail(field, "= \"" + io::PrintableName(t) + "\" is not a number");
+    if (!(x >= lo && x <= hi)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "= %.17g is outside [%g, %g] (%s)", x, lo, hi, what);
+      Fail(field, buf);
+    }
+    return x;
+  }
+  std::int64_t Int(const json& j, const std::string& field, std::int64_t lo, std::int64_t hi, const char* what) const {
+    if (!j.is_number_integer()) Fail(field, "must be an integer");
+    if (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(hi)) {
+      Fail(field, "= " + j.dump() + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (" + what + ")");
+    }
+    const std::int64_t v = j.get<std::int64_t>();
+    if (v < lo || v > hi) {
+      Fail(field, "= " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (" +
+                      what + ")");
+    }
+    return v;
+  }
+  const json& Array(const json& j, const std::string& field, std::size_t min, std::size_t max) const {
+    if (!j.is_array()) Fail(field, "must be a list");
+    if (j.size() < min || j.size() > max) {
+      Fail(field, "has " + std::to_string(j.size()) + " entries, expected " +
+                      (min == max ? std::to_string(min) : std::to_string(min) + " to " + std::to_string(max)));
+    }
+    return j;
+  }
+  std::vector<int> Ids(const json& j, const std::string& field, int n) const {
+    Array(j, field, 0, static_cast<std::size_t>(n));
+    std::vector<int> out;
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const int id = static_cast<int>(Int(j[i], field + "[" + std::to_string(i) + "]", 0, n - 1, "an id of the population"));
+      if (!out.empty() && id <= out.back()) Fail(field, "must ascend without repeats");
+      out.push_back(id);
+    }
+    return out;
+  }
+  const std::string& where() const { return where_; }
+
+ private:
+  std::string where_;
+};
+
+// A run id as the coordinator makes them: 1-64 of letters, digits, '.', '-', '_'.
+bool IsRunId(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (const char c : s) {
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '_')) {
+      return false;
+    }
+  }
+  return true;
 }
+
+constexpr std::size_t kMaxPopulation = 1000000;
 
 }  // namespace
 
@@ -123,83 +194,100 @@ RacerBundle DecodeRacerBundle(std::string_view bytes, const std::string& where) 
   RacerBundle b;
   b.model_file = r.GetString();
   r.ExpectEnd();
-  const json h = json::parse(text, nullptr, false);
-  if (h.is_discarded() || !h.is_object() || h.value("format", "") != "gtos-racer") {
+  json h;
+  try {  // one JSON object, no key twice, nested at most 64 deep
+    h = io::ParseJsonStrict(text, where + " (its header)");
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) + "; the racer bundle's header is damaged or forged");
+  }
+  if (!h.is_object() || !h.contains("format") || h["format"] != "gtos-racer") {
     throw Error(where + ": the racer bundle's header is not a gtos-racer JSON object");
   }
+  const HeaderReader in(where);
+  b.run_id = in.String(in.Get(h, "run_id", "run_id"), "run_id");
+  if (!IsRunId(b.run_id)) in.Fail("run_id", "= '" + io::PrintableName(b.run_id) + "' is not a run id (1-64 letters, digits, '.', '-', '_')");
+  const json& g = in.Get(h, "game", "game");
+  b.race.game.num_segments = static_cast<int>(in.Int(in.Get(g, "num_segments", "game.num_segments"), "game.num_segments", 2, 6,
+                                                     "the game's segments m, as enumerate.segments"));
+  b.race.game.num_objectives = static_cast<int>(in.Int(in.Get(g, "num_objectives", "game.num_objectives"),
+                                                       "game.num_objectives", 2, 2, "the Objective Space has 2 axes"));
+  b.race.game.step = in.Number(in.Get(g, "step", "game.step"), "game.step", 1e-6, 1000.0, "the step epsilon, as enumerate.step");
+  b.race.game.horizon_s = in.Number(in.Get(g, "horizon_s", "game.horizon_s"), "game.horizon_s", 0.1, 3600.0,
+                                    "the game's horizon T in s, as enumerate.horizon_s");
   try {
-    b.run_id = ej::Field(h, "run_id", where).get<std::string>();
-    const json& g = ej::Field(h, "game", where);
-    b.race.game.num_segments = static_cast<int>(ej::ReadInt(ej::Field(g, "num_segments", where), "game.num_segments"));
-    b.race.game.num_objectives = static_cast<int>(ej::ReadInt(ej::Field(g, "num_objectives", where), "game.num_objectives"));
-    b.race.game.step = ej::ReadDouble(ej::Field(g, "step", where), "game.step");
-    b.race.game.horizon_s = ej::ReadDouble(ej::Field(g, "horizon_s", where), "game.horizon_s");
     b.race.game.Validate();
-    b.race.features = game::ParseFeatureKind(ej::Field(h, "features", where).get<std::string>(), where);
-    b.race.decisions = static_cast<int>(ej::ReadInt(ej::Field(h, "decisions", where), "decisions"));
-    b.race.population_segment_s = ej::ReadDouble(ej::Field(h, "population_segment_s", where), "population_segment_s");
-    b.race.rollout.lidar_hz = ej::ReadDouble(ej::Field(h, "lidar_hz", where), "lidar_hz");
-    b.race.rollout.tau_max = ej::ReadDouble(ej::Field(h, "tau_max_s", where), "tau_max_s");
-    const json& s = ej::Field(h, "space", where);
-    b.space.units = ParseUnits(ej::Field(s, "units", where).get<std::string>(), where);
-    b.space.inverse_over = ParseInverseOver(ej::Field(s, "inverse_over", where).get<std::string>(), where);
-    const std::vector<double> scale = ej::ReadDoubles(ej::Field(s, "scale", where), "space.scale");
-    if (scale.size() != 2) throw Error(where + ": space.scale must have 2 entries");
-    b.space.scale = {scale[0], scale[1]};
-    const json& p = ej::Field(h, "population", where);
-    const json& theta = ej::Field(p, "theta", where);
-    const json& v = ej::Field(p, "v", where);
-    const json& gen = ej::Field(p, "generation", where);
-    const json& idx = ej::Field(p, "index", where);
-    const json& crash = ej::Field(p, "crash_rate", where);
-    const json& over = ej::Field(p, "overtake_rate", where);
-    if (!theta.is_array() || !v.is_array() || !gen.is_array() || !idx.is_array() || !crash.is_array() ||
-        !over.is_array() || v.size() != theta.size() || gen.size() != theta.size() || idx.size() != theta.size() ||
-        crash.size() != theta.size() || over.size() != theta.size() || theta.empty()) {
-      throw Error(where + ": the population's columns must be non-empty lists of one length");
+  } catch (const Error& e) {
+    throw Error(where + ": header field " + e.what());
+  }
+  b.race.features = game::ParseFeatureKind(in.String(in.Get(h, "features", "features"), "features"), where + ": header field 'features'");
+  b.race.decisions = static_cast<int>(in.Int(in.Get(h, "decisions", "decisions"), "decisions", 1, b.race.game.num_segments,
+                                             "decisions per race, 1 to the game's segments m"));
+  b.race.population_segment_s = in.Number(in.Get(h, "population_segment_s", "population_segment_s"), "population_segment_s",
+                                          0.1, 600.0, "seconds, as synthesize.segment_s");
+  b.race.rollout.lidar_hz = in.Number(in.Get(h, "lidar_hz", "lidar_hz"), "lidar_hz", 1.0, 100.0, "Hz, as enumerate.lidar_hz");
+  b.race.rollout.tau_max = in.Number(in.Get(h, "tau_max_s", "tau_max_s"), "tau_max_s", 0.1, 100.0, "seconds, as synthesize.tau_max_s");
+  const json& s = in.Get(h, "space", "space");
+  b.space.units = ParseUnits(in.String(in.Get(s, "units", "space.units"), "space.units"), where + ": header field 'space.units'");
+  b.space.inverse_over = ParseInverseOver(in.String(in.Get(s, "inverse_over", "space.inverse_over"), "space.inverse_over"),
+                                          where + ": header field 'space.inverse_over'");
+  const json& scale = in.Array(in.Get(s, "scale", "space.scale"), "space.scale", 2, 2);
+  if (b.space.units == Units::kRaw) {
+    b.space.scale = {in.Number(scale[0], "space.scale[0]", 1.0, 1.0, "raw units have the scale 1"),
+                     in.Number(scale[1], "space.scale[1]", 1.0, 1.0, "raw units have the scale 1")};
+  } else {
+    b.space.scale = {in.Number(scale[0], "space.scale[0]", 1e-6, 1e6, "the spread of f_agg in metres"),
+                     in.Number(scale[1], "space.scale[1]", 1e-6, 1e6, "the spread of f_res in seconds")};
+  }
+  const json& p = in.Get(h, "population", "population");
+  const json& theta = in.Array(in.Get(p, "theta", "population.theta"), "population.theta", 1, kMaxPopulation);
+  const std::size_t n = theta.size();
+  const json& v = in.Array(in.Get(p, "v", "population.v"), "population.v", n, n);
+  const json& gen = in.Array(in.Get(p, "generation", "population.generation"), "population.generation", n, n);
+  const json& idx = in.Array(in.Get(p, "index", "population.index"), "population.index", n, n);
+  const json& crash = in.Array(in.Get(p, "crash_rate", "population.crash_rate"), "population.crash_rate", n, n);
+  const json& over = in.Array(in.Get(p, "overtake_rate", "population.overtake_rate"), "population.overtake_rate", n, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::string at = "[";  // (built in steps: GCC 12 warns falsely on "[" + to_string + "]")
+    at += std::to_string(i);
+    at += ']';
+    opt::GenomeRecord rec;
+    const json& th = in.Array(theta[i], "population.theta" + at, AgentParams::kDim, AgentParams::kDim);
+    for (int k = 0; k < AgentParams::kDim; ++k) {
+      rec.theta.push_back(in.Number(th[static_cast<std::size_t>(k)], "population.theta" + at + "[" + std::to_string(k) + "]",
+                                    AgentParams::Lower(k), AgentParams::Upper(k), "the planner's box"));
     }
-    for (std::size_t i = 0; i < theta.size(); ++i) {
-      opt::GenomeRecord rec;
-      rec.theta = ej::ReadDoubles(theta[i], "population.theta");
-      const std::vector<double> vi = ej::ReadDoubles(v[i], "population.v");
-      if (rec.theta.size() != static_cast<std::size_t>(AgentParams::kDim) || vi.size() != 2) {
-        throw Error(where + ": population record " + std::to_string(i) + " has the wrong length");
-      }
-      for (int k = 0; k < AgentParams::kDim; ++k) {
-        const double x = rec.theta[static_cast<std::size_t>(k)];
-        if (!(x >= AgentParams::Lower(k) && x <= AgentParams::Upper(k))) {
-          throw Error(where + ": population record " + std::to_string(i) + " has θ outside the planner's box");
-        }
-      }
-      rec.v = {vi[0], vi[1]};
-      rec.generation = static_cast<int>(ej::ReadInt(gen[i], "population.generation"));
-      rec.index = static_cast<int>(ej::ReadInt(idx[i], "population.index"));
-      rec.crash_rate = ej::ReadDouble(crash[i], "population.crash_rate");
-      rec.overtake_rate = ej::ReadDouble(over[i], "population.overtake_rate");
-      b.population.archive.Add(std::move(rec));
-    }
-    const int n = b.population.archive.size();
-    b.population.pareto = ReadIds(ej::Field(h, "pareto", where), "pareto", n, where);
-    b.population.near_optimal = ReadIds(ej::Field(h, "near_optimal", where), "near_optimal", n, where);
-    // The layout the header names is the one the game shape gives, and the model's.
-    const game::FeatureLayout layout(b.race.game, b.race.features);
-    if (ej::Field(h, "feature_names", where) != json(layout.Names()) ||
-        ej::Field(h, "layout_hash", where).get<std::string>() != nn::FeatureLayoutHash(layout.Names())) {
-      throw Error(where + ": the header's feature layout is not the game's");
-    }
-    if (ej::Field(h, "model_sha256", where).get<std::string>() != io::Sha256Hex(b.model_file)) {
-      throw Error(where + ": the model inside the bundle does not match its recorded SHA-256");
-    }
-    const nn::MlpModel m = nn::DecodeModel(b.model_file, where + " (its model)", nn::FeatureLayoutHash(layout.Names()));
-    if (m.spec.inputs() != layout.size()) throw Error(where + ": the model's input width is not the layout's");
-    ObjectiveSpace check(&b.population, b.space);  // an empty inverse set, bad scales: refused here
+    const json& vi = in.Array(v[i], "population.v" + at, 2, 2);
+    rec.v = {in.Number(vi[0], "population.v" + at + "[0]", -1e9, 1e9, "f_agg in metres"),
+             in.Number(vi[1], "population.v" + at + "[1]", -1e9, 1e9, "f_res in seconds")};
+    rec.generation = static_cast<int>(in.Int(gen[i], "population.generation" + at, 0, 1000000, "a generation"));
+    rec.index = static_cast<int>(in.Int(idx[i], "population.index" + at, 0, 1000000, "an index in its generation"));
+    rec.crash_rate = in.Number(crash[i], "population.crash_rate" + at, 0.0, 1.0, "a rate");
+    rec.overtake_rate = in.Number(over[i], "population.overtake_rate" + at, 0.0, 1.0, "a rate");
+    b.population.archive.Add(std::move(rec));
+  }
+  const int np = b.population.archive.size();
+  b.population.pareto = in.Ids(in.Get(h, "pareto", "pareto"), "pareto", np);
+  b.population.near_optimal = in.Ids(in.Get(h, "near_optimal", "near_optimal"), "near_optimal", np);
+  if (b.space.inverse_over == InverseOver::kNearOptimal && b.population.near_optimal.empty()) {
+    in.Fail("near_optimal", "is empty, and the racer's F^-1 inverts over it (space.inverse_over = near_optimal)");
+  }
+  // The layout the header names is the one the game shape gives, and the model's.
+  const game::FeatureLayout layout(b.race.game, b.race.features);
+  if (in.Get(h, "feature_names", "feature_names") != json(layout.Names()) ||
+      in.String(in.Get(h, "layout_hash", "layout_hash"), "layout_hash") != nn::FeatureLayoutHash(layout.Names())) {
+    throw Error(where + ": the header's feature layout is not the game's");
+  }
+  if (in.String(in.Get(h, "model_sha256", "model_sha256"), "model_sha256") != io::Sha256Hex(b.model_file)) {
+    throw Error(where + ": the model inside the bundle does not match its recorded SHA-256");
+  }
+  const nn::MlpModel m = nn::DecodeModel(b.model_file, where + " (its model)", nn::FeatureLayoutHash(layout.Names()));
+  if (m.spec.inputs() != layout.size()) throw Error(where + ": the model's input width is not the layout's");
+  if (m.spec.outputs() != 1) throw Error(where + ": the model has " + std::to_string(m.spec.outputs()) + " outputs, a regret model 1");
+  try {
+    ObjectiveSpace check(&b.population, b.space);  // the inverse set and scales once more, as the racer builds them
     (void)check;
-    OnlineRaceConfig probe = b.race;
-    if (probe.Decisions() < 1 || probe.Decisions() > b.race.game.num_segments) {
-      throw Error(where + ": decisions " + std::to_string(b.race.decisions) + " outside 1 .. m");
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(where + ": the racer bundle's header has a field of the wrong type (" + e.what() + ")");
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
   }
   return b;
 }

@@ -7,4 +7,4 @@ add_library(gtos_planner STATIC
   spiral.cc
   spiral_lut.cc
 )
-target_link_libraries(gtos_planner PUBLIC gtos_control gtos_raceline gtos_sim gtos_track gtos_core PRIVATE gtos_yaml)
+target_link_libraries(gtos_planner PUBLIC gtos_control gtos_raceline gtos_sim gtos_track gtos_core PRIVATE gtos_yaml gtos_io)

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "common/core/error.h"
+#include "common/io/atomic_file.h"
 
 namespace gtos {
 namespace {
@@ -91,26 +92,22 @@ std::filesystem::path SpiralLut::DefaultPath() {
 void SpiralLut::Save(const std::filesystem::path& path) const {
   std::error_code ec;
   if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path(), ec);
-  // A temporary name of this process, renamed into place: concurrent builders never interleave.
-  const std::filesystem::path tmp = path.string() + ".partial-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(tmp.string() + ": cannot write the spiral table (check the cache folder)");
-    const std::uint32_t version = kFormatVersion;
-    const std::uint64_t n = data_.size();
-    const std::uint64_t invalid = invalid_;
-    const std::uint64_t sum = Fnv1a(data_.data(), data_.size() * sizeof(float));
-    out.write(kMagic, 8);
-    out.write(reinterpret_cast<const char*>(&version), sizeof(version));
-    out.write(reinterpret_cast<const char*>(&grid_), sizeof(grid_));
-    out.write(reinterpret_cast<const char*>(&n), sizeof(n));
-    out.write(reinterpret_cast<const char*>(&invalid), sizeof(invalid));
-    out.write(reinterpret_cast<const char*>(&sum), sizeof(sum));
-    out.write(reinterpret_cast<const char*>(data_.data()), static_cast<std::streamsize>(n * sizeof(float)));
-    if (!out) throw Error(tmp.string() + ": write failed (disk full?)");
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path.string() + ": cannot move the spiral table into place: " + ec.message());
+  // A temporary name of this process, fsynced and renamed into place (common/io/atomic_file.h):
+  // concurrent builders never interleave, and a full disk is named as such.
+  io::AtomicFileWriter out(path);
+  auto put = [&](const void* p, std::size_t n) { out.Write(std::string_view(static_cast<const char*>(p), n)); };
+  const std::uint32_t version = kFormatVersion;
+  const std::uint64_t n = data_.size();
+  const std::uint64_t invalid = invalid_;
+  const std::uint64_t sum = Fnv1a(data_.data(), data_.size() * sizeof(float));
+  put(kMagic, 8);
+  put(&version, sizeof(version));
+  put(&grid_, sizeof(grid_));
+  put(&n, sizeof(n));
+  put(&invalid, sizeof(invalid));
+  put(&sum, sizeof(sum));
+  put(data_.data(), n * sizeof(float));
+  out.Commit();
 }
 
 SpiralLut SpiralLut::LoadOrBuild(const std::filesystem::path& path, const SpiralLutGrid& grid,

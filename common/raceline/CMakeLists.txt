@@ -20,4 +20,4 @@ add_library(gtos_raceline STATIC
   velocity_profile.cc
 )
 target_link_libraries(gtos_raceline PUBLIC gtos_track gtos_sim gtos_core Eigen3::Eigen
-  PRIVATE gtos_suitesparse)
+  PRIVATE gtos_suitesparse gtos_io)

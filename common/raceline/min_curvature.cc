@@ -12,6 +12,7 @@
 
 #include "common/core/angles.h"
 #include "common/core/error.h"
+#include "common/io/atomic_file.h"
 #include "common/raceline/closed_spline.h"
 
 namespace gtos {
@@ -724,35 +725,19 @@ LineMetrics EvaluateLine(const ClosedPolyline& line, const TrackModel& track,
 
 void WriteRaceLineCsv(const RaceLine& rl, const std::filesystem::path& path,
                       const std::string& comment) {
-  const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
-  struct Cleanup {  // the temporary file never outlives a failed write
-    const std::filesystem::path& p;
-    bool keep = false;
-    ~Cleanup() {
-      std::error_code ec;
-      if (!keep) std::filesystem::remove(p, ec);
-    }
-  } cleanup{tmp};
-  {
-    std::ofstream f(tmp);
-    if (!f) throw Error(path.string() + ": cannot write the race line (check the folder exists)");
-    f << "# " << comment << "\n# gtos minimum-curvature race line\n"
-      << "# s_m; x_m; y_m; psi_rad; kappa_radpm; vx_mps; ax_mps2\n";
-    const int n = rl.line.size();
-    char buf[256];
-    for (int k = 0; k <= n; ++k) {
-      const int i = k % n;
-      const double s = k == n ? rl.line.length() : rl.s[i];
-      std::snprintf(buf, sizeof(buf), "%.7f;%.7f;%.7f;%.7f;%.7f;%.7f;%.7f\n", s, rl.line.x()[i],
-                    rl.line.y()[i], WrapTo2Pi(rl.psi[i]), rl.kappa[i], rl.vx[i], rl.ax[i]);
-      f << buf;
-    }
-    if (!f) throw Error(path.string() + ": writing the race line failed (disk full?)");
+  std::string text = "# " + comment + "\n# gtos minimum-curvature race line\n" +
+                     "# s_m; x_m; y_m; psi_rad; kappa_radpm; vx_mps; ax_mps2\n";
+  const int n = rl.line.size();
+  char buf[256];
+  for (int k = 0; k <= n; ++k) {
+    const int i = k % n;
+    const double s = k == n ? rl.line.length() : rl.s[i];
+    std::snprintf(buf, sizeof(buf), "%.7f;%.7f;%.7f;%.7f;%.7f;%.7f;%.7f\n", s, rl.line.x()[i],
+                  rl.line.y()[i], WrapTo2Pi(rl.psi[i]), rl.kappa[i], rl.vx[i], rl.ax[i]);
+    text += buf;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path.string() + ": cannot write the race line: " + ec.message());
-  cleanup.keep = true;
+  // Temp + fsync + rename: never a half-written line; a full disk is named as such.
+  io::WriteFileAtomic(path, text);
 }
 
 }  // namespace gtos

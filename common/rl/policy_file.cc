@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "common/core/error.h"
+#include "common/io/json_file.h"
 #include "common/core/file.h"
 #include "common/io/atomic_file.h"
 #include "common/io/sha256.h"
@@ -189,8 +190,13 @@ PolicyModel DecodePolicy(std::string_view bytes, const std::string& where) {
   const std::uint64_t meta_bytes = c.U64("metadata size");
   if (meta_bytes > header_bytes) throw Error(where + ": corrupt policy file (metadata size)");
   const std::string_view meta = c.Take(static_cast<std::size_t>(meta_bytes), "metadata");
-  nlohmann::json j = nlohmann::json::parse(meta, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("env") || !j.contains("training")) {
+  nlohmann::json j;
+  try {  // depth-limited: a policy arrives from the bus too (single.ppo results)
+    j = io::ParseJsonStrict(meta, where + " (its metadata)");
+  } catch (const Error& e) {
+    throw Error(where + ": corrupt policy file (metadata: " + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("env") || !j.contains("training")) {
     throw Error(where + ": corrupt policy file (metadata is not the expected JSON object)");
   }
   m.env = j["env"];

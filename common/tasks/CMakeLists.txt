@@ -11,7 +11,7 @@ add_library(gtos_task_train STATIC train_task.cc)
 target_link_libraries(gtos_task_train PUBLIC gtos_jobs gtos_config PRIVATE gtos_regret gtos_space gtos_io nlohmann_json::nlohmann_json gtos_options)
 # Table 1 (issue 15): the single-agent trials (worker) and the PPO training (trainer; no planner).
 add_library(gtos_task_single STATIC single_task.cc)
-target_link_libraries(gtos_task_single PUBLIC gtos_jobs gtos_planner PRIVATE gtos_objective gtos_rl nlohmann_json::nlohmann_json gtos_options)
+target_link_libraries(gtos_task_single PUBLIC gtos_jobs gtos_planner PRIVATE gtos_objective gtos_rl gtos_io nlohmann_json::nlohmann_json gtos_options)
 add_library(gtos_task_ppo STATIC ppo_task.cc)
 target_link_libraries(gtos_task_ppo PUBLIC gtos_jobs PRIVATE gtos_rl gtos_io nlohmann_json::nlohmann_json gtos_options)
 # RegisterWorkerTasks (gtos-worker) and RegisterAllTasks (the coordinator).

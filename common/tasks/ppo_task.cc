@@ -5,6 +5,7 @@
 
 #include "common/core/error.h"
 #include "common/io/bytes.h"
+#include "common/io/json_file.h"
 #include "common/jobs/runtime.h"
 #include "common/rl/policy_file.h"
 #include "common/rl/ppo.h"
@@ -120,8 +121,8 @@ PpoResult DecodePpoResult(std::string_view bytes) {
   io::ByteReader rd(bytes, "single.ppo result");
   if (rd.Get<std::uint32_t>() != kPpoTag) throw Error("single.ppo result: wrong record type or format version");
   PpoResult r;
-  r.summary = json::parse(rd.GetString(), nullptr, false);
-  if (r.summary.is_discarded() || !r.summary.is_object()) throw Error("single.ppo result: the summary is not a JSON object");
+  r.summary = io::ParseJsonStrict(rd.GetString(), "single.ppo result: the summary");  // depth-limited (from the bus)
+  if (!r.summary.is_object()) throw Error("single.ppo result: the summary is not a JSON object");
   r.policy = rd.GetString();
   rd.ExpectEnd();
   (void)rl::DecodePolicy(r.policy, "single.ppo result");

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "common/core/error.h"
+#include "common/io/json_file.h"
 #include "common/core/random.h"
 #include "common/jobs/runtime.h"
 #include "common/objective/race_world.h"
@@ -212,8 +213,8 @@ std::string EncodeSingleResult(const SingleResult& r) {
 }
 
 SingleResult DecodeSingleResult(std::string_view bytes) {
-  const json j = json::parse(bytes, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw Error("single result: not a JSON object");
+  const json j = io::ParseJsonStrict(bytes, "single result");  // depth-limited (from the bus)
+  if (!j.is_object()) throw Error("single result: not a JSON object");
   SingleResult r;
   r.agent = Get<int>(j, "agent", "the result");
   r.track = Get<int>(j, "track", "the result");

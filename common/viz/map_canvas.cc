@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/core/error.h"
+#include "common/io/atomic_file.h"
 
 namespace gtos {
 
@@ -126,22 +128,21 @@ void MapCanvas::DrawLegendEntry(const std::string& text, Rgb color, int row) {
 }
 
 void MapCanvas::Save(const std::filesystem::path& path) const {
-  // Write a sibling temporary file, then rename: a crash never leaves a half-written picture.
-  const std::filesystem::path tmp =
-      path.parent_path() / ("." + path.stem().string() + ".partial" + path.extension().string());
+  // Encoded in memory by the extension, then temp + fsync + rename (common/io/atomic_file.h): a
+  // crash never leaves a half-written picture, and a full disk is named as such.
+  std::vector<unsigned char> bytes;
   bool ok = false;
   try {
-    ok = cv::imwrite(tmp.string(), impl_->image);
+    ok = cv::imencode(path.extension().string().empty() ? std::string(".png") : path.extension().string(), impl_->image,
+                      bytes);
   } catch (const cv::Exception&) {
     ok = false;
   }
-  std::error_code ec;
-  if (ok) std::filesystem::rename(tmp, path, ec);
-  if (!ok || ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error(path.string() + ": cannot write the picture (check the folder exists and the "
-                "extension is .png)");
+  if (!ok) {
+    throw Error(path.string() + ": cannot encode the picture as '" + path.extension().string() +
+                "' (use a .png path)");
   }
+  io::WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace gtos

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/core/error.h"
+#include "common/io/atomic_file.h"
 
 namespace gtos {
 namespace {
@@ -274,21 +275,9 @@ void SavePlots(const std::filesystem::path& path, const std::vector<Plot>& panel
   } catch (const cv::Exception&) {
     ok = false;
   }
-  std::string tmp_name = ".";
-  tmp_name.append(path.filename().string()).append(".partial");
-  const std::filesystem::path tmp = path.parent_path() / tmp_name;
-  if (ok) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
-    out.close();
-    ok = static_cast<bool>(out);
-  }
-  std::error_code ec;
-  if (ok) std::filesystem::rename(tmp, path, ec);
-  if (!ok || ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error(path.string() + ": cannot write the figure (check that the folder exists and is writable)");
-  }
+  if (!ok) throw Error(path.string() + ": cannot encode the figure as PNG");
+  // Temp + fsync + rename (common/io/atomic_file.h): a full disk is named, never a half figure.
+  io::WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace gtos

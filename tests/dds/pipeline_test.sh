@@ -27,6 +27,21 @@
 #                        worker, while the peer sends results with out-of-range task ids, rejects
 #                        them and gives identical outputs; a job store with an out-of-range stored
 #                        task id is refused on resume with one line
+#   hostile-bus          (issue 25) while a real run goes on, an uncredentialed peer (gtos_hostile_peer bus)
+#                        forges a result for every lease it sees (the lease's task, attempt and
+#                        worker id, another task's real payload), sends TASK_FAILED and garbage for
+#                        tasks nobody leased it, announces a fake worker of 64 cores that never
+#                        returns, and a twin of the honest worker's id that disposes its status;
+#                        with --max-failures 0 the run ends with the golden hashes, nothing of the
+#                        peer's is stored or counted, the fake worker holds at most one lease at a
+#                        time and is backed off, the honest worker is never taken for lost
+#   lost-trainer         (issue 25) the trainer dies (SIGKILL) holding the train task; a new trainer
+#                        starts: the task is leased again and the run ends with the golden hashes;
+#                        with no trainer coming back, the job fails with one line after
+#                        --lost-timeout-s
+#   kill-trainer         (issue 25) gtos run, every stage (synthesize, enumerate, train, race,
+#                        single): kill -9 of its trainer once in each; gtos run starts it again,
+#                        the run ends with the golden hashes
 #   secure               DDS Security on (deploy/security/make-security.sh, secure-loopback.xml):
 #                        the pipeline runs between credentialed processes with identical outputs,
 #                        while a worker without security and one with a foreign identity get no
@@ -35,6 +50,8 @@
 # usage: pipeline_test.sh SCENARIO BIN_DIR DEPLOY_DIR DOMAIN
 set -u
 scenario=$1 bin=$2 deploy=$3 domain=$4
+tests_dir=$(cd "$(dirname "$0")/.." && pwd)
+tiny_cfg=$tests_dir/golden/tiny.yaml
 work=$(mktemp -d "${TMPDIR:-/tmp}/gtos-dds-$scenario.XXXXXX")
 export GTOS_DDS_DOMAIN=$domain
 export CYCLONEDDS_URI="file://$deploy/dds/loopback.xml"
@@ -96,6 +113,22 @@ same() {  # same DIR_A DIR_B [race]: population, dataset, model (and the race st
   done
 }
 report() { sed -n "s/.*\"$2\": \([0-9.e+-]*\).*/\1/p" "$1/executor_report.json"; }
+# tiny_bg RUN_DIR LOG [extra args]: tests/golden/tiny.yaml over DDS (its outputs must be the golden
+# hashes) in the background; sets $cpid.
+tiny_bg() {
+  local dir=$1 log=$2; shift 2
+  timeout 300 "$bin/gtos-coordinator" run --config "$tiny_cfg" --run-dir "$dir" --stages synthesize,enumerate,train,race \
+    --deploy-dir "$deploy" --executor dds "$@" >>"$log" 2>&1 &
+  cpid=$!; pids+=($cpid)
+}
+golden_same() {  # golden_same RUN_DIR: its outputs are tests/data/pipeline_hashes.txt
+  bash "$tests_dir/golden/pipeline_hashes.sh" check "$1" "$tests_dir/data/pipeline_hashes.txt" >"$work/golden.log" 2>&1 ||
+    fail "$1 differs from the golden hashes: $(grep -m3 'DIFFERS\|FAIL' "$work/golden.log" | tr '\n' ' ')"
+}
+wait_log() {  # wait_log FILE REGEX SECONDS
+  for _ in $(seq 1 $(($3 * 10))); do grep -q -- "$2" "$1" 2>/dev/null && return 0; sleep 0.1; done
+  fail "no line /$2/ in $1 within $3 s"
+}
 enum_done() { sqlite3 "$1/jobs.sqlite" "select count(*) from results where job_id like '%/enumerate/0'" 2>/dev/null || echo 0; }
 wait_enum() {  # wait_enum RUN_DIR N: until N enumerate results are stored
   for _ in $(seq 1 1200); do
@@ -110,8 +143,11 @@ if [[ $scenario == multihost ]]; then
 fi
 command -v sqlite3 >/dev/null || { echo "SKIP: sqlite3 CLI missing (bash deploy/setup.sh installs it)"; exit 77; }
 
-# The in-process reference.
-coord "$work/ref" "$work/ref.log" --executor local --workers 2 --quiet || fail "reference run failed"
+# The in-process reference (the scenarios on tests/golden/tiny.yaml compare with the golden hashes).
+case $scenario in
+  hostile-bus|lost-trainer|kill-trainer) ;;
+  *) coord "$work/ref" "$work/ref.log" --executor local --workers 2 --quiet || fail "reference run failed" ;;
+esac
 
 case $scenario in
   identical)
@@ -304,15 +340,142 @@ case $scenario in
     pids+=($!)
     coord "$work/run" "$work/run.log" --executor dds --run-id $run_id || fail "the run failed beside a hostile peer"
     same "$work/ref" "$work/run" race
-    grep -q "rejected the result of task 4000000000 from hostile: task id out of range" "$work/run.log" ||
-      fail "out-of-range results were not rejected by name"
+    grep -q "dropped the result of task 4000000000 from 'hostile' (participant [0-9a-f]*...): task id out of range" "$work/run.log" ||
+      fail "out-of-range results were not dropped by name"
+    [[ $(report "$work/run" results_rejected) == 0 ]] || fail "out-of-range results were counted against a task"
     # A damaged job store: a stored enumerate result under a task id the job does not have.
-    sqlite3 "$work/run/jobs.sqlite" "insert into results select job_id, 99999, result, sha256, worker, attempt, 0
-      from results where job_id like '%/enumerate/0' limit 1" || fail "could not damage the store"
+    cp "$work/run/jobs.sqlite" "$work/jobs.good"
+    cp -r "$work/run/dataset" "$work/dataset.good"
+    sqlite3 "$work/run/jobs.sqlite" "insert into results select job_id, 99999, inputs_sha256, result, sha256, seal, worker,
+      attempt, 0 from results where job_id like '%/enumerate/0' limit 1" || fail "could not damage the store"
     rm -rf "$work/run/dataset"
     coord "$work/run" "$work/resume.log" --executor dds --run-id $run_id && fail "a run resumed from a damaged store"
     grep -q "has task id 99999, outside the job's 64 tasks (the store is damaged; use a new --run-dir)" "$work/resume.log" ||
       fail "the damaged store was not named: $(tail -n 2 "$work/resume.log")"
+    # An edited result whose SHA-256 column was recomputed: refused by its seal (issue 25).
+    cp "$work/jobs.good" "$work/run/jobs.sqlite"
+    sqlite3 "$work/run/jobs.sqlite" "update results set result = X'00', sha256 = '$(printf '\x00' | sha256sum | cut -d' ' -f1)'
+      where job_id like '%/enumerate/0' and task_id = 3" || fail "could not edit the store"
+    timeout 120 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" --stages enumerate \
+      --deploy-dir "$deploy" --executor dds --run-id $run_id >"$work/edited.log" 2>&1 && fail "a run resumed from an edited store"
+    grep -q "stored result of $run_id/enumerate/0 task 3 does not match its seal" "$work/edited.log" ||
+      fail "the edited result was not refused: $(tail -n 1 "$work/edited.log")"
+    cp "$work/jobs.good" "$work/run/jobs.sqlite"
+    rm -rf "$work/run/dataset" && cp -r "$work/dataset.good" "$work/run/dataset"
+    # Inputs changed between start and resume (issue 25): never reused. The track: the synthesis
+    # state made on the old track is refused, the race job's stored results are computed again.
+    mkdir -p "$work/deploy2/tracks" && cp -r "$deploy/tracks/Spielberg" "$work/deploy2/tracks/"
+    sed -i '10s/;8\.0000000;/;7.9000000;/' "$work/deploy2/tracks/Spielberg/Spielberg_raceline.csv"
+    cmp -s "$deploy/tracks/Spielberg/Spielberg_raceline.csv" "$work/deploy2/tracks/Spielberg/Spielberg_raceline.csv" &&
+      fail "could not edit the race line"
+    recompute() {  # recompute LOG STAGES [args]: the stage recomputes its job, saying why
+      local log=$1 stages=$2; shift 2
+      timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" --stages "$stages" \
+        --executor dds --run-id $run_id "$@" >"$log" 2>&1 || fail "$stages after an input change failed: $(tail -n 1 "$log")"
+      [[ $(report "$work/run" results_recomputed) -ge 1 ]] || fail "$stages reused results after an input change"
+      [[ $(report "$work/run" results_resumed_from_store) == 0 ]] || fail "$stages resumed stored results after an input change"
+    }
+    timeout 60 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" --stages synthesize \
+      --executor dds --run-id $run_id --deploy-dir "$work/deploy2" >"$work/track-synth.log" 2>&1 && fail "synthesis resumed on another track"
+    grep -q "state.json: computed with other inputs than now (asset 'track/Spielberg/Spielberg_raceline.csv' changed); delete" "$work/track-synth.log" ||
+      fail "the synthesis state of another track was not refused: $(tail -n 1 "$work/track-synth.log")"
+    recompute "$work/track-race.log" race --deploy-dir "$work/deploy2"
+    grep -q "$run_id/race.*: stored with other inputs than now (asset 'track/Spielberg/Spielberg_raceline.csv' changed); its [0-9]* stored result(s) are discarded" "$work/track-race.log" ||
+      fail "the race job did not say why it was computed again"
+    # The population (as a rerun synthesize stage rewrites it, hash recorded): the train job again.
+    awk -F, -v OFS=, 'NR == 2 { $14 = "0.5" } 1' "$work/run/population.csv" >"$work/pop" && mv "$work/pop" "$work/run/population.csv"
+    sed -i "s/^[0-9a-f]*  population.csv\$/$(sha256sum "$work/run/population.csv" | cut -d' ' -f1)  population.csv/" "$work/run/hashes.sha256"
+    recompute "$work/pop-train.log" train --deploy-dir "$deploy"
+    grep -q "$run_id/train/0: stored with other inputs than now (asset 'population.csv' changed)" "$work/pop-train.log" ||
+      fail "the train job did not say the population changed"
+    # The build's results semantics (a store and a state written by another version).
+    sqlite3 "$work/run/jobs.sqlite" "update jobs set semantics = 0, inputs_sha256 = 'old' where job_id = '$run_id/train/0'"
+    recompute "$work/sem-train.log" train --deploy-dir "$deploy"
+    grep -q "$run_id/train/0: stored with other inputs than now (the build's results-semantics version changed from 0 to" "$work/sem-train.log" ||
+      fail "the train job did not say the build changed"
+    sed -i 's/"results_semantics": *[0-9]*/"results_semantics": 0/' "$work/run/synthesize/inputs.json"
+    timeout 60 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run" --stages synthesize \
+      --executor dds --run-id $run_id --deploy-dir "$deploy" >"$work/sem-synth.log" 2>&1 && fail "synthesis resumed a state of another build"
+    grep -q "state.json: computed by a build of results-semantics version 0, this one is" "$work/sem-synth.log" ||
+      fail "the synthesis state of another build was not refused: $(tail -n 1 "$work/sem-synth.log")"
+    ;;
+  hostile-bus)
+    trainer; worker w1
+    run_id=hostilebus
+    tiny_bg "$work/run" "$work/run.log" --run-id $run_id --max-failures 0 --lease-s 20
+    wait_log "$work/run.log" "worker w1 (worker" 60  # the twin comes after the honest worker's id is bound
+    timeout 280 "$bin/gtos_hostile_peer" bus $run_id w1 260 "$work/peer.txt" >"$work/peer.log" 2>&1 &
+    peer=$!; pids+=($peer)
+    wait "$cpid" || fail "the run failed beside a hostile peer (aborted by it?)"
+    kill -TERM "$peer"; wait "$peer"
+    golden_same "$work/run"
+    count() { sed -n "s/^$1 //p" "$work/peer.txt"; }
+    [[ $(count forged) -ge 10 ]] || fail "the peer forged only $(count forged) lease results (the test tests nothing)"
+    [[ $(count unleased) -ge 10 ]] || fail "the peer sent only $(count unleased) unleased results"
+    [[ $(count fake_assignments) -ge 1 ]] || fail "the fake 64-core worker was never leased a task (the test tests nothing)"
+    [[ $(count fake_assignments) -le 8 ]] || fail "the fake 64-core worker was leased $(count fake_assignments) tasks"
+    [[ $(sqlite3 "$work/run/jobs.sqlite" "select count(*) from results where worker not in ('w1', 'trainer')") == 0 ]] ||
+      fail "results stored from another worker than w1 and the trainer"
+    grep -q "dropped the result of task [0-9]* from 'w1' (participant [0-9a-f]*...): sent by another participant than the lease holder's" "$work/run.log" ||
+      fail "the forged lease results were not dropped by name"
+    grep -q "from 'replayer' .*: it holds no lease of that task" "$work/run.log" || fail "the unleased results were not dropped by name"
+    grep -q "worker id 'w1' is announced by a second participant" "$work/run.log" || fail "the twin of w1 was not noticed"
+    grep -q "worker w1 lost liveliness\|worker w1 sent no heartbeat" "$work/run.log" && fail "another participant's disposal made w1 look lost"
+    grep -q "on worker fake64 expired after 20 s; leasing them to another worker as well, and none to fake64 for" "$work/run.log" ||
+      fail "the fake worker's expired lease was not noticed"
+    [[ $(report "$work/run" results_dropped) -ge 20 ]] || fail "only $(report "$work/run" results_dropped) results dropped"
+    [[ $(report "$work/run" results_rejected) == 0 ]] || fail "results were rejected (counted against a task)"
+    [[ $(grep -c "dropped the result" "$work/run.log") -le 20 ]] || fail "dropped results were logged more than once per sender and job"
+    echo "peer: $(tr '\n' ' ' <"$work/peer.txt"); coordinator: $(report "$work/run" results_dropped) dropped, $(report "$work/run" leases_expired) leases expired"
+    ;;
+  lost-trainer)
+    worker w1; worker w2
+    targs=(--watch --cache "$work/cache/trainer")
+    timeout 300 "$bin/gtos-trainer" "${targs[@]}" --id trainer --fault die:1 >"$work/trainer1.log" 2>&1 &
+    t1=$!; pids+=($t1)
+    tiny_bg "$work/run" "$work/run.log" --run-id losttrainer
+    wait "$t1" 2>/dev/null
+    grep -q "injecting fault 'die': SIGKILL at the start of losttrainer/train/0" "$work/trainer1.log" ||
+      fail "the trainer did not die holding the train task: $(tail -n 2 "$work/trainer1.log")"
+    timeout 300 "$bin/gtos-trainer" "${targs[@]}" --id trainer >"$work/trainer2.log" 2>&1 &
+    t2=$!; pids+=($t2)
+    wait "$cpid" || fail "the run failed after its trainer was lost"
+    kill9 "$t2"
+    golden_same "$work/run"
+    grep -q "worker trainer lost liveliness\|worker trainer sent no heartbeat" "$work/run.log" || fail "the lost trainer was not noticed"
+    grep -q "leasing 1 task(s) of worker trainer again (lost)" "$work/run.log" || fail "the train task was not leased again"
+    [[ $(sqlite3 "$work/run/jobs.sqlite" "select attempts from tasks where job_id = 'losttrainer/train/0'") == 2 ]] ||
+      fail "the train task was not leased twice"
+    # No trainer comes back: the train job fails with one line, and says what to do.
+    timeout 120 "$bin/gtos-trainer" "${targs[@]}" --id trainer3 --fault die:1 >"$work/trainer3.log" 2>&1 &
+    pids+=($!)
+    timeout 120 "$bin/gtos-coordinator" run --config "$tiny_cfg" --run-dir "$work/run" --stages train --deploy-dir "$deploy" \
+      --executor dds --run-id losttrainer2 --lost-timeout-s 5 >"$work/lost.log" 2>&1 && fail "a train job without a trainer succeeded"
+    grep -q "gtos-coordinator: error: losttrainer2/train/0: the trainer trainer3 holding its task(s) was lost and no trainer came back within 5 s" "$work/lost.log" ||
+      fail "the lost trainer's job did not fail with its one line: $(tail -n 1 "$work/lost.log")"
+    ;;
+  kill-trainer)
+    "$bin/gtos" run --config "$tiny_cfg" --run-dir "$work/run" --workers 2 --deploy-dir "$deploy" \
+      --stages synthesize,enumerate,train,race,single >"$work/gtosrun.log" 2>&1 &
+    gpid=$!; pids+=($gpid)
+    store=$work/run/jobs.sqlite
+    for stage in synthesize enumerate train race single; do
+      for _ in $(seq 1 3000); do  # until the stage's first job is in the store
+        [[ $(sqlite3 "$store" "select count(*) from jobs where job_id like '%/$stage/%'" 2>/dev/null || echo 0) -ge 1 ]] && break
+        kill -0 "$gpid" 2>/dev/null || fail "gtos run ended before the $stage stage: $(tail -n 3 "$work/gtosrun.log")"
+        sleep 0.05
+      done
+      t=""
+      for _ in $(seq 1 200); do t=$(pgrep -f -- "gtos-trainer .*--parent-pid $gpid( |\$)" | head -n 1); [[ -n $t ]] && break; sleep 0.05; done
+      [[ -n $t ]] || fail "no trainer of gtos run to kill in the $stage stage"
+      kill -9 "$t"
+      echo "killed the trainer (pid $t) in the $stage stage"
+    done
+    wait "$gpid" || fail "gtos run failed after its trainer was killed in every stage: $(tail -n 3 "$work/gtosrun.log")"
+    golden_same "$work/run"
+    [[ $(grep -c "gtos run: the trainer (pid [0-9]*) was killed by Killed; starting it again" "$work/gtosrun.log") -ge 5 ]] ||
+      fail "gtos run did not restart its trainer after each kill: $(grep -c 'starting it again' "$work/gtosrun.log") restarts"
+    [[ -s $work/run/single/report.json ]] || fail "the single stage wrote no report"
     ;;
   *) echo "unknown scenario $scenario"; exit 2 ;;
 esac

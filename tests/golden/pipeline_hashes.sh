@@ -8,6 +8,9 @@
 #        pipeline_hashes.sh check  RUN_DIR HASH_FILE              compares RUN_DIR's files with HASH_FILE
 #        pipeline_hashes.sh update BIN_DIR DEPLOY_DIR HASH_FILE   runs it afresh and rewrites HASH_FILE
 #                                                                 (also: ninja -C build update-pipeline-hashes)
+# HASH_FILE records the build's results-semantics version (common/jobs/job.h; `gtos --version`):
+# new hashes are recorded only with a new version (a coordinator resuming a run directory never
+# reuses results stored under another version), and `check` needs the build's version recorded.
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
 files=(population.csv synthesize/state.json dataset/regret_features.npy dataset/regret_targets.npy
@@ -24,6 +27,11 @@ run() {  # run BIN DEPLOY DIR
     >"$dir.log" 2>&1 || { echo "FAIL: the tiny pipeline run failed:"; tail -n 5 "$dir.log"; exit 1; }
 }
 
+semantics() {  # semantics BIN_DIR: the build's results-semantics version
+  "$1/gtos" --version | sed -n 's/.*(results semantics \([0-9]*\)).*/\1/p'
+}
+recorded_semantics() { sed -n 's/^# results semantics \([0-9]*\)$/\1/p' "$1"; }
+
 hashes() {  # hashes DIR: "<sha256>  <file>" lines
   local dir=$1 f
   for f in "${files[@]}"; do
@@ -37,6 +45,11 @@ case ${1:-} in
   check)
     dir=$2 want=$3
     [[ -f $want ]] || { echo "FAIL: $want missing; record it with: bash $0 update build/bin deploy $want"; exit 1; }
+    if [[ -n ${4:-} ]]; then  # check RUN_DIR HASH_FILE BIN_DIR: also the recorded results-semantics version
+      [[ $(recorded_semantics "$want") == "$(semantics "$4")" ]] || {
+        echo "FAIL: $want records results semantics '$(recorded_semantics "$want")', this build is $(semantics "$4"):"
+        echo "  record the hashes of this version (ninja -C build update-pipeline-hashes)"; exit 1; }
+    fi
     got=$(hashes "$dir") || exit 1
     bad=0
     while read -r sha f; do
@@ -63,10 +76,20 @@ case ${1:-} in
     tmp=$(mktemp -d "${TMPDIR:-/tmp}/gtos-golden.XXXXXX")
     trap 'rm -rf "$tmp"' EXIT
     run "$bin" "$deploy" "$tmp/run"
+    now=$(semantics "$bin")
+    [[ -n $now ]] || { echo "FAIL: $bin/gtos --version names no results-semantics version"; exit 1; }
+    if [[ -f $want && $(recorded_semantics "$want") == "$now" ]] &&
+       ! diff -q <(grep -v '^#' "$want") <(hashes "$tmp/run") >/dev/null; then
+      echo "FAIL: the outputs changed, but the results-semantics version is still $now: results stored by this"
+      echo "  version's runs would be resumed as if they were the new ones. Bump kResultsSemanticsVersion in"
+      echo "  common/jobs/job.h (with the reason in its commit), rebuild, and update again."
+      exit 1
+    fi
     {
       echo "# SHA-256s of the outputs of tests/golden/tiny.yaml run in process (gtos-coordinator run --executor local),"
       echo "# checked by ctest -R golden. Regenerate: ninja -C build update-pipeline-hashes"
       echo "# Recorded on $(uname -m) with $("$bin/gtos" --version 2>/dev/null | head -n1)."
+      echo "# results semantics $now"
       hashes "$tmp/run"
     } >"$want.tmp" && mv "$want.tmp" "$want"
     echo "recorded $want"

@@ -15,6 +15,17 @@
 #   models    model and policy files (FIFOs, folders, junk, truncated, flipped bytes)
 #   processes gtos run: SIGTERM forwarded and every child waited for; SIGKILL of gtos run ends
 #             its children (parent-death signal); a worker of another run gets no task
+#   bundles   racer bundles forged by one who knows the format (checksum made right): a subnormal
+#             or NaN scale, a LiDAR rate of 0, a segment of 2^1000 s, decisions -1, a duplicate
+#             key, 10,000 nested brackets, escape sequences in the run id, ... (issue 25)
+#   bus       pulled models and bundles from an uncredentialed publisher (junk, a 16 MiB blob, a
+#             sidecar that does not parse, forged bundles, a junk "newer version" hiding the real
+#             one, --sha256); `gtos monitor` beside a peer publishing escape sequences, invalid
+#             UTF-8 and 100,000 nested brackets (issue 25)
+#   store     the job store path (a directory, a symlink loop, junk) refused before anything is
+#             written; `gtos report` given one run twice, however spelled, or a copy (issue 25)
+#   disk      a full disk (a tmpfs filled up, in a user and mount namespace): every writer names
+#             "no space left on device" and the file (issue 25; skips without namespaces)
 # Every input must give exit code 1 within the time limit (no hang, no crash), exactly one line on
 # stderr that names the file or flag and matches the expected message, and leave every file of
 # the case unchanged (nothing written, nothing half-written). The inputs are made here from the
@@ -369,6 +380,13 @@ flags)
     "$bin/gtos" race-replay --run "$r" --start 0 --video "$r/model/regret_mlp.gtosnn" --deploy-dir "$deploy"
   expect pull-model-out-is-folder "gtos: error: .*/: --out needs a file name" "$work/out2" \
     "$bin/gtos" pull-model --out "$work/out2/" --timeout 1
+  # One check for the pull timeout of `gtos race --pull` and `gtos pull-model` (issue 25).
+  for v in nan 1e30 -1 0; do
+    expect "race-pull-timeout-$v" "gtos: error: --pull-timeout: ('$v' is not finite|$v is outside \[0.01, 86400\])" "$d" \
+      "$bin/gtos" race --pull racer --pull-timeout "$v" --track "$T" --opp-planner frenet
+    expect "pull-model-timeout-$v" "gtos: error: --timeout: ('$v' is not finite|$v is outside \[0.01, 86400\])" "$d" \
+      "$bin/gtos" pull-model --out "$d/m.gtosnn" --timeout "$v"
+  done
   ;;
 # ---------------------------------------------------------------------------------------------
 rundirs)
@@ -598,6 +616,157 @@ processes)
     elif grep -q "task" "$d/other.log" && grep -q "privaterun" "$d/other.log"; then bad private-workers "the other run's worker got a task"
     else echo "ok [$class] private-workers: a worker of run 'someoneelse' got nothing; the run's own worker did the generation"; fi
   fi
+  ;;
+# ---------------------------------------------------------------------------------------------
+bundles)
+  d=$(case_dir bundles)
+  good=$tiny/model/racer.gtosracer
+  forge() {  # forge NAME KEY VALUE: $d/NAME.gtosracer, the tiny run's bundle with one header field replaced
+    "$bin/gtos_hostile_peer" forge-bundle "$good" "$d/$1.gtosracer" "$2" "$3" || bad "$1" "could not forge the bundle"
+  }
+  bundle_case() {  # bundle_case NAME KEY VALUE REGEX: the forged bundle raced from a file is refused
+    forge "$1" "$2" "$3"
+    expect "bundle-$1" "gtos: error: $d/$1.gtosracer$4" "$d" \
+      "$bin/gtos" race --ego-racer "$d/$1.gtosracer" --track "$T" --opp-planner frenet
+  }
+  bundle_case scale-subnormal scale '["0x0.0000000000001p-1022","0x1p+0"]' \
+    ": header field 'space.scale\[0\]' = 4.94[0-9]*e-324 is outside \[1e-06, 1e\+06\] \(the spread of f_agg in metres\)"
+  bundle_case scale-nan scale '["0x1p+0","nan"]' ": header field 'space.scale\[1\]' = nan is outside"
+  bundle_case scale-zero scale '["0x0p+0","0x1p+0"]' ": header field 'space.scale\[0\]' = 0 is outside"
+  bundle_case lidar-zero lidar_hz '"0x0p+0"' ": header field 'lidar_hz' = 0 is outside \[1, 100\] \(Hz, as enumerate.lidar_hz\)"
+  bundle_case lidar-nan lidar_hz '"nan"' ": header field 'lidar_hz' = nan is outside"
+  bundle_case lidar-number lidar_hz '40' ": header field 'lidar_hz' must be a hex-float string"
+  bundle_case segment-huge population_segment_s '"0x1p+1000"' \
+    ": header field 'population_segment_s' = 1.07[0-9]*e\+301 is outside \[0.1, 600\] \(seconds, as synthesize.segment_s\)"
+  bundle_case decisions-negative decisions '-1' ": header field 'decisions' = -1 is outside \[1, 3\]"
+  bundle_case decisions-many decisions '99' ": header field 'decisions' = 99 is outside \[1, 3\]"
+  bundle_case decisions-huge decisions '18446744073709551615' ": header field 'decisions' = 18446744073709551615 is outside"
+  bundle_case tau-inf tau_max_s '"inf"' ": header field 'tau_max_s' = inf is outside"
+  bundle_case segments-9 num_segments '9' ": header field 'game.num_segments' = 9 is outside \[2, 6\]"
+  bundle_case horizon-negative horizon_s '"-0x1p+0"' ": header field 'game.horizon_s' = -1 is outside"
+  bundle_case run-id-escape run_id '"a\u001b[2Jb"' ": header field 'run_id' = 'a\\\\x1b\[2Jb' is not a run id"
+  bundle_case near-optimal-empty near_optimal '[]' ": header field 'near_optimal' is empty"
+  bundle_case pareto-outside pareto '[99999]' ": header field 'pareto\[0\]' = 99999 is outside"
+  bundle_case features-unknown features '"telepathy"' ": header field 'features': features 'telepathy': expected"
+  bundle_case duplicate-key +dup '4' " \(its header\): key \"decisions\" appears twice in one object; keep one"
+  bundle_case deep run_id "$(printf '[%.0s' $(seq 1 10000))$(printf ']%.0s' $(seq 1 10000))" " \(its header\): JSON nested deeper than 64 levels"
+  ;;
+# ---------------------------------------------------------------------------------------------
+bus)
+  d=$(case_dir bus)
+  mkdir -p "$d/in" "$d/out"
+  model=$tiny/model/regret_mlp.gtosnn
+  head -c 19 /dev/urandom >"$d/in/junk19"
+  head -c $((16 << 20)) /dev/zero | tr '\0' 'J' >"$d/in/big"
+  head -c 1048576 /dev/zero | tr '\0' '{' >"$d/in/braces"
+  head -c 100000 /dev/zero | tr '\0' '[' >"$d/in/brackets"
+  head -c $((2 << 20)) /dev/zero | tr '\0' ' ' >"$d/in/bigside"
+  head -c 3000 "$model" >"$d/in/truncated"
+  "$bin/gtos_hostile_peer" forge-bundle "$tiny/model/racer.gtosracer" "$d/in/scale.gtosracer" scale '["0x0.0000000000001p-1022","0x1p+0"]'
+  "$bin/gtos_hostile_peer" forge-bundle "$tiny/model/racer.gtosracer" "$d/in/lidar.gtosracer" lidar_hz '"0x0p+0"'
+  timeout 170 "$bin/gtos_hostile_peer" publish 160 junk19="$d/in/junk19" bigjunk="$d/in/big" braces="$model:$d/in/braces" brackets="$model:$d/in/brackets" \
+    bigside="$model:$d/in/bigside" truncated="$d/in/truncated" racer-scale="$d/in/scale.gtosracer" \
+    racer-lidar="$d/in/lidar.gtosracer" shadowed="$model@1000" >"$d/publisher1.log" 2>&1 &
+  pids+=($!)
+  timeout 170 "$bin/gtos_hostile_peer" publish 160 shadowed="$d/in/junk19@2000" >"$d/publisher2.log" 2>&1 &
+  pids+=($!)
+  sleep 2
+  pull_case() {  # pull_case NAME REGEX: pull-model of NAME is refused, nothing written
+    expect "pull-$1" "gtos: error: no model named '$1' on the bus within 4 s passed the checks \(refused: version [0-9]+ of run 'hostile': $2" \
+      "$d/out" "$bin/gtos" pull-model --name "$1" --out "$d/out/m.gtosnn" --timeout 4
+  }
+  pull_case junk19 "neither a regret model file \(.gtosnn\) nor a racer bundle \(.gtosracer\)"
+  pull_case bigjunk "neither a regret model file"
+  pull_case braces "model 'braces' \(pulled\) sidecar: not valid JSON"
+  pull_case brackets "model 'brackets' \(pulled\) sidecar: JSON nested deeper than 64 levels"
+  pull_case bigside "its sidecar is 2097152 bytes, more than the 1024 KiB a model's metrics may have"
+  pull_case truncated "model 'truncated' \(pulled\): (truncated|corrupt) model file"
+  pull_case racer-scale "model 'racer-scale' \(pulled\): header field 'space.scale\[0\]' = 4.94[0-9]*e-324 is outside"
+  pull_case racer-lidar "model 'racer-lidar' \(pulled\): header field 'lidar_hz' = 0 is outside \[1, 100\]"
+  expect race-pull-forged "gtos: error: no model named 'racer-scale' on the bus within 4 s passed the checks \(refused: .*space.scale\[0\]" "$d/out" \
+    "$bin/gtos" race --pull racer-scale --pull-timeout 4 --track "$T" --opp-planner frenet --video "$d/out/v.avi"
+  expect race-pull-a-model "gtos: error: no model named 'shadowed' on the bus within 4 s passed the checks \(refused: .*not a racer bundle" "$d/out" \
+    "$bin/gtos" race --pull shadowed --pull-timeout 4 --track "$T" --opp-planner frenet
+  expect pull-sha-pin "gtos: error: no model named 'shadowed' .*not the file of --sha256 0{64}" "$d/out" \
+    "$bin/gtos" pull-model --name shadowed --out "$d/out/m.gtosnn" --timeout 4 --sha256 "$(printf '0%.0s' $(seq 1 64))"
+  # A junk "newer version" does not hide the real model: the newest one that passes is pulled.
+  tried=$((tried + 1))
+  if "$bin/gtos" pull-model --name shadowed --out "$d/ok.gtosnn" --timeout 4 --sha256 "$(sha256sum "$model" | cut -d' ' -f1)" \
+       2>"$d/shadow.log" && cmp -s "$d/ok.gtosnn" "$model"; then
+    echo "ok [$class] pull-shadowed: the valid older version was pulled past a junk newer one, pinned by --sha256"
+  else
+    bad pull-shadowed "the real model was not pulled: $(cat "$d/shadow.log")"
+  fi
+  # gtos monitor beside a peer publishing escape sequences, invalid UTF-8 and deep JSON.
+  timeout 40 "$bin/gtos_hostile_peer" monitor 30 >"$d/mon-peer.log" 2>&1 &
+  pids+=($!)
+  sleep 1
+  tried=$((tried + 1))
+  timeout 30 "$bin/gtos" monitor --once --json --wait 3 >"$d/mon.json" 2>"$d/mon.err"
+  rc=$?
+  if [[ $rc != 0 ]]; then bad monitor-json "exit code $rc: $(head -c 300 "$d/mon.err")"
+  elif ! "$bin/gtos_hostile_peer" checkjson "$d/mon.json" >"$d/check.log"; then bad monitor-json "not valid JSON: $(cat "$d/check.log")"
+  elif grep -q $'\x1b' "$d/mon.json"; then bad monitor-json "an escape byte reached stdout"
+  elif ! grep -q 'JSON nested deeper than 64 levels' "$d/mon.json"; then bad monitor-json "the deep metrics were not refused by name"
+  elif ! grep -q '"worker_id":"evil\\u001b' "$d/mon.json"; then bad monitor-json "the peer's worker is not listed (escaped)"
+  else echo "ok [$class] monitor-json: valid JSON, the peer's escapes escaped, its deep metrics refused"; fi
+  tried=$((tried + 1))
+  timeout 30 "$bin/gtos" monitor --once --wait 3 >"$d/mon.txt" 2>"$d/mon.err"
+  rc=$?
+  if [[ $rc != 0 ]]; then bad monitor-text "exit code $rc: $(head -c 300 "$d/mon.err")"
+  elif LC_ALL=C grep -q $'[\x01-\x08\x0b-\x1f\x7f-\xff]' "$d/mon.txt"; then bad monitor-text "a control or non-ASCII byte reached the terminal"
+  elif ! grep -q 'evil\\x1b\[2J' "$d/mon.txt"; then bad monitor-text "the peer's worker is not shown (escaped)"
+  else echo "ok [$class] monitor-text: no control byte reaches the terminal"; fi
+  ;;
+# ---------------------------------------------------------------------------------------------
+store)
+  d=$(case_dir store)
+  store_case() {  # store_case NAME REGEX: the run directory $d/NAME holds a jobs.sqlite made by the caller
+    expect "store-$1" "gtos-coordinator: error: $d/$1/jobs.sqlite: the job store $2 \(the job store must be a regular SQLite file" "$d" \
+      "$bin/gtos-coordinator" run --config "$TINY_CONFIG" --run-dir "$d/$1" --executor dds --deploy-dir "$deploy" --quiet
+  }
+  mkdir -p "$d/folder/jobs.sqlite"
+  store_case folder "is a directory, not a file"
+  mkdir -p "$d/loop" && ln -s jobs.sqlite "$d/loop/jobs.sqlite"
+  store_case loop "is a symbolic link that does not resolve \(Too many levels of symbolic links\)"
+  mkdir -p "$d/dangling" && ln -s nowhere.sqlite "$d/dangling/jobs.sqlite"
+  store_case dangling "is a symbolic link that does not resolve \(No such file or directory\)"
+  mkdir -p "$d/junk" && head -c 4096 /dev/urandom >"$d/junk/jobs.sqlite"
+  store_case junk "is not an SQLite database"
+  mkdir -p "$d/fifo" && mkfifo "$d/fifo/jobs.sqlite"
+  store_case fifo "is not a regular file"
+  # gtos report: each run counts once.
+  r=$(run_copy report)
+  cp -r "$r" "$work/report/copy"
+  expect report-same-run-twice "gtos: error: $r/: the same run directory as $r \(given twice; each run counts once\)" "$work/report" \
+    "$bin/gtos" report "$r" "$r/"
+  expect report-same-run-dotdot "gtos: error: $r/../run: the same run directory as $r" "$work/report" \
+    "$bin/gtos" report "$r" "$r/../run"
+  ln -s "$r" "$work/report/link"
+  expect report-same-run-symlink "gtos: error: $work/report/link: the same run directory as $r" "$work/report" \
+    "$bin/gtos" report "$r" "$work/report/link"
+  expect report-copy-of-a-run "gtos: error: $work/report/copy: the same run as $r \(the same config and the same races" "$work/report" \
+    "$bin/gtos" report "$r" "$work/report/copy"
+  ;;
+# ---------------------------------------------------------------------------------------------
+disk)
+  d=$(case_dir disk)
+  mkdir -p "$d/full"
+  if ! unshare -rm sh -c "mount -t tmpfs -o size=64k gtos-probe '$d/full'" 2>"$d/unshare.log"; then
+    echo "SKIP: no user and mount namespaces here ($(head -n 1 "$d/unshare.log"))"
+    exit 77
+  fi
+  # $d/full as a 512 KiB file system with no byte left, for one command (the mount lives in its namespace).
+  full=(unshare -rm sh -c 'mount -t tmpfs -o size=512k gtos-full "$0" && { cat /dev/zero >"$0/filler" 2>/dev/null; exec "$@"; }' "$d/full")
+  nospace="no space left on device"
+  expect disk-sim-render "gtos: error: $d/full/sim.png: $nospace" "$d" "${full[@]}" "$bin/gtos" sim --track "$T" --laps 1 --render "$d/full/sim.png"
+  expect disk-raceline "gtos: error: $d/full/rl.csv: $nospace" "$d" "${full[@]}" "$bin/gtos" raceline --track "$T" --out "$d/full/rl.csv"
+  expect disk-race-video "gtos: error: $d/full/v.avi: $nospace" "$d" "${full[@]}" \
+    "$bin/gtos" race --track "$T" --ego "$AGENT" --opp "$AGENT" --duration 2 --video "$d/full/v.avi"
+  expect disk-run-dir "gtos-coordinator: error: $d/full/run.*: [Nn]o space left on device" "$d" "${full[@]}" \
+    "$bin/gtos-coordinator" run --config "$TINY_CONFIG" --run-dir "$d/full/run" --deploy-dir "$deploy" --quiet
+  expect disk-trainer "gtos-trainer: error: $d/full/out/.*: $nospace" "$d" "${full[@]}" \
+    "$bin/gtos-trainer" --dataset "$tiny" --out "$d/full/out" --epochs 1 --quiet
   ;;
 *) echo "unknown class $class"; exit 2 ;;
 esac

@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "common/core/error.h"
 #include "common/core/random.h"
 #include "common/io/atomic_file.h"
+#include "tests/support/forge_bundle.h"
 #include "tests/support/test_paths.h"
 
 namespace gtos::objective {
@@ -100,6 +102,59 @@ TEST(RacerBundleTest, AForeignModelOrLayoutIsRefused) {
   io::WriteFileAtomic(dir / "model.gtosnn", Bundle().model_file);
   EXPECT_THROW((void)LoadRacerBundle(dir / "model.gtosnn"), Error);  // a regret model, not a bundle
   EXPECT_THROW((void)LoadRacerBundle(dir / "missing"), Error);
+}
+
+using testing::RewriteBundleHeader;
+using testing::SetHeaderField;
+
+TEST(RacerBundleTest, EveryFieldIsHeldToItsRangeNamingTheBundle) {
+  const std::string good = EncodeRacerBundle(Bundle());
+  const struct {
+    std::string key, value, message;
+  } cases[] = {
+      {"scale", "[\"0x0.0000000000001p-1022\",\"0x1p+0\"]", "header field 'space.scale[0]' = 4.9406564584124654e-324 is outside [1e-06, 1e+06]"},
+      {"scale", "[\"0x1p+0\",\"nan\"]", "header field 'space.scale[1]' = nan is outside"},
+      {"lidar_hz", "\"0x0p+0\"", "header field 'lidar_hz' = 0 is outside [1, 100] (Hz, as enumerate.lidar_hz)"},
+      {"lidar_hz", "\"nan\"", "header field 'lidar_hz' = nan is outside"},
+      {"population_segment_s", "\"0x1p+1000\"", "header field 'population_segment_s' = 1.0715086071862673e+301 is outside [0.1, 600]"},
+      {"decisions", "-1", "header field 'decisions' = -1 is outside [1, 4]"},
+      {"decisions", "5", "header field 'decisions' = 5 is outside [1, 4]"},
+      {"tau_max_s", "\"inf\"", "header field 'tau_max_s' = inf is outside"},
+      {"num_segments", "9", "header field 'game.num_segments' = 9 is outside [2, 6]"},
+      {"horizon_s", "\"-0x1p+0\"", "header field 'game.horizon_s' = -1 is outside"},
+      {"crash_rate", "[\"0x1p+1\",\"0x0p+0\",\"0x0p+0\",\"0x0p+0\",\"0x0p+0\",\"0x0p+0\"]", "header field 'population.crash_rate[0]' = 2 is outside [0, 1]"},
+      {"run_id", "\"a\\u001b[2Jb\"", "header field 'run_id' = 'a\\x1b[2Jb' is not a run id"},
+      {"near_optimal", "[]", "header field 'near_optimal' is empty"},
+      {"lidar_hz", "40", "header field 'lidar_hz' must be a hex-float string"},
+  };
+  for (const auto& c : cases) {
+    const std::string bad = RewriteBundleHeader(good, [&](const std::string& h) { return SetHeaderField(h, c.key, c.value); });
+    try {
+      (void)DecodeRacerBundle(bad, "forged.gtosracer");
+      ADD_FAILURE() << c.key << " = " << c.value << " accepted";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind("forged.gtosracer: ", 0), 0u) << m;
+      EXPECT_NE(m.find(c.message), std::string::npos) << m;
+      EXPECT_EQ(m.find("optimizer state"), std::string::npos) << m;
+      EXPECT_EQ(m.find("synthesize stage"), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+  // A key twice (the last one would win in a lax parser).
+  const std::string dup = RewriteBundleHeader(good, [](const std::string& h) { return SetHeaderField(h, "+dup", "4"); });
+  try {
+    (void)DecodeRacerBundle(dup, "dup.gtosracer");
+    ADD_FAILURE() << "a duplicate key accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("dup.gtosracer (its header): key \"decisions\" appears twice"), std::string::npos)
+        << e.what();
+  }
+  // 100,000 nested brackets: refused, no crash.
+  const std::string deep = RewriteBundleHeader(good, [](const std::string& h) {
+    return h.substr(0, h.size() - 1) + ",\"x\":" + std::string(100000, '[') + std::string(100000, ']') + "}";
+  });
+  EXPECT_THROW((void)DecodeRacerBundle(deep, "deep.gtosracer"), Error);
 }
 
 TEST(RacerBundleTest, ARacerStartsAtItsParetoPoints) {

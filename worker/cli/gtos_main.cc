@@ -2,16 +2,19 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "common/core/cli_checks.h"
 #include "common/core/error.h"
+#include "common/jobs/job.h"
 #include "worker/cli/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"GTOS: game-theoretic objective-space planning for F1TENTH head-to-head racing.\n"
                "Run `gtos <command> --help` for the options of a command."};
-  app.set_version_flag("--version", std::string("gtos ") + GTOS_VERSION);
+  app.set_version_flag("--version", std::string("gtos ") + GTOS_VERSION + " (results semantics " +
+                                        std::to_string(gtos::jobs::kResultsSemanticsVersion) + ")");
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
   {

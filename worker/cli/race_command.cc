@@ -202,7 +202,10 @@ std::function<int()> RegisterRace(CLI::App* app) {
   app->add_option("--pull", a->racer.pull, "As --ego-racer, the bundle pulled from the DDS bus under this name "
                   "(gtos-trainer --watch publishes 'racer')");
   app->add_option("--run", a->racer.run, "--pull: from this run id's partition (default: any run)");
-  app->add_option("--pull-timeout", a->racer.timeout_s, "--pull: seconds to wait for the bundle")->capture_default_str();
+  app->add_option("--pull-timeout", a->racer.timeout_s, "--pull: seconds to wait for the bundle")
+      ->capture_default_str()
+      ->check(cli::PullTimeout());
+  app->add_option("--pull-sha256", a->racer.pull_sha256, "--pull: accept only the bundle of this SHA-256");
   app->add_option("--opp-racer", a->racer.opp_racer, "With --ego-racer/--pull: the opponent is another run's racer (its bundle)");
   app->add_option("--decisions", a->racer.decisions, "Racer: decisions per race (0: the bundle's)")->capture_default_str()
       ->check(CLI::Range(0, 6));

@@ -1,8 +1,11 @@
 #include "worker/cli/race_video.h"
 
+#include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <vector>
 
@@ -27,11 +30,38 @@ RaceVideoWriter::~RaceVideoWriter() {
   std::filesystem::remove(temp_, ec);
 }
 
+namespace {
+
+// OpenCV's writer reports no failed write: the file it leaves must be as long as its RIFF header
+// says (a full disk leaves it short, or without a header).
+void CheckVideoComplete(const std::string& temp, const std::string& path) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(temp, ec);
+  unsigned char h[8] = {0};
+  if (std::FILE* f = std::fopen(temp.c_str(), "rb")) {
+    if (std::fread(h, 1, 8, f) != 8) h[0] = 0;
+    std::fclose(f);
+  }
+  const std::uint64_t riff = static_cast<std::uint64_t>(h[4]) | static_cast<std::uint64_t>(h[5]) << 8 |
+                             static_cast<std::uint64_t>(h[6]) << 16 | static_cast<std::uint64_t>(h[7]) << 24;
+  if (!ec && std::memcmp(h, "RIFF", 4) == 0 && riff + 8 == size) return;
+  struct statvfs fs{};
+  const std::filesystem::path dir = std::filesystem::path(temp).parent_path();
+  const bool full = statvfs(dir.empty() ? "." : dir.c_str(), &fs) == 0 && fs.f_bavail == 0;
+  std::filesystem::remove(temp, ec);
+  throw Error(path + (full ? ": no space left on device (the video stopped at " + std::to_string(size) +
+                                 " bytes; free space on that file system or write elsewhere)"
+                           : ": the video was not written completely (" + std::to_string(size) + " bytes; check the disk)"));
+}
+
+}  // namespace
+
 void RaceVideoWriter::Finish() {
   if (finished_) return;
   finished_ = true;
   if (!writer_.isOpened()) return;  // no frame: no video
   writer_.release();
+  CheckVideoComplete(temp_, path_);
   std::error_code ec;
   std::filesystem::rename(temp_, path_, ec);
   if (ec) {

@@ -18,23 +18,29 @@
 #include "common/core/error.h"
 #include "common/dds/dds.h"
 #include "common/dds/model_topic.h"
+#include "common/io/safe_path.h"
 #include "common/objective/race_world.h"
 #include "common/objective/racer_bundle.h"
 #include "common/planner/frenet_planner.h"
 #include "common/sim/collision.h"
 #include "common/viz/map_canvas.h"
 #include "worker/cli/race_video.h"
+#include "worker/cli/pull.h"
 #include "worker/cli/racer_race.h"
 
 namespace gtos::cli {
 namespace {
 
-objective::RacerBundle LoadBundle(const std::string& file, const std::string& pull, const std::string& run,
-                                  double timeout_s) {
-  if (!file.empty()) return objective::LoadRacerBundle(file);
-  dds::Participant p;
-  const dds::Model m = dds::PullModel(&p, pull, run, timeout_s);
-  return objective::DecodeRacerBundle(m.blob, "model '" + pull + "' of run " + m.run_id + " (pulled)");
+objective::RacerBundle LoadBundle(const RacerRaceArgs& a) {
+  if (!a.ego_racer.empty()) return objective::LoadRacerBundle(a.ego_racer);
+  PullSpec spec;
+  spec.name = a.pull;
+  spec.run = a.run;
+  spec.sha256 = a.pull_sha256;
+  spec.timeout_s = a.timeout_s;
+  spec.racer_only = true;
+  const dds::Model m = PullChecked(spec);  // a racer bundle that decodes and passes every range check
+  return objective::DecodeRacerBundle(m.blob, "model '" + io::PrintableName(a.pull) + "' (pulled)");
 }
 
 nlohmann::json V(const game::ObjectivePoint& v) { return {v.v[0], v.v[1]}; }
@@ -64,7 +70,7 @@ int RunRacerRace(const RacerRaceArgs& a) {
   if (opponents != 1) {
     throw Error("race: give one opponent: --opp AGENT.yaml, --opp-racer BUNDLE or --opp-planner frenet|pursuit");
   }
-  objective::Racer ego(LoadBundle(a.ego_racer, a.pull, a.run, a.timeout_s));
+  objective::Racer ego(LoadBundle(a));
   std::unique_ptr<objective::Racer> opp_racer;
   if (!a.opp_racer.empty()) opp_racer = std::make_unique<objective::Racer>(objective::LoadRacerBundle(a.opp_racer));
   const objective::RaceWorld world(a.track, {});

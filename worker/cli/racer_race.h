@@ -7,7 +7,7 @@
 namespace gtos::cli {
 
 struct RacerRaceArgs {
-  std::string track, ego_racer, pull, run, opp, opp_racer, render, video, json_out;
+  std::string track, ego_racer, pull, run, pull_sha256, opp, opp_racer, render, video, json_out;
   std::string opp_planner = "lattice";  // lattice (with --opp) | frenet | pursuit
   double opp_speed_scale = 1.0, timeout_s = 30.0;
   double start_s = 0.0, lateral_m = 0.35, v0 = 3.0;

@@ -3,6 +3,9 @@
 // gtos-coordinator (--executor dds) that drives the stages; when it finishes, the others are
 // stopped (SIGTERM, then SIGKILL after 10 s). Their logs go to RUN_DIR/logs/.
 //
+// A worker or the trainer that dies while the pipeline runs (kill -9, out of memory) is started
+// again with the same arguments (its log appended), at most 10 times each; the coordinator
+// notices the lost process and leases its task to the new one.
 // Lifetime: SIGINT/SIGTERM/SIGHUP to `gtos run` are forwarded to the coordinator, then the
 // workers and the trainer are stopped and waited for; every child is started with --parent-pid
 // and ends by itself if `gtos run` dies (even by SIGKILL: PR_SET_PDEATHSIG).
@@ -65,11 +68,12 @@ fs::path SelfDir() {
   return ec ? fs::path(".") : exe.parent_path();
 }
 
-pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
+pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log, bool append = false) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   if (!log.empty()) {
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC), 0644);
     posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   }
   std::vector<char*> args;
@@ -80,6 +84,50 @@ pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw Error("cannot start " + argv[0] + ": " + std::strerror(rc));
   return pid;
+}
+
+// A worker or the trainer this command started: how to start it again when it dies.
+struct Helper {
+  std::string name;  // "worker 1", "the trainer"
+  std::vector<std::string> argv;
+  fs::path log;
+  pid_t pid = 0;
+  int restarts = 0;
+};
+constexpr int kMaxRestarts = 10;
+
+std::string ExitText(int status) {
+  if (WIFSIGNALED(status)) return std::string("was killed by ") + strsignal(WTERMSIG(status));
+  return "exited with " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+}
+
+// Restarts every helper that died (the coordinator leases its tasks again: a worker or trainer
+// lost while holding one); false when one died kMaxRestarts times (a crash loop: stop the run).
+bool Supervise(std::vector<Helper>* helpers) {
+  for (Helper& h : *helpers) {
+    int status = 0;
+    if (h.pid <= 0 || waitpid(h.pid, &status, WNOHANG) != h.pid) continue;
+    if (h.restarts >= kMaxRestarts) {
+      std::fprintf(stderr, "gtos run: %s %s, the %d-th time; stopping the run (see %s)\n", h.name.c_str(),
+                   ExitText(status).c_str(), h.restarts + 1, h.log.c_str());
+      h.pid = 0;
+      return false;
+    }
+    ++h.restarts;
+    std::fprintf(stderr, "gtos run: %s (pid %d) %s; starting it again (restart %d of at most %d; log %s)\n",
+                 h.name.c_str(), static_cast<int>(h.pid), ExitText(status).c_str(), h.restarts, kMaxRestarts,
+                 h.log.c_str());
+    h.pid = Spawn(h.argv, h.log, /*append=*/true);
+  }
+  return true;
+}
+
+std::vector<pid_t> Pids(const std::vector<Helper>& helpers) {
+  std::vector<pid_t> out;
+  for (const Helper& h : helpers) {
+    if (h.pid > 0) out.push_back(h.pid);
+  }
+  return out;
 }
 
 void StopAll(const std::vector<pid_t>& pids) {
@@ -133,11 +181,11 @@ int RunPipeline(const RunArgs& a) {
                run_dir.c_str());
   InstallForwarding();
   const std::string parent = std::to_string(getpid());
-  std::vector<pid_t> helpers;
+  std::vector<Helper> helpers;
   auto stopped_by_signal = [&]() {
     const int sig = g_signal;
     std::fprintf(stderr, "gtos run: %s: stopping the coordinator, the workers and the trainer\n", strsignal(sig));
-    StopAll(helpers);
+    StopAll(Pids(helpers));
     return 128 + sig;
   };
   try {
@@ -145,13 +193,19 @@ int RunPipeline(const RunArgs& a) {
       std::vector<std::string> w = {(bin / "gtos-worker").string(), "--threads", std::to_string(a.worker_threads), "--id",
                                     "local-" + parent + "-w" + std::to_string(i + 1), "--parent-pid", parent};
       if (!a.join) w.insert(w.end(), {"--run-id", run_id});
-      helpers.push_back(Spawn(w, fs::path(run_dir) / "logs" / ("worker-" + std::to_string(i + 1) + ".log")));
+      Helper h{"worker " + std::to_string(i + 1), w, fs::path(run_dir) / "logs" / ("worker-" + std::to_string(i + 1) + ".log")};
+      h.pid = Spawn(h.argv, h.log);
+      helpers.push_back(std::move(h));
     }
     if (g_signal != 0) return stopped_by_signal();
     std::vector<std::string> t = {(bin / "gtos-trainer").string(), "--watch", "--threads", std::to_string(a.train_threads),
                                   "--id", "local-" + parent + "-trainer", "--parent-pid", parent};
     if (!a.join) t.insert(t.end(), {"--run-id", run_id});
-    helpers.push_back(Spawn(t, fs::path(run_dir) / "logs" / "trainer.log"));
+    {
+      Helper h{"the trainer", t, fs::path(run_dir) / "logs" / "trainer.log"};
+      h.pid = Spawn(h.argv, h.log);
+      helpers.push_back(std::move(h));
+    }
     std::vector<std::string> cargs = {(bin / "gtos-coordinator").string(), "run", "--config", config.string(),
                                       "--run-dir", run_dir, "--executor", "dds", "--run-id", run_id,
                                       "--deploy-dir", a.deploy, "--train-threads", std::to_string(a.train_threads),
@@ -162,6 +216,7 @@ int RunPipeline(const RunArgs& a) {
     const pid_t c = Spawn(cargs, {});
     int status = 0;
     int forwarded = 0;
+    bool crash_loop = false;
     for (;;) {  // polled: a signal between a check and a blocking wait would never be forwarded
       if (g_signal != 0 && forwarded != g_signal) {  // forward each new signal once
         forwarded = g_signal;
@@ -170,29 +225,35 @@ int RunPipeline(const RunArgs& a) {
       }
       const pid_t r = waitpid(c, &status, WNOHANG);
       if (r == c || (r < 0 && errno != EINTR)) break;
+      // A worker or the trainer killed (kill -9, out of memory) is started again: the coordinator
+      // leases its tasks to the new process, and the run goes on.
+      if (g_signal == 0 && !crash_loop && !Supervise(&helpers)) {
+        crash_loop = true;
+        kill(c, SIGTERM);
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     if (g_signal != 0) return stopped_by_signal();
-    const int rc0 = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    const int rc0 = crash_loop ? 1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     if (a.serve && rc0 == 0) {
       // The workers are done; the trainer keeps the run's models on the bus (gtos_model, the
       // last version of each name kept for late readers) until SIGINT/SIGTERM.
-      std::vector<pid_t> workers(helpers.begin(), helpers.end() - 1);
-      StopAll(workers);
+      std::vector<Helper> workers(helpers.begin(), helpers.end() - 1);
+      StopAll(Pids(workers));
       helpers.erase(helpers.begin(), helpers.end() - 1);
       std::fprintf(stderr, "gtos run: pipeline done; the trainer serves run %s's models on the bus (regret_mlp, racer: "
                    "gtos race --pull racer ...) until Ctrl-C\n", run_id.c_str());
       while (g_signal == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
       std::fprintf(stderr, "gtos run: %s: stopping the trainer\n", strsignal(g_signal));
-      StopAll(helpers);
+      StopAll(Pids(helpers));
       return 0;
     }
-    StopAll(helpers);
+    StopAll(Pids(helpers));
     const int rc = rc0;
     std::fprintf(stderr, "gtos run: coordinator exited with %d; workers and trainer stopped\n", rc);
     return rc;
   } catch (...) {
-    StopAll(helpers);
+    StopAll(Pids(helpers));
     throw;
   }
 }
