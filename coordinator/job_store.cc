@@ -98,6 +98,13 @@ void JobStore::CheckPath(const std::filesystem::path& db_path) {
   const std::string fix =
       " (the job store must be a regular SQLite file the coordinator wrote; remove it or use a new --run-dir)";
   std::error_code ec;
+  for (const char* side : {"-wal", "-shm", "-journal"}) {  // SQLite's own files beside it
+    const fs::path f = db_path.string() + side;
+    const fs::file_status st = fs::symlink_status(f, ec);
+    if (!ec && fs::exists(st) && !fs::is_regular_file(st)) {
+      throw Error(f.string() + ": the job store's " + (side + 1) + " file is not a regular file" + fix);
+    }
+  }
   const fs::file_status st = fs::symlink_status(db_path, ec);
   if (ec || !fs::exists(st)) return;  // the run creates it
   if (fs::is_symlink(st)) {
@@ -131,18 +138,23 @@ JobStore::JobStore(const std::filesystem::path& db_path) : path_(db_path) {
     throw Error(db_path.string() + ": cannot open the job store: " + msg);
   }
   sqlite3_busy_timeout(db_, 10000);
-  Exec("PRAGMA journal_mode=WAL");
-  Exec("PRAGMA synchronous=FULL");
-  Exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
-  Stmt ver(db_, "SELECT value FROM meta WHERE key = 'schema_version'", path_.string());
-  if (ver.Step()) {
-    if (ver.ColText(0) != std::to_string(kSchemaVersion)) {
+  // The schema of an existing store is read before anything is written to it.
+  bool has_meta = false;
+  {
+    Stmt t(db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'meta'", path_.string());
+    has_meta = t.Step() && t.ColInt(0) == 1;
+  }
+  if (has_meta) {
+    Stmt ver(db_, "SELECT value FROM meta WHERE key = 'schema_version'", path_.string());
+    if (ver.Step() && ver.ColText(0) != std::to_string(kSchemaVersion)) {
       throw Error(path_.string() + ": job store schema version " + ver.ColText(0) + ", this build reads " +
                   std::to_string(kSchemaVersion) + " (use a new --run-dir)");
     }
-  } else {
-    Exec("INSERT INTO meta VALUES ('schema_version', '" + std::to_string(kSchemaVersion) + "')");
   }
+  Exec("PRAGMA journal_mode=WAL");
+  Exec("PRAGMA synchronous=FULL");
+  Exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
+  Exec("INSERT OR IGNORE INTO meta VALUES ('schema_version', '" + std::to_string(kSchemaVersion) + "')");
   Exec("CREATE TABLE IF NOT EXISTS jobs (job_id TEXT PRIMARY KEY, kind TEXT NOT NULL, spec_sha256 TEXT NOT NULL, "
        "num_tasks INTEGER NOT NULL, payloads_sha256 TEXT NOT NULL, assets TEXT NOT NULL, semantics INTEGER NOT NULL, "
        "inputs_sha256 TEXT NOT NULL, state TEXT NOT NULL)");

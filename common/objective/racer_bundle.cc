@@ -301,7 +301,7 @@ std::string SaveRacerBundle(const std::filesystem::path& path, const RacerBundle
 RacerBundle LoadRacerBundle(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path.string() + ": racer bundle not found (not a regular file)");
-  return DecodeRacerBundle(ReadFileText(path), path.string());
+  return DecodeRacerBundle(ReadRegularFile(path, "racer bundle"), path.string());  // bounded, never a FIFO
 }
 
 Racer::Racer(RacerBundle bundle)

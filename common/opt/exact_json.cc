@@ -98,8 +98,14 @@ const nlohmann::json& Field(const nlohmann::json& obj, const std::string& key,
 }
 
 nlohmann::json Parse(const std::string& text, const std::string& context) {
+  // Depth-limited: objective_space.json also arrives from the bus, as a job's asset (issue 25).
+  constexpr int kMaxDepth = 64;
+  const nlohmann::json::parser_callback_t depth = [&](int d, nlohmann::json::parse_event_t, nlohmann::json&) {
+    if (d > kMaxDepth) throw Error(context + ": JSON nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    return true;
+  };
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(text, depth);
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(context + ": not valid JSON (" + std::string(e.what()) + "); pass the text from SaveState()");
   }

@@ -179,5 +179,23 @@ TEST(JobStoreTest, APathThatIsNoSqliteFileIsRefusedBeforeAnythingIsWritten) {
   EXPECT_FALSE(fs::exists(dir / "absent.sqlite"));
 }
 
+TEST(JobStoreTest, AStoreOfAnotherSchemaIsRefusedUntouched) {
+  const fs::path dir = testing::MakeTempDir("job-store-schema");
+  const fs::path db = dir / "jobs.sqlite";
+  Sql(db, "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL); INSERT INTO meta VALUES ('schema_version', '1')");
+  const std::string before = io::Sha256File(db);
+  try {
+    JobStore s(db);
+    FAIL() << "a store of schema 1 was opened";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("job store schema version 1, this build reads 2 (use a new --run-dir)"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_EQ(io::Sha256File(db), before);
+  EXPECT_FALSE(fs::exists(dir / "jobs.sqlite-wal"));
+  fs::create_directories(dir / "other.sqlite-wal");  // SQLite's own files beside it are checked too
+  EXPECT_THROW(JobStore::CheckPath(dir / "other.sqlite"), Error);
+}
+
 }  // namespace
 }  // namespace gtos::coord

@@ -46,7 +46,8 @@
 #                        the pipeline runs between credentialed processes with identical outputs,
 #                        while a worker without security and one with a foreign identity get no
 #                        job, and forged results from such participants never reach the
-#                        coordinator (control: the same forger with valid credentials does)
+#                        coordinator (control: the same forger with valid credentials does, and
+#                        its results for tasks it was never leased are dropped)
 # usage: pipeline_test.sh SCENARIO BIN_DIR DEPLOY_DIR DOMAIN
 set -u
 scenario=$1 bin=$2 deploy=$3 domain=$4
@@ -315,14 +316,17 @@ case $scenario in
     as "$sec/intruder" intruder "$bin/gtos" pull-model --out "$work/intruder.gtosnn" --timeout 5 >"$work/pull-intruder.log" 2>&1 &&
       fail "the intruder read the model"
     [[ -e $work/plain.gtosnn || -e $work/intruder.gtosnn ]] && fail "a model file was written for an uncredentialed client"
-    # Control: with valid credentials the same forger gets through (the assertions above can fail).
+    # Control: with valid credentials the same forger's results reach the coordinator (the
+    # assertions above can fail); they are for tasks it was never leased, so they are dropped and
+    # the run goes on (issue 25).
     as "$sec" worker timeout 200 "$bin/gtos_forge_results" "$job" 180 >"$work/forge-good.log" 2>&1 &
     pids+=($!)
     rm -rf "$work/run2"
     as "$sec" coordinator timeout 300 "$bin/gtos-coordinator" run --config "$work/config.yaml" --run-dir "$work/run2" \
       --stages synthesize,enumerate --deploy-dir "$deploy" --executor dds --run-id $run_id --max-failures 0 \
-      >"$work/run2.log" 2>&1 && fail "control: a credentialed forger did not get through"
-    grep -q "failed on forger" "$work/run2.log" || fail "control: the coordinator did not see the credentialed forger"
+      >"$work/run2.log" 2>&1 || fail "control: a credentialed forger of unleased results aborted the run"
+    grep -q "dropped the result of task [0-9]* from 'forger' .*: it holds no lease of that task" "$work/run2.log" ||
+      fail "control: the coordinator did not see the credentialed forger"
     ;;
   hostile)
     worker w1 --max-asset-mib 1

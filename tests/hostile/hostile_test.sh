@@ -23,7 +23,8 @@
 #             one, --sha256); `gtos monitor` beside a peer publishing escape sequences, invalid
 #             UTF-8 and 100,000 nested brackets (issue 25)
 #   store     the job store path (a directory, a symlink loop, junk) refused before anything is
-#             written; `gtos report` given one run twice, however spelled, or a copy (issue 25)
+#             written; `gtos report` given one run twice, however spelled, or a copy; a race
+#             track given with a trailing slash keeps its name (issue 25)
 #   disk      a full disk (a tmpfs filled up, in a user and mount namespace): every writer names
 #             "no space left on device" and the file (issue 25; skips without namespaces)
 # Every input must give exit code 1 within the time limit (no hang, no crash), exactly one line on
@@ -664,7 +665,7 @@ bus)
   head -c 3000 "$model" >"$d/in/truncated"
   "$bin/gtos_hostile_peer" forge-bundle "$tiny/model/racer.gtosracer" "$d/in/scale.gtosracer" scale '["0x0.0000000000001p-1022","0x1p+0"]'
   "$bin/gtos_hostile_peer" forge-bundle "$tiny/model/racer.gtosracer" "$d/in/lidar.gtosracer" lidar_hz '"0x0p+0"'
-  timeout 170 "$bin/gtos_hostile_peer" publish 160 junk19="$d/in/junk19" bigjunk="$d/in/big" braces="$model:$d/in/braces" brackets="$model:$d/in/brackets" \
+  timeout 170 "$bin/gtos_hostile_peer" publish 160 junk19="$d/in/junk19" braces="$model:$d/in/braces" brackets="$model:$d/in/brackets" \
     bigside="$model:$d/in/bigside" truncated="$d/in/truncated" racer-scale="$d/in/scale.gtosracer" \
     racer-lidar="$d/in/lidar.gtosracer" shadowed="$model@1000" >"$d/publisher1.log" 2>&1 &
   pids+=($!)
@@ -672,26 +673,30 @@ bus)
   pids+=($!)
   sleep 2
   pull_case() {  # pull_case NAME REGEX: pull-model of NAME is refused, nothing written
-    expect "pull-$1" "gtos: error: no model named '$1' on the bus within 4 s passed the checks \(refused: version [0-9]+ of run 'hostile': $2" \
-      "$d/out" "$bin/gtos" pull-model --name "$1" --out "$d/out/m.gtosnn" --timeout 4
+    expect "pull-$1" "gtos: error: no model named '$1' on the bus within 6 s passed the checks \(refused: version [0-9]+ of run 'hostile': $2" \
+      "$d/out" "$bin/gtos" pull-model --name "$1" --out "$d/out/m.gtosnn" --timeout 6
   }
   pull_case junk19 "neither a regret model file \(.gtosnn\) nor a racer bundle \(.gtosracer\)"
+  timeout 60 "$bin/gtos_hostile_peer" publish 50 bigjunk="$d/in/big" >"$d/publisher3.log" 2>&1 &
+  big=$!; pids+=($big)
+  sleep 1
   pull_case bigjunk "neither a regret model file"
+  kill "$big" 2>/dev/null
   pull_case braces "model 'braces' \(pulled\) sidecar: not valid JSON"
   pull_case brackets "model 'brackets' \(pulled\) sidecar: JSON nested deeper than 64 levels"
   pull_case bigside "its sidecar is 2097152 bytes, more than the 1024 KiB a model's metrics may have"
   pull_case truncated "model 'truncated' \(pulled\): (truncated|corrupt) model file"
   pull_case racer-scale "model 'racer-scale' \(pulled\): header field 'space.scale\[0\]' = 4.94[0-9]*e-324 is outside"
   pull_case racer-lidar "model 'racer-lidar' \(pulled\): header field 'lidar_hz' = 0 is outside \[1, 100\]"
-  expect race-pull-forged "gtos: error: no model named 'racer-scale' on the bus within 4 s passed the checks \(refused: .*space.scale\[0\]" "$d/out" \
-    "$bin/gtos" race --pull racer-scale --pull-timeout 4 --track "$T" --opp-planner frenet --video "$d/out/v.avi"
-  expect race-pull-a-model "gtos: error: no model named 'shadowed' on the bus within 4 s passed the checks \(refused: .*not a racer bundle" "$d/out" \
-    "$bin/gtos" race --pull shadowed --pull-timeout 4 --track "$T" --opp-planner frenet
+  expect race-pull-forged "gtos: error: no model named 'racer-scale' on the bus within 6 s passed the checks \(refused: .*space.scale\[0\]" "$d/out" \
+    "$bin/gtos" race --pull racer-scale --pull-timeout 6 --track "$T" --opp-planner frenet --video "$d/out/v.avi"
+  expect race-pull-a-model "gtos: error: no model named 'shadowed' on the bus within 6 s passed the checks \(refused: .*not a racer bundle" "$d/out" \
+    "$bin/gtos" race --pull shadowed --pull-timeout 6 --track "$T" --opp-planner frenet
   expect pull-sha-pin "gtos: error: no model named 'shadowed' .*not the file of --sha256 0{64}" "$d/out" \
-    "$bin/gtos" pull-model --name shadowed --out "$d/out/m.gtosnn" --timeout 4 --sha256 "$(printf '0%.0s' $(seq 1 64))"
+    "$bin/gtos" pull-model --name shadowed --out "$d/out/m.gtosnn" --timeout 6 --sha256 "$(printf '0%.0s' $(seq 1 64))"
   # A junk "newer version" does not hide the real model: the newest one that passes is pulled.
   tried=$((tried + 1))
-  if "$bin/gtos" pull-model --name shadowed --out "$d/ok.gtosnn" --timeout 4 --sha256 "$(sha256sum "$model" | cut -d' ' -f1)" \
+  if "$bin/gtos" pull-model --name shadowed --out "$d/ok.gtosnn" --timeout 6 --sha256 "$(sha256sum "$model" | cut -d' ' -f1)" \
        2>"$d/shadow.log" && cmp -s "$d/ok.gtosnn" "$model"; then
     echo "ok [$class] pull-shadowed: the valid older version was pulled past a junk newer one, pinned by --sha256"
   else
@@ -747,6 +752,19 @@ store)
     "$bin/gtos" report "$r" "$work/report/link"
   expect report-copy-of-a-run "gtos: error: $work/report/copy: the same run as $r \(the same config and the same races" "$work/report" \
     "$bin/gtos" report "$r" "$work/report/copy"
+  # A track folder given with a trailing slash keeps its name: race_Oschersleben/, never race_/.
+  tried=$((tried + 1))
+  r=$(run_copy slash)
+  if ! timeout 300 "$bin/gtos-coordinator" run --config "$TINY_CONFIG" --run-dir "$r" --stages race \
+       --race-track "$deploy/tracks/Oschersleben/" --deploy-dir "$deploy" --quiet >"$work/slash/log" 2>&1; then
+    bad race-track-slash "the race stage failed: $(tail -n 1 "$work/slash/log")"
+  elif [[ -e $r/race_ ]] || ls "$r/figures" | grep -q '^race__'; then
+    bad race-track-slash "outputs with an empty track name: $(ls "$r" "$r/figures" | grep 'race_$\|^race__' | tr '\n' ' ')"
+  elif [[ ! -s $r/race_Oschersleben/report.json ]] || ! ls "$r/figures" | grep -q '^race_Oschersleben_'; then
+    bad race-track-slash "no race_Oschersleben/report.json or figures/race_Oschersleben_*"
+  else
+    echo "ok [$class] race-track-slash: --race-track DIR/ wrote race_Oschersleben/ and figures/race_Oschersleben_*"
+  fi
   ;;
 # ---------------------------------------------------------------------------------------------
 disk)
