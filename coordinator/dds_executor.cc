@@ -224,26 +224,35 @@ std::vector<std::string> DdsJobExecutor::Run(const jobs::JobSpec& job, const std
   std::map<std::uint32_t, int> failures;
   std::map<std::uint32_t, std::set<std::string>> failed_on;  // workers a task failed on
   std::deque<std::uint32_t> pending;                         // tasks that need a (new) lease
+  std::vector<char> in_pending(n, 0);                        // (membership in O(1): a flood costs nothing)
   for (std::uint32_t t = 0; t < n; ++t) {
-    if (!done.count(t)) pending.push_back(t);
+    if (!done.count(t)) {
+      pending.push_back(t);
+      in_pending[t] = 1;
+    }
   }
   std::map<std::uint32_t, std::uint32_t> attempts = m.store->Attempts(job.job_id);  // go on after a restart
   std::string fail_reason;
   const std::string role = jobs::RoleOf(job.kind);
-  auto is_pending = [&](std::uint32_t t) { return std::find(pending.begin(), pending.end(), t) != pending.end(); };
   // Back on the pending list when no live, unexpired lease of it is left.
   auto requeue = [&](std::uint32_t t) {
-    if (done.count(t) || is_pending(t)) return;
-    for (const Lease& l : leases[t]) {
-      if (!l.expired) return;
+    if (done.count(t) || in_pending[t]) return;
+    if (const auto it = leases.find(t); it != leases.end()) {
+      for (const Lease& l : it->second) {
+        if (!l.expired) return;
+      }
     }
     pending.push_front(t);
+    in_pending[t] = 1;
     ++stats_.reassigned;
   };
   auto release = [&](std::uint32_t t, const std::string& worker, std::uint32_t attempt) {
-    auto& v = leases[t];
+    const auto it = leases.find(t);
+    if (it == leases.end()) return;
+    auto& v = it->second;
     v.erase(std::remove_if(v.begin(), v.end(), [&](const Lease& l) { return l.worker == worker && l.attempt == attempt; }),
             v.end());
+    if (v.empty()) leases.erase(it);
   };
   auto fail_task = [&](std::uint32_t t, const std::string& worker, const std::string& reason) {
     m.store->RecordFailure(job.job_id, t, reason);
@@ -286,22 +295,27 @@ std::vector<std::string> DdsJobExecutor::Run(const jobs::JobSpec& job, const std
     // others expire after lease_s, and their task is leased to another worker as well.
     std::map<std::string, int> back;
     std::map<std::string, std::vector<std::uint32_t>> expired;
-    for (auto& [t, v] : leases) {
+    std::vector<std::uint32_t> changed;
+    for (auto lt = leases.begin(); lt != leases.end();) {
+      auto& v = lt->second;
       for (auto it = v.begin(); it != v.end();) {
         if (!m.Live(*it)) {
           ++back[it->worker];
           it = v.erase(it);
+          changed.push_back(lt->first);
           continue;
         }
         if (!it->expired && Seconds(it->since, now) > m.o.lease_s) {
           it->expired = true;
           ++stats_.expired;
-          expired[it->worker].push_back(t);
+          expired[it->worker].push_back(lt->first);
+          changed.push_back(lt->first);
         }
         ++it;
       }
+      lt = v.empty() ? leases.erase(lt) : std::next(lt);
     }
-    for (auto& [t, v] : leases) requeue(t);
+    for (const std::uint32_t t : changed) requeue(t);
     for (const auto& [id, k] : back) {
       const auto w = m.workers.find(id);
       const bool lost = w == m.workers.end() || w->second.lost;
@@ -331,8 +345,8 @@ std::vector<std::string> DdsJobExecutor::Run(const jobs::JobSpec& job, const std
       }
       const std::string sender = Impl::Sender(m.result_r.get(), &m.result_writers, s.publication);
       const Lease* lease = nullptr;
-      if (r.task_id < n) {
-        for (const Lease& l : leases[r.task_id]) {
+      if (const auto lt = r.task_id < n ? leases.find(r.task_id) : leases.end(); lt != leases.end()) {
+        for (const Lease& l : lt->second) {
           if (l.worker == r.worker_id && l.attempt == r.attempt) lease = &l;
         }
       }
@@ -392,7 +406,10 @@ std::vector<std::string> DdsJobExecutor::Run(const jobs::JobSpec& job, const std
       w.expiries = 0;
       w.backoff_until = {};
       leases.erase(t);  // every other lease of it ends too
-      pending.erase(std::remove(pending.begin(), pending.end(), t), pending.end());
+      if (in_pending[t]) {
+        pending.erase(std::remove(pending.begin(), pending.end(), t), pending.end());
+        in_pending[t] = 0;
+      }
     }
     if (!fail_reason.empty()) break;
 
@@ -431,7 +448,12 @@ std::vector<std::string> DdsJobExecutor::Run(const jobs::JobSpec& job, const std
       }
       return true;
     };
-    pending.erase(std::remove_if(pending.begin(), pending.end(), [&](std::uint32_t t) { return done.count(t) != 0; }),
+    pending.erase(std::remove_if(pending.begin(), pending.end(),
+                                 [&](std::uint32_t t) {
+                                   if (!done.count(t)) return false;
+                                   in_pending[t] = 0;
+                                   return true;
+                                 }),
                   pending.end());
     for (const std::string& id : eligible) {
       WorkerInfo& w = m.workers[id];
@@ -443,6 +465,7 @@ std::vector<std::string> DdsJobExecutor::Run(const jobs::JobSpec& job, const std
         if (it == pending.end()) break;
         const std::uint32_t t = *it;
         pending.erase(it);
+        in_pending[t] = 0;
         dds::TaskAssignment a;
         a.job_id = job.job_id;
         a.task_id = t;
