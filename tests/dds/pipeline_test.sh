@@ -32,7 +32,7 @@
 #                        worker id, another task's real payload), sends TASK_FAILED and garbage for
 #                        tasks nobody leased it, announces a fake worker of 64 cores that never
 #                        returns, and a twin of the honest worker's id that disposes its status;
-#                        with --max-failures 0 the run ends with the golden hashes, nothing of the
+#                        with --max-failures 0 and --lease-s 3 the run ends with the golden hashes, nothing of the
 #                        peer's is stored or counted, the fake worker holds at most one lease at a
 #                        time and is backed off, the honest worker is never taken for lost
 #   lost-trainer         (issue 25) the trainer dies (SIGKILL) holding the train task; a new trainer
@@ -406,7 +406,7 @@ case $scenario in
   hostile-bus)
     trainer; worker w1
     run_id=hostilebus
-    tiny_bg "$work/run" "$work/run.log" --run-id $run_id --max-failures 0 --lease-s 20
+    tiny_bg "$work/run" "$work/run.log" --run-id $run_id --max-failures 0 --lease-s 3
     wait_log "$work/run.log" "worker w1 (worker" 60  # the twin comes after the honest worker's id is bound
     timeout 280 "$bin/gtos_hostile_peer" bus $run_id w1 260 "$work/peer.txt" >"$work/peer.log" 2>&1 &
     peer=$!; pids+=($peer)
@@ -425,7 +425,7 @@ case $scenario in
     grep -q "from 'replayer' .*: it holds no lease of that task" "$work/run.log" || fail "the unleased results were not dropped by name"
     grep -q "worker id 'w1' is announced by a second participant" "$work/run.log" || fail "the twin of w1 was not noticed"
     grep -q "worker w1 lost liveliness\|worker w1 sent no heartbeat" "$work/run.log" && fail "another participant's disposal made w1 look lost"
-    grep -q "on worker fake64 expired after 20 s; leasing them to another worker as well, and none to fake64 for" "$work/run.log" ||
+    grep -q "on worker fake64 expired after 3 s; leasing them to another worker as well, and none to fake64 for" "$work/run.log" ||
       fail "the fake worker's expired lease was not noticed"
     [[ $(report "$work/run" results_dropped) -ge 20 ]] || fail "only $(report "$work/run" results_dropped) results dropped"
     [[ $(report "$work/run" results_rejected) == 0 ]] || fail "results were rejected (counted against a task)"
