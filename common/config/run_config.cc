@@ -479,10 +479,15 @@ std::string DefaultRunId(const RunConfig& config, const std::filesystem::path& r
 }
 
 namespace {
-// The path without trailing separators and "." components ("a/b/" and "a/b/." are "a/b").
+// The path without trailing separators and "." components ("a/b/", "a/b//" and "a/b/." are "a/b";
+// ".." is left alone: through a symlink it is not the lexical parent).
 std::filesystem::path WithoutTrailingSlash(const std::filesystem::path& p) {
-  std::string s = p.lexically_normal().string();
-  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  std::string s = p.string();
+  for (;;) {
+    if (s.size() > 1 && s.back() == '/') s.pop_back();
+    else if (s.size() > 2 && s.ends_with("/.")) s.resize(s.size() - 2);
+    else break;
+  }
   return s;
 }
 }  // namespace
