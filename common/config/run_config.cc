@@ -187,12 +187,37 @@ std::string DefaultRunId(const RunConfig& config, const std::filesystem::path& r
   return io::Sha256Hex(ConfigHash(config) + "\n" + abs).substr(0, 16);
 }
 
+namespace {
+// The path without trailing separators and "." components ("a/b/", "a/b//" and "a/b/." are "a/b";
+// ".." is left alone: through a symlink it is not the lexical parent).
+std::filesystem::path WithoutTrailingSlash(const std::filesystem::path& p) {
+  std::string s = p.string();
+  for (;;) {
+    if (s.size() > 1 && s.back() == '/') s.pop_back();
+    else if (s.size() > 2 && s.ends_with("/.")) s.resize(s.size() - 2);
+    else break;
+  }
+  return s;
+}
+}  // namespace
+
+std::string TrackFolderName(const std::string& track) {
+  const std::filesystem::path p = WithoutTrailingSlash(track);
+  std::string name = p.filename().string();
+  if (name.empty() || name == "." || name == "..") {  // ".", "..", "/": the folder it names
+    std::error_code ec;
+    const std::filesystem::path c = std::filesystem::weakly_canonical(std::filesystem::absolute(p), ec);
+    if (!ec) name = WithoutTrailingSlash(c).filename().string();
+  }
+  return name;
+}
+
 std::filesystem::path ResolveTrack(const std::string& track, const std::filesystem::path& deploy_dir) {
-  const std::filesystem::path p(track);
+  const std::filesystem::path p = WithoutTrailingSlash(track);
   std::error_code ec;
-  if (std::filesystem::is_directory(p, ec)) return p;
-  const std::filesystem::path shipped = deploy_dir / "tracks" / track;
-  if (p.is_relative() && std::filesystem::is_directory(shipped, ec)) return shipped;
+  if (!track.empty() && std::filesystem::is_directory(p, ec)) return p;
+  const std::filesystem::path shipped = WithoutTrailingSlash(deploy_dir / "tracks" / track);
+  if (!track.empty() && p.is_relative() && std::filesystem::is_directory(shipped, ec)) return shipped;
   throw Error("run.track = '" + track + "': no such folder, nor a shipped track under " +
               (deploy_dir / "tracks").string());
 }

@@ -16,7 +16,7 @@ void VisitEnumerate(EnumerateSection& s, V& v) {
   v.Int("segments", &s.segments, 2, 6);
   v.Double("step", &s.step, 1e-6, 1000.0);
   v.Double("horizon_s", &s.horizon_s, 0.1, 3600.0);
-  v.Double("lidar_hz", &s.lidar_hz, 0.0, 100.0);
+  v.Double("lidar_hz", &s.lidar_hz, 1.0, 100.0);  // a racer bundle carries it: [1, 100] Hz there too
   v.Double("gap_m", &s.gap_m, 1.0, 50.0);
   v.Double("start_speed_mps", &s.start_speed_mps, 0.0, 20.0);
   v.String("start", &s.start);
