@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 
+#include "common/core/csv.h"
 #include "common/core/error.h"
 #include "common/io/atomic_file.h"
 #include "common/jobs/runtime.h"
@@ -35,12 +36,6 @@ nlohmann::json TTestJson(const std::vector<double>& a, const std::vector<double>
           {"p_two_sided", Finite(t.p_two_sided)},
           {"p_greater", Finite(t.p_greater)},
           {"ci95", {Finite(t.ci_low), Finite(t.ci_high)}}};
-}
-
-std::string Num17(double x) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", x);
-  return b;
 }
 
 nlohmann::json MeanSd(const std::vector<double>& x) {
@@ -327,7 +322,7 @@ nlohmann::json RunTrack(const config::RunConfig& config, const StageContext& opt
                   o.gt.collision ? 1 : 0, o.non_gt.gap_m, o.non_gt.win() ? 1 : 0, o.non_gt.collision ? 1 : 0,
                   acts.c_str(), o.gt.GapAfter(tree), o.gt.GapAfter(tree) > 0 ? 1 : 0, o.non_gt.GapAfter(tree),
                   o.non_gt.GapAfter(tree) > 0 ? 1 : 0, ThetaDiffers(o, decisions) ? 1 : 0,
-                  o.has_control ? Num17(o.control.gap_m).c_str() : "", o.has_control ? (o.control.win() ? "1" : "0") : "");
+                  o.has_control ? FormatExact(o.control.gap_m).c_str() : "", o.has_control ? (o.control.win() ? "1" : "0") : "");
     csv += buf;
   }
   nlohmann::json per_kind = nlohmann::json::object();

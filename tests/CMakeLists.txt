@@ -11,6 +11,11 @@ target_compile_definitions(gtos_test_support PUBLIC
 target_link_libraries(gtos_test_support PUBLIC gtos_track gtos_core GTest::gtest
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 
+# Counting allocations (support/alloc_counter.h): it replaces malloc and operator new, so only the
+# allocation tests link it, each in a binary of its own.
+add_library(gtos_test_alloc STATIC support/alloc_counter.cc)
+target_include_directories(gtos_test_alloc PUBLIC ${PROJECT_SOURCE_DIR})
+
 # One test binary per area of common/, mirroring its layout.
 function(gtos_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})

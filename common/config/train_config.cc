@@ -10,6 +10,7 @@
 #include <iterator>
 #include <variant>
 
+#include "common/core/csv.h"
 #include "common/core/error.h"
 #include "common/core/strict_yaml.h"
 #include "common/io/sha256.h"
@@ -69,12 +70,6 @@ std::vector<Field> Fields(TrainConfig& c) {
   };
 }
 
-std::string Num(double x) {
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", x);
-  return buf;
-}
-
 template <class T>
 T As(const YAML::Node& v, const std::string& key, const char* expected) {
   try {
@@ -103,7 +98,7 @@ void ReadField(const YAML::Node& v, const Field& f, const std::string& key) {
         } else if constexpr (std::is_same_v<T, DoubleRange>) {
           *t.v = As<double>(v, key, "a number");
           if (!std::isfinite(*t.v) || *t.v < t.lo || *t.v > t.hi) {
-            throw Error(key + " = " + Num(*t.v) + " is outside [" + Num(t.lo) + ", " + Num(t.hi) + "]");
+            throw Error(key + " = " + FormatExact(*t.v) + " is outside [" + FormatExact(t.lo) + ", " + FormatExact(t.hi) + "]");
           }
         } else if constexpr (std::is_same_v<T, std::uint64_t*>) {
           const std::string s = v.Scalar();
@@ -134,7 +129,7 @@ std::string WriteField(const Field& f) {
         if constexpr (std::is_same_v<T, IntRange>) {
           return std::to_string(*t.v);
         } else if constexpr (std::is_same_v<T, DoubleRange>) {
-          return Num(*t.v);
+          return FormatExact(*t.v);
         } else if constexpr (std::is_same_v<T, std::uint64_t*>) {
           return std::to_string(*t);
         } else if constexpr (std::is_same_v<T, bool*>) {

@@ -15,12 +15,6 @@ std::string Line(const YAML::Mark& m) {
   return m.is_null() ? std::string() : " at line " + std::to_string(m.line + 1);
 }
 
-std::string Num(double x) {
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", x);
-  return buf;
-}
-
 // Walks the whole tree: keys are unique plain scalars, the node count is bounded.
 void Check(const YAML::Node& n, const std::string& where, long* count, int depth) {
   if (++*count > kMaxYamlNodes) {
@@ -185,7 +179,7 @@ std::vector<double> NumberList(const YAML::Node& v, const std::string& key) {
 }
 
 void CheckRange(double v, double lo, double hi, const std::string& key) {
-  if (!(v >= lo && v <= hi)) throw Error(key + " = " + Num(v) + " is outside [" + Num(lo) + ", " + Num(hi) + "]");
+  if (!(v >= lo && v <= hi)) throw Error(key + " = " + FormatExact(v) + " is outside [" + FormatExact(lo) + ", " + FormatExact(hi) + "]");
 }
 
 void CheckRange(long long v, long long lo, long long hi, const std::string& key) {

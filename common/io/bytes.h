@@ -1,7 +1,8 @@
-// Exact binary encoding of plain records for the wire (task payloads and results): fixed-width
-// little-endian integers and IEEE-754 doubles by their bit pattern, so a decoded value is
-// bitwise the encoded one on every host. The reader checks every length against what is left
-// and throws gtos::Error("<what>: truncated …") instead of reading past the end.
+// Exact binary encoding of plain records for the wire (task payloads and results) and the binary
+// files (the model file, the policy file): fixed-width little-endian integers and IEEE-754
+// doubles by their bit pattern, so a decoded value is bitwise the encoded one on every host. The
+// one reader of them checks every length against what is left and throws
+// gtos::Error("<what>: truncated …") instead of reading past the end.
 #pragma once
 
 #include <bit>
@@ -47,15 +48,39 @@ class ByteWriter {
 class ByteReader {
  public:
   ByteReader(std::string_view bytes, std::string what) : in_(bytes), what_(std::move(what)) {}
+  // A reader of a file's fields: a read past the end throws "<where>: truncated <kind> (<size>
+  // bytes, ends inside the <field>); <fix>" (e.g. "model file", "write it again with gtos-trainer").
+  static ByteReader ForFile(std::string_view bytes, std::string where, std::string kind, std::string fix) {
+    ByteReader r(bytes, std::move(where));
+    r.file_kind_ = std::move(kind);
+    r.fix_ = std::move(fix);
+    return r;
+  }
   template <class T>
     requires std::is_arithmetic_v<T>
-  T Get() {
-    Need(sizeof(T));
+  T Get(const char* field = nullptr) {
+    Need(sizeof(T), field);
     T v;
     std::memcpy(&v, in_.data() + pos_, sizeof(T));
     pos_ += sizeof(T);
     return v;
   }
+  // The next n bytes as they are.
+  std::string_view Take(std::size_t n, const char* field = nullptr) {
+    Need(n, field);
+    const std::string_view s = in_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  // n values into out (their bytes as they are: the host's layout, little-endian).
+  template <class T>
+    requires std::is_arithmetic_v<T>
+  void GetArray(T* out, std::size_t n, const char* field = nullptr) {
+    if (n > (in_.size() - pos_) / sizeof(T)) Need(n * sizeof(T), field);
+    std::memcpy(out, in_.data() + pos_, n * sizeof(T));
+    pos_ += n * sizeof(T);
+  }
+  std::size_t pos() const { return pos_; }
   std::string GetString() {
     const std::uint64_t n = Get<std::uint64_t>();
     Need(n);
@@ -78,8 +103,13 @@ class ByteReader {
   }
 
  private:
-  void Need(std::uint64_t n) const {
-    if (n > in_.size() - pos_) Fail(std::to_string(n) + " more bytes");
+  void Need(std::uint64_t n, const char* field = nullptr) const {
+    if (n <= in_.size() - pos_) return;
+    if (!file_kind_.empty()) {
+      throw Error(what_ + ": truncated " + file_kind_ + " (" + std::to_string(in_.size()) + " bytes, ends inside the " +
+                  (field != nullptr ? field : "data") + "); " + fix_);
+    }
+    Fail(std::to_string(n) + " more bytes");
   }
   [[noreturn]] void Fail(const std::string& wanted) const {
     throw Error(what_ + ": truncated (wanted " + wanted + " at byte " + std::to_string(pos_) + " of " +
@@ -88,6 +118,7 @@ class ByteReader {
   std::string_view in_;
   std::size_t pos_ = 0;
   std::string what_;
+  std::string file_kind_, fix_;  // ForFile
 };
 
 }  // namespace gtos::io

@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "common/core/error.h"
+#include "common/io/bytes.h"
 #include "common/core/file.h"
 #include "common/io/atomic_file.h"
 #include "common/io/sha256.h"
@@ -32,41 +33,6 @@ bool IsHex64(std::string_view s) {
   }
   return true;
 }
-
-// Reads fields of a byte string front to back; every read is bounds-checked.
-class Cursor {
- public:
-  Cursor(std::string_view bytes, const std::string& where) : b_(bytes), where_(where) {}
-  std::string_view Take(std::size_t n, const char* what) {
-    if (b_.size() - pos_ < n) {
-      throw Error(where_ + ": truncated model file (" + std::to_string(b_.size()) + " bytes, ends inside the " + what +
-                  "); write it again with gtos-trainer");
-    }
-    const std::string_view s = b_.substr(pos_, n);
-    pos_ += n;
-    return s;
-  }
-  std::uint32_t U32(const char* what) {
-    std::uint32_t v;
-    std::memcpy(&v, Take(4, what).data(), 4);
-    return v;
-  }
-  std::uint64_t U64(const char* what) {
-    std::uint64_t v;
-    std::memcpy(&v, Take(8, what).data(), 8);
-    return v;
-  }
-  void Floats(float* out, Eigen::Index n, const char* what) {
-    const std::size_t bytes = static_cast<std::size_t>(n) * sizeof(float);
-    std::memcpy(out, Take(bytes, what).data(), bytes);
-  }
-  std::size_t pos() const { return pos_; }
-
- private:
-  std::string_view b_;
-  const std::string& where_;
-  std::size_t pos_ = 0;
-};
 
 std::string Payload(const MlpModel& m) {
   const ParamLayout layout(m.spec);
@@ -124,16 +90,16 @@ std::string EncodeModel(const MlpModel& m) {
 }
 
 MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std::string& expected_layout_hash) {
-  Cursor c(bytes, where);
+  io::ByteReader c = io::ByteReader::ForFile(bytes, where, "model file", "write it again with gtos-trainer");
   if (c.Take(sizeof(kModelMagic), "magic") != std::string_view(kModelMagic, sizeof(kModelMagic))) {
     throw Error(where + ": not a GTOS model file (wrong magic; expected a .gtosnn written by gtos-trainer)");
   }
-  const std::uint32_t version = c.U32("format version");
+  const std::uint32_t version = c.Get<std::uint32_t>("format version");
   if (version != 1 && version != kModelFormatVersion) {
     throw Error(where + ": model format version " + std::to_string(version) + ", this build reads versions 1 to " +
                 std::to_string(kModelFormatVersion) + " (retrain with this gtos-trainer)");
   }
-  const std::uint32_t header_bytes = c.U32("header size");
+  const std::uint32_t header_bytes = c.Get<std::uint32_t>("header size");
   if (header_bytes < 8 + 4 * 4 + 4 * 2 + 4 * kHashHex + 8 || header_bytes > 1 << 16) {
     throw Error(where + ": corrupt model file (header size " + std::to_string(header_bytes) + ")");
   }
@@ -146,18 +112,18 @@ MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std
     throw Error(where + ": corrupt model file (header SHA-256 mismatch)");
   }
   MlpModel m;
-  const std::uint32_t act = c.U32("activation");
+  const std::uint32_t act = c.Get<std::uint32_t>("activation");
   if (act > static_cast<std::uint32_t>(Activation::kLinear)) {
     throw Error(where + ": corrupt model file (activation code " + std::to_string(act) + ")");
   }
   m.spec.activation = static_cast<Activation>(act);
-  const std::uint32_t flags = version >= 2 ? c.U32("flags") : 0u;
+  const std::uint32_t flags = version >= 2 ? c.Get<std::uint32_t>("flags") : 0u;
   if ((flags & ~kFlagOffset) != 0) throw Error(where + ": corrupt model file (flags " + std::to_string(flags) + ")");
   const bool has_offset = (flags & kFlagOffset) != 0;
-  const std::uint32_t n_sizes = c.U32("layer count");
+  const std::uint32_t n_sizes = c.Get<std::uint32_t>("layer count");
   if (n_sizes < 2 || n_sizes > 64) throw Error(where + ": corrupt model file (" + std::to_string(n_sizes) + " layer sizes)");
   m.spec.sizes.clear();
-  for (std::uint32_t i = 0; i < n_sizes; ++i) m.spec.sizes.push_back(static_cast<int>(c.U32("layer sizes")));
+  for (std::uint32_t i = 0; i < n_sizes; ++i) m.spec.sizes.push_back(static_cast<int>(c.Get<std::uint32_t>("layer sizes")));
   try {
     m.spec.Validate();
   } catch (const Error& e) {
@@ -165,7 +131,7 @@ MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std
   }
   m.feature_layout_hash = std::string(c.Take(kHashHex, "feature layout hash"));
   m.train_config_hash = std::string(c.Take(kHashHex, "training config hash"));
-  const std::uint64_t payload_bytes = c.U64("payload size");
+  const std::uint64_t payload_bytes = c.Get<std::uint64_t>("payload size");
   const std::string payload_sha(c.Take(kHashHex, "payload SHA-256"));
   c.Take(kHashHex, "header SHA-256");
   if (c.pos() != header_bytes || payload_bytes != PayloadBytes(m.spec, has_offset) ||
@@ -182,18 +148,18 @@ MlpModel DecodeModel(std::string_view bytes, const std::string& where, const std
   }
   const int in = m.spec.inputs();
   m.standardizer = Standardizer::Identity(in);
-  c.Floats(m.standardizer.mean.data(), in, "standardization");
-  c.Floats(m.standardizer.scale.data(), in, "standardization");
+  c.GetArray(m.standardizer.mean.data(), static_cast<std::size_t>(in), "standardization");
+  c.GetArray(m.standardizer.scale.data(), static_cast<std::size_t>(in), "standardization");
   if (has_offset) {
     m.output_offset.resize(in);
-    c.Floats(m.output_offset.data(), in, "output offset");
+    c.GetArray(m.output_offset.data(), static_cast<std::size_t>(in), "output offset");
   }
   const ParamLayout layout(m.spec);
   m.params = Eigen::VectorXf::Zero(layout.size());
   for (int l = 0; l < m.spec.num_layers(); ++l) {
     const Eigen::Index li = m.spec.sizes[static_cast<std::size_t>(l)], lo = m.spec.sizes[static_cast<std::size_t>(l) + 1];
-    c.Floats(m.params.data() + layout.weights(l), lo * li, "weights");
-    c.Floats(m.params.data() + layout.bias(l), lo, "weights");
+    c.GetArray(m.params.data() + layout.weights(l), static_cast<std::size_t>(lo * li), "weights");
+    c.GetArray(m.params.data() + layout.bias(l), static_cast<std::size_t>(lo), "weights");
   }
   if (!m.params.allFinite() || !m.output_offset.allFinite() || !m.standardizer.mean.allFinite() || !m.standardizer.scale.allFinite() ||
       (m.standardizer.scale.array() <= 0.0f).any()) {

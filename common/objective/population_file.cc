@@ -13,12 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string Num(double x) {
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", x);
-  return buf;
-}
-
 constexpr const char* kFlagColumns[] = {"p_pf", "p_no", "p_dpp1", "p_dpp2", "p_dpp3", "p_dpp4"};
 
 }  // namespace
@@ -41,8 +35,8 @@ void WritePopulationCsv(const fs::path& path, const opt::Archive& archive, const
   for (int i = 0; i < n; ++i) {
     const opt::GenomeRecord& r = archive[i];
     out += std::to_string(i) + "," + std::to_string(r.generation) + "," + std::to_string(r.index);
-    for (double t : r.theta) out.append(",").append(Num(t));
-    for (double x : {r.v[0], r.v[1], r.crash_rate, r.overtake_rate}) out.append(",").append(Num(x));
+    for (double t : r.theta) out.append(",").append(FormatExact(t));
+    for (double x : {r.v[0], r.v[1], r.crash_rate, r.overtake_rate}) out.append(",").append(FormatExact(x));
     const std::size_t k = static_cast<std::size_t>(i);
     for (std::size_t c = 0; c < flags; ++c) out += f[c][k] ? ",1" : ",0";
     out += "\n";
@@ -87,9 +81,9 @@ Population ReadPopulation(const fs::path& csv) {
     for (int k = 0; k < AgentParams::kDim; ++k) {
       const double x = t.at(r, c_theta[k]);
       if (x < AgentParams::Lower(k) || x > AgentParams::Upper(k)) {
-        throw bad(r, std::string(AgentParams::kNames[static_cast<std::size_t>(k)]) + " = " + Num(x) +
-                         " is outside the planner's box [" + Num(AgentParams::Lower(k)) + ", " +
-                         Num(AgentParams::Upper(k)) + "]");
+        throw bad(r, std::string(AgentParams::kNames[static_cast<std::size_t>(k)]) + " = " + FormatExact(x) +
+                         " is outside the planner's box [" + FormatExact(AgentParams::Lower(k)) + ", " +
+                         FormatExact(AgentParams::Upper(k)) + "]");
       }
       g.theta.push_back(x);
     }

@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "common/core/error.h"
+#include "common/io/bytes.h"
 #include "common/core/file.h"
 #include "common/io/atomic_file.h"
 #include "common/io/sha256.h"
@@ -28,45 +29,6 @@ void PutFloats(std::string* out, const float* p, Eigen::Index n) {
   out->append(reinterpret_cast<const char*>(p), static_cast<std::size_t>(n) * sizeof(float));
 }
 
-class Cursor {
- public:
-  Cursor(std::string_view bytes, const std::string& where) : b_(bytes), where_(where) {}
-  std::string_view Take(std::size_t n, const char* what) {
-    if (b_.size() - pos_ < n) {
-      throw Error(where_ + ": truncated policy file (" + std::to_string(b_.size()) + " bytes, ends inside the " + what +
-                  "); train it again with gtos-trainer ppo");
-    }
-    const std::string_view s = b_.substr(pos_, n);
-    pos_ += n;
-    return s;
-  }
-  std::uint32_t U32(const char* what) {
-    std::uint32_t v;
-    std::memcpy(&v, Take(4, what).data(), 4);
-    return v;
-  }
-  std::uint64_t U64(const char* what) {
-    std::uint64_t v;
-    std::memcpy(&v, Take(8, what).data(), 8);
-    return v;
-  }
-  float F32(const char* what) {
-    float v;
-    std::memcpy(&v, Take(4, what).data(), 4);
-    return v;
-  }
-  void Floats(float* out, Eigen::Index n, const char* what) {
-    const std::size_t bytes = static_cast<std::size_t>(n) * sizeof(float);
-    std::memcpy(out, Take(bytes, what).data(), bytes);
-  }
-  std::size_t pos() const { return pos_; }
-
- private:
-  std::string_view b_;
-  const std::string& where_;
-  std::size_t pos_ = 0;
-};
-
 void PutNetwork(std::string* p, const nn::MlpSpec& spec, const nn::ParamLayout& layout, const float* params) {
   for (int l = 0; l < spec.num_layers(); ++l) {
     const Eigen::Index in = spec.sizes[static_cast<std::size_t>(l)], out = spec.sizes[static_cast<std::size_t>(l) + 1];
@@ -75,11 +37,11 @@ void PutNetwork(std::string* p, const nn::MlpSpec& spec, const nn::ParamLayout& 
   }
 }
 
-void GetNetwork(Cursor* c, const nn::MlpSpec& spec, const nn::ParamLayout& layout, float* params) {
+void GetNetwork(io::ByteReader* c, const nn::MlpSpec& spec, const nn::ParamLayout& layout, float* params) {
   for (int l = 0; l < spec.num_layers(); ++l) {
     const Eigen::Index in = spec.sizes[static_cast<std::size_t>(l)], out = spec.sizes[static_cast<std::size_t>(l) + 1];
-    c->Floats(params + layout.weights(l), out * in, "weights");
-    c->Floats(params + layout.bias(l), out, "weights");
+    c->GetArray(params + layout.weights(l), static_cast<std::size_t>(out * in), "weights");
+    c->GetArray(params + layout.bias(l), static_cast<std::size_t>(out), "weights");
   }
 }
 
@@ -142,16 +104,16 @@ std::string EncodePolicy(const PolicyModel& m) {
 }
 
 PolicyModel DecodePolicy(std::string_view bytes, const std::string& where) {
-  Cursor c(bytes, where);
+  io::ByteReader c = io::ByteReader::ForFile(bytes, where, "policy file", "train it again with gtos-trainer ppo");
   if (c.Take(sizeof(kPolicyMagic), "magic") != std::string_view(kPolicyMagic, sizeof(kPolicyMagic))) {
     throw Error(where + ": not a GTOS policy file (wrong magic; expected a .gtospol written by gtos-trainer ppo)");
   }
-  const std::uint32_t version = c.U32("format version");
+  const std::uint32_t version = c.Get<std::uint32_t>("format version");
   if (version != kPolicyFormatVersion) {
     throw Error(where + ": policy format version " + std::to_string(version) + ", this build reads version " +
                 std::to_string(kPolicyFormatVersion) + " (train it again with this gtos-trainer)");
   }
-  const std::uint32_t header_bytes = c.U32("header size");
+  const std::uint32_t header_bytes = c.Get<std::uint32_t>("header size");
   if (header_bytes < 8 + 4 * 8 + 8 + 8 + 2 * kHashHex || header_bytes > (1u << 24)) {
     throw Error(where + ": corrupt policy file (header size " + std::to_string(header_bytes) + ")");
   }
@@ -164,29 +126,29 @@ PolicyModel DecodePolicy(std::string_view bytes, const std::string& where) {
     throw Error(where + ": corrupt policy file (header SHA-256 mismatch)");
   }
   PolicyModel m;
-  const std::uint32_t kind = c.U32("kind");
-  const std::uint32_t act = c.U32("activation");
+  const std::uint32_t kind = c.Get<std::uint32_t>("kind");
+  const std::uint32_t act = c.Get<std::uint32_t>("activation");
   if (kind > 1 || act > static_cast<std::uint32_t>(nn::Activation::kLinear)) {
     throw Error(where + ": corrupt policy file (kind " + std::to_string(kind) + ", activation " + std::to_string(act) + ")");
   }
   m.shape.kind = static_cast<PolicyKind>(kind);
   m.shape.activation = static_cast<nn::Activation>(act);
-  m.shape.obs_dim = static_cast<int>(c.U32("observation size"));
-  m.shape.head = static_cast<int>(c.U32("head size"));
-  const std::uint32_t layers = c.U32("hidden layer count");
+  m.shape.obs_dim = static_cast<int>(c.Get<std::uint32_t>("observation size"));
+  m.shape.head = static_cast<int>(c.Get<std::uint32_t>("head size"));
+  const std::uint32_t layers = c.Get<std::uint32_t>("hidden layer count");
   if (layers < 1 || layers > kMaxHidden) throw Error(where + ": corrupt policy file (" + std::to_string(layers) + " hidden layers)");
   m.shape.hidden.clear();
-  for (std::uint32_t i = 0; i < layers; ++i) m.shape.hidden.push_back(static_cast<int>(c.U32("hidden widths")));
+  for (std::uint32_t i = 0; i < layers; ++i) m.shape.hidden.push_back(static_cast<int>(c.Get<std::uint32_t>("hidden widths")));
   try {
     m.shape.Validate();
   } catch (const Error& e) {
     throw Error(where + ": corrupt policy file (" + e.what() + ")");
   }
-  const std::uint32_t flags = c.U32("flags");
+  const std::uint32_t flags = c.Get<std::uint32_t>("flags");
   if ((flags & ~kFlagNormObs) != 0) throw Error(where + ": corrupt policy file (flags " + std::to_string(flags) + ")");
   m.normalize_obs = (flags & kFlagNormObs) != 0;
-  m.obs_clip = c.F32("observation clip");
-  const std::uint64_t meta_bytes = c.U64("metadata size");
+  m.obs_clip = c.Get<float>("observation clip");
+  const std::uint64_t meta_bytes = c.Get<std::uint64_t>("metadata size");
   if (meta_bytes > header_bytes) throw Error(where + ": corrupt policy file (metadata size)");
   const std::string_view meta = c.Take(static_cast<std::size_t>(meta_bytes), "metadata");
   nlohmann::json j = nlohmann::json::parse(meta, nullptr, /*allow_exceptions=*/false);
@@ -195,7 +157,7 @@ PolicyModel DecodePolicy(std::string_view bytes, const std::string& where) {
   }
   m.env = j["env"];
   m.training = j["training"];
-  const std::uint64_t payload_bytes = c.U64("payload size");
+  const std::uint64_t payload_bytes = c.Get<std::uint64_t>("payload size");
   const std::string payload_sha(c.Take(kHashHex, "payload SHA-256"));
   c.Take(kHashHex, "header SHA-256");
   if (c.pos() != header_bytes || payload_bytes != PayloadBytes(m.shape, m.normalize_obs)) {
@@ -215,19 +177,19 @@ PolicyModel DecodePolicy(std::string_view bytes, const std::string& where) {
   if (m.normalize_obs) {
     m.obs_mean.resize(obs);
     m.obs_scale.resize(obs);
-    c.Floats(m.obs_mean.data(), obs, "observation normalization");
-    c.Floats(m.obs_scale.data(), obs, "observation normalization");
+    c.GetArray(m.obs_mean.data(), static_cast<std::size_t>(obs), "observation normalization");
+    c.GetArray(m.obs_scale.data(), static_cast<std::size_t>(obs), "observation normalization");
   }
   if (cont) {
     m.action_low.resize(static_cast<std::size_t>(k));
     m.action_high.resize(static_cast<std::size_t>(k));
-    c.Floats(m.action_low.data(), k, "action box");
-    c.Floats(m.action_high.data(), k, "action box");
+    c.GetArray(m.action_low.data(), static_cast<std::size_t>(k), "action box");
+    c.GetArray(m.action_high.data(), static_cast<std::size_t>(k), "action box");
   }
   m.params = Eigen::VectorXf::Zero(layout.size());
   GetNetwork(&c, layout.actor_spec(), layout.actor(), m.params.data() + layout.actor_offset());
   GetNetwork(&c, layout.critic_spec(), layout.critic(), m.params.data() + layout.critic_offset());
-  if (cont) c.Floats(m.params.data() + layout.log_std_offset(), k, "log_std");
+  if (cont) c.GetArray(m.params.data() + layout.log_std_offset(), static_cast<std::size_t>(k), "log_std");
   bool finite = m.params.allFinite() && m.obs_mean.allFinite() && m.obs_scale.allFinite() && std::isfinite(m.obs_clip) &&
                 m.obs_clip > 0.0f && (m.obs_scale.size() == 0 || (m.obs_scale.array() > 0.0f).all());
   for (std::size_t i = 0; i < m.action_low.size(); ++i) {

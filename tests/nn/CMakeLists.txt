@@ -1,7 +1,7 @@
 gtos_test(nn_test SOURCES mlp_test.cc optim_test.cc model_file_test.cc train_test.cc LIBS gtos_nn gtos_io)
 target_compile_options(nn_test PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 # Its own binary: it replaces malloc and the global operator new.
-gtos_test(nn_alloc_test SOURCES alloc_test.cc LIBS gtos_nn)
+gtos_test(nn_alloc_test SOURCES alloc_test.cc LIBS gtos_nn gtos_test_alloc)
 target_compile_options(nn_alloc_test PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 # The regret fit (common/regret, common/config train section) and gtos-trainer end to end.
 if(TARGET gtos-trainer AND TARGET gtos_game)

@@ -1,27 +1,12 @@
-// The planning and stepping loop allocates nothing: global operator new is counted while a car
-// plans (10 Hz), tracks and steps for 20 s, scans and the f_res time-to-collision step included.
+// The planning and stepping loop allocates nothing: malloc and the global operator new are
+// counted (tests/support/alloc_counter.h) while a car plans (10 Hz), tracks and steps for 20 s,
+// scans and the f_res time-to-collision step included.
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "common/planner/race_setup.h"
 #include "common/planner/rollout.h"
+#include "tests/support/alloc_counter.h"
 #include "tests/support/test_paths.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace gtos {
 namespace {
@@ -52,11 +37,9 @@ TEST(AllocationTest, PlanTrackStepAndScanAllocateNothing) {
     ttc += world.TimeToCollision(0, 10.0) + world.TimeToCollision(1, 10.0);
   };
   step();  // warm-up (first use of static tables)
-  g_allocations = 0;
-  g_counting = true;
+  testing::StartCountingAllocations();
   for (int k = 0; k < 2000; ++k) step();
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(testing::StopCountingAllocations(), 0);
   EXPECT_GT(world.state().cars[0].progress, 50.0);
   EXPECT_GT(ttc, 0.0);
 }

@@ -1,34 +1,18 @@
-// The Frenet planner's plan-track-step loop allocates nothing. Its own binary: it replaces the
-// global operator new.
+// The Frenet planner's plan-track-step loop allocates nothing (malloc and the global operator new
+// counted, tests/support/alloc_counter.h).
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "common/planner/frenet_planner.h"
 #include "common/planner/race_setup.h"
 #include "common/planner/rollout.h"
+#include "tests/support/alloc_counter.h"
 #include "tests/support/test_paths.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace gtos {
 namespace {
 
 // Two Frenet cars on Spielberg, each seeing the other, planning at 20 Hz, tracking and stepping
-// for 20 s: global operator new is counted (it must stay 0) after one warm-up step.
+// for 20 s: allocations are counted (they must stay 0) after one warm-up step.
 TEST(FrenetAllocationTest, PlanTrackAndStepAllocateNothing) {
   const TrackModel track = TrackModel::Load(testing::TrackDir("Spielberg"));
   const VehicleParams vp;
@@ -53,11 +37,9 @@ TEST(FrenetAllocationTest, PlanTrackAndStepAllocateNothing) {
     world.Step(cmd);
   };
   step();
-  g_allocations = 0;
-  g_counting = true;
+  testing::StartCountingAllocations();
   for (int k = 0; k < 2000; ++k) step();
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(testing::StopCountingAllocations(), 0);
   EXPECT_GT(plans, 700);  // 2 cars x 20 Hz x 20 s
   EXPECT_GT(world.state().cars[0].progress, 50.0);
   EXPECT_EQ(world.state().cars[0].collision, CollisionKind::kNone);

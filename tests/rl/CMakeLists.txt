@@ -13,7 +13,7 @@ target_link_libraries(rl_oracle_test PRIVATE gtos_rl gtos_test_support GTest::gt
 target_compile_options(rl_oracle_test PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 gtest_discover_tests(rl_oracle_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS oracle)
 # Its own binary: it replaces malloc and the global operator new.
-gtos_test(rl_alloc_test SOURCES alloc_test.cc LIBS gtos_rl)
+gtos_test(rl_alloc_test SOURCES alloc_test.cc LIBS gtos_rl gtos_test_alloc)
 target_compile_options(rl_alloc_test PRIVATE ${GTOS_OPT_EIGEN_WARNING_FIX})
 # gtos-trainer ppo / ppo-eval (and gtos sim --policy when gtos is built) end to end.
 if(TARGET gtos-trainer)
