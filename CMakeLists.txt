@@ -61,10 +61,12 @@ include(cmake/GtosStage.cmake)
 
 add_subdirectory(idl)
 add_subdirectory(common)
-# The role programs: each links common/ and idl/ only, never another role (tests/layering/).
+# The role programs and the user's `gtos` command: each links common/ and idl/ only, never
+# another of them (tests/layering/).
 add_subdirectory(coordinator)
 add_subdirectory(worker)
 add_subdirectory(trainer)
+add_subdirectory(cli)
 
 if(GTOS_BUILD_TESTS OR GTOS_BUILD_BENCHMARKS)
   enable_testing()

@@ -6,7 +6,7 @@
 
 #include "common/core/cli_checks.h"
 #include "common/core/error.h"
-#include "worker/cli/commands.h"
+#include "cli/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"GTOS: game-theoretic objective-space planning for F1TENTH head-to-head racing.\n"

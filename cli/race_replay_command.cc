@@ -16,9 +16,9 @@
 #include "common/tasks/race_task.h"
 #include "common/viz/map_canvas.h"
 #include "common/io/hash_manifest.h"
-#include "worker/cli/commands.h"
-#include "worker/cli/outputs.h"
-#include "worker/cli/race_video.h"
+#include "cli/commands.h"
+#include "cli/outputs.h"
+#include "cli/race_video.h"
 
 namespace gtos::cli {
 namespace {

@@ -23,8 +23,8 @@
 #include "common/planner/frenet_planner.h"
 #include "common/sim/collision.h"
 #include "common/viz/map_canvas.h"
-#include "worker/cli/race_video.h"
-#include "worker/cli/racer_race.h"
+#include "cli/race_video.h"
+#include "cli/racer_race.h"
 
 namespace gtos::cli {
 namespace {

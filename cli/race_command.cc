@@ -15,10 +15,10 @@
 #include "common/planner/rollout.h"
 #include "common/viz/map_canvas.h"
 #include "common/core/cli_checks.h"
-#include "worker/cli/commands.h"
-#include "worker/cli/outputs.h"
-#include "worker/cli/race_video.h"
-#include "worker/cli/racer_race.h"
+#include "cli/commands.h"
+#include "cli/outputs.h"
+#include "cli/race_video.h"
+#include "cli/racer_race.h"
 
 namespace gtos::cli {
 namespace {

@@ -10,10 +10,10 @@
 #include "common/raceline/min_curvature.h"
 #include "common/viz/map_canvas.h"
 #include "common/core/cli_checks.h"
-#include "worker/cli/commands.h"
-#include "worker/cli/outputs.h"
+#include "cli/commands.h"
+#include "cli/outputs.h"
 #if GTOS_HAVE_RL
-#include "worker/cli/sim_policy.h"
+#include "cli/sim_policy.h"
 #endif
 
 namespace gtos::cli {

@@ -1,4 +1,4 @@
-#include "worker/cli/sim_policy.h"
+#include "cli/sim_policy.h"
 
 #include <algorithm>
 #include <cstdio>

@@ -9,7 +9,7 @@
 
 #include "common/core/error.h"
 #include "common/report/tables.h"
-#include "worker/cli/commands.h"
+#include "cli/commands.h"
 
 namespace gtos::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "worker/cli/outputs.h"
+#include "cli/outputs.h"
 
 #include "common/core/error.h"
 #include "common/core/file.h"

@@ -28,7 +28,7 @@
 
 #include "common/config/run_config.h"
 #include "common/core/error.h"
-#include "worker/cli/commands.h"
+#include "cli/commands.h"
 
 extern char** environ;
 

@@ -1,4 +1,4 @@
-#include "worker/cli/race_video.h"
+#include "cli/race_video.h"
 
 #include <unistd.h>
 

@@ -10,8 +10,8 @@
 #include "common/raceline/min_curvature.h"
 #include "common/viz/map_canvas.h"
 #include "common/core/cli_checks.h"
-#include "worker/cli/commands.h"
-#include "worker/cli/outputs.h"
+#include "cli/commands.h"
+#include "cli/outputs.h"
 
 namespace gtos::cli {
 namespace {

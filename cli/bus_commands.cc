@@ -13,8 +13,8 @@
 #include "common/dds/model_topic.h"
 #include "common/io/atomic_file.h"
 #include "common/core/cli_checks.h"
-#include "worker/cli/commands.h"
-#include "worker/cli/outputs.h"
+#include "cli/commands.h"
+#include "cli/outputs.h"
 
 namespace gtos::cli {
 namespace {
