@@ -1,4 +1,5 @@
-// `gtos pull-model` and `gtos monitor`: small clients of the DDS bus (DESIGN §3).
+// `gtos pull-model` and `gtos monitor`: small clients of the DDS bus
+// (docs/processes.md#the-model-topic-and-the-race-client).
 #include <unistd.h>
 
 #include <chrono>

@@ -1,4 +1,5 @@
-// `gtos run`: the embedded default (DESIGN §3) — the whole offline pipeline on this machine as
+// `gtos run`: the embedded default (docs/processes.md#the-embedded-default) — the whole offline
+// pipeline on this machine as
 // separate processes on loopback DDS: N gtos-worker processes, one gtos-trainer --watch and a
 // gtos-coordinator (--executor dds) that drives the stages; when it finishes, the others are
 // stopped (SIGTERM, then SIGKILL after 10 s). Their logs go to RUN_DIR/logs/.

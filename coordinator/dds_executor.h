@@ -1,5 +1,5 @@
-// The DDS executor (DESIGN §3, issue 8): runs a job's tasks on gtos-worker processes over
-// Cyclone DDS, in the run's partition.
+// The DDS executor (docs/processes.md#the-dds-protocol, issue 8): runs a job's tasks on gtos-worker
+// processes over Cyclone DDS, in the run's partition.
 //
 // Per job: the assets are published (transient-local, content-addressed) and the job announced
 // (transient-local), so a worker that starts late catches up. Tasks are leased to workers

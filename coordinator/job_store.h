@@ -1,4 +1,5 @@
-// The coordinator's job store (DESIGN §3): every job it dispatched, every task's payload and,
+// The coordinator's job store (docs/processes.md#the-job-store): every job it dispatched, every
+// task's payload and,
 // once received, its verified result, in an SQLite database in the run directory
 // (run_dir/jobs.sqlite, WAL, synchronous=FULL). A result is stored in its own transaction the
 // moment it is accepted, so a coordinator killed at any point loses no finished task: after a

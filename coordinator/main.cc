@@ -1,4 +1,4 @@
-// gtos-coordinator: owns a run directory and drives the offline stages (DESIGN §3):
+// gtos-coordinator: owns a run directory and drives the offline stages (docs/processes.md):
 // `run --stages ...` (the stage table: coordinator/stages.h) on an in-process thread pool
 // (--executor local) or on gtos-worker / gtos-trainer --watch processes over Cyclone DDS
 // (--executor dds). See README.md.

@@ -1,4 +1,5 @@
-// The race stage (DESIGN §2, Table 2; `--stages race`): head-to-head online races of the
+// The race stage (docs/method.md#the-experiments, Table 2; `--stages race`): head-to-head online
+// races of the
 // game-theoretic ego (common/objective/online_racer.h, with the run's model) against the non-GT ego
 // (its start policy kept), each against the same opponents from the same starts, with win rates
 // and a paired t-test per opponent kind.

@@ -1,4 +1,5 @@
-// A run directory (DESIGN §7) belongs to one config: config.yaml (canonical) and config.sha256
+// A run directory (docs/stages.md#the-run-directory) belongs to one config: config.yaml (canonical)
+// and config.sha256
 // are written when it is created, and a directory that holds another config is refused.
 #pragma once
 

@@ -1,7 +1,7 @@
 // The population-synthesis stage (issue 5): MO-CMA-ES over θ, one generation = one batch of
 // EvalTasks, every genome archived (P_all), then the sets P_pf, P_no, P_DPP1, P_DPP2.
 //
-// Run directory (DESIGN §7):
+// Run directory (docs/stages.md#the-run-directory):
 //   config.yaml, config.sha256        the effective config (run_dir.h: PrepareRunDir)
 //   synthesize/state.json             after each generation, atomically: optimizer state and
 //                                      archive (exact hex floats), so a killed run resumes at the

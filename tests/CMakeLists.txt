@@ -32,7 +32,7 @@ if(GTOS_BUILD_TESTS)
   gtos_test(control_test SOURCES control/solo_laps_test.cc LIBS gtos_control)
   add_subdirectory(cli)
   # Areas with their own tests/<area>/CMakeLists.txt (using gtos_test()).
-  foreach(area io stats raceline planner opt game nn rl config objective report tasks coordinator dds dds_security layering golden hostile)
+  foreach(area io stats raceline planner opt game nn rl config objective report tasks coordinator dds dds_security layering golden hostile docs)
     if(NOT area IN_LIST GTOS_SKIP_AREAS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
       add_subdirectory(${area})
     endif()

@@ -1,4 +1,5 @@
-// A run's configuration (DESIGN §7, STYLE §6): the run-wide sections (run, objective) and one
+// A run's configuration (docs/stages.md#the-run-directory, docs/layout.md#the-rules): the run-wide
+// sections (run, objective) and one
 // section per stage, shared by every role (the coordinator plans with it, workers rebuild a
 // stage's constant model from it, the trainer reads its train: section), loaded from strict YAML
 // (an unknown section or key, a wrong type or an out-of-range value is a one-line gtos::Error
@@ -35,7 +36,8 @@ struct RunSection {
   bool operator==(const RunSection&) const = default;
 };
 
-// The Objective Space's units and F⁻¹ (DESIGN §1, common/objective/space.h).
+// The Objective Space's units and F⁻¹ (docs/method.md#the-objective-space,
+// common/objective/space.h).
 struct ObjectiveSection {
   // normalized: V = (f_agg, f_res) / a per-axis scale fixed once per run (the standard deviation
   // of generation 0's genome V), in which d_near, the DPP kernel, F⁻¹, the opponent's location,

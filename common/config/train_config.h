@@ -1,4 +1,5 @@
-// The regret model's training configuration (STYLE §6): the `train:` section of a run config
+// The regret model's training configuration (docs/layout.md#the-rules): the `train:` section of a
+// run config
 // (run_config.h owns the list of sections and hands this one here), a typed struct with the
 // paper's values as defaults (App. C), strict keys (an unknown key, a wrong type or an
 // out-of-range value is a one-line gtos::Error naming the file and the key), written back into

@@ -1,4 +1,4 @@
-// Error channels (STYLE §5):
+// Error channels (docs/layout.md#the-rules):
 //  - gtos::Error: bad input (file, config, message). Its what() is one line that names the
 //    file or field, what is wrong and how to fix it. Caught at a program's top level, printed,
 //    non-zero exit.

@@ -1,5 +1,5 @@
-# The DDS layer (DESIGN §4: a separate library): RAII over Cyclone's C API, the C++ form of the
-# idl/ messages, and every topic's QoS in one place (qos.cc).
+# The DDS layer (docs/layout.md#the-rules: a separate library): RAII over Cyclone's C API, the C++
+# form of the idl/ messages, and every topic's QoS in one place (qos.cc).
 add_library(gtos_dds STATIC dds.cc messages.cc model_topic.cc qos.cc)
 target_include_directories(gtos_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gtos_dds PUBLIC gtos_idl gtos_core CycloneDDS::ddsc PRIVATE gtos_io PRIVATE gtos_options)

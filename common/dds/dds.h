@@ -1,7 +1,7 @@
 // RAII over Cyclone DDS's C API (0.10). One Participant per process role; typed Writer<M> and
 // Reader<M> for the messages of messages.h, each in one partition, with its topic's QoS
 // (qos.h); a WaitSet that blocks on readers with a timeout. C return codes become gtos::Error
-// here, and only here (STYLE §5); the roles catch them at their top level.
+// here, and only here (docs/layout.md#the-rules); the roles catch them at their top level.
 //
 // The domain is DDS_DOMAIN_DEFAULT unless $GTOS_DDS_DOMAIN is set (tests isolate themselves
 // with their own domain); the network comes from $CYCLONEDDS_URI (deploy/dds/*.xml).

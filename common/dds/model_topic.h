@@ -1,4 +1,5 @@
-// The model topic (DESIGN §3): a trainer publishes a model file (bytes) with its sidecar JSON
+// The model topic (docs/processes.md#the-model-topic-and-the-race-client): a trainer publishes a
+// model file (bytes) with its sidecar JSON
 // and SHA-256 under a name; race clients pull the newest version of a name from any run's
 // partition. The topic is transient-local, so a client started late still gets it — for as
 // long as the publishing writer lives (the trainer keeps it alive in --watch mode).

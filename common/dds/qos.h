@@ -1,5 +1,5 @@
-// Every topic's QoS, defined here and nowhere else (STYLE §4). Readers and writers take their
-// topic's QoS; partitions separate runs.
+// Every topic's QoS, defined here and nowhere else (docs/layout.md#the-rules). Readers and writers
+// take their topic's QoS; partitions separate runs.
 //   worker_status  reliable, keep-last 1, volatile, writer liveliness AUTOMATIC with a 2 s lease
 //                  (a killed worker is noticed in ~2 s), instances disposed when the writer goes
 //   job, asset, progress, model

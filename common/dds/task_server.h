@@ -1,4 +1,5 @@
-// The serving half of the job protocol (DESIGN §3), shared by gtos-worker and gtos-trainer
+// The serving half of the job protocol (docs/processes.md#the-dds-protocol), shared by gtos-worker
+// and gtos-trainer
 // --watch: it knows no concrete task kind, only the registry (common/jobs/runtime.h), and runs
 // the tasks of the kinds its program registered. Stateless. It announces itself (id, host,
 // cores, build, role) on gtos_worker_status every half second, learns jobs and their assets from the bus

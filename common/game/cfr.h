@@ -1,6 +1,6 @@
 // Tabular counterfactual regret minimization on a TabularGame (Zinkevich et al. 2007; CFR+:
 // Tammelin 2014), with OpenSpiel CFRSolverBase's update order so that its published numbers are
-// reproduced (reference/ALGORITHMS.md §1.1, §1.6):
+// reproduced (docs/algorithms.md#cfr):
 //  - iteration t = 1, 2, ...; the initial current policy is uniform;
 //  - alternating updates (default): for player p = 0 then 1, one full pass with the current
 //    policy that updates only p's regrets and p's average-policy sums, then (CFR+) clip p's

@@ -1,5 +1,5 @@
-// Input features of the regret approximator g_φ(I, a) (DESIGN §1: "40 input features: V history
-// of both players, zero-padded, with masks; one-hot action").
+// Input features of the regret approximator g_φ(I, a) (docs/method.md#the-regret-model: "40 input
+// features: V history of both players, zero-padded, with masks; one-hot action").
 //
 // Two layouts (FeatureKind), both 40 wide at m = 4, k = 2. A game has m segments; the V history
 // of a player has m slots, slot s = the V it played in segment s (slot 0: the root V; slot s ≥ 1:

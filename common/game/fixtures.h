@@ -1,4 +1,4 @@
-// Known games for tests and benchmarks (reference/ALGORITHMS.md §1.6-§1.7).
+// Known games for tests and benchmarks (docs/algorithms.md#test-games).
 #pragma once
 
 #include <span>

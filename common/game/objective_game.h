@@ -1,4 +1,5 @@
-// The Objective-Space game of GTOS (DESIGN.md §1, issue 6), independent of the simulator.
+// The Objective-Space game of GTOS (docs/method.md#the-game, issue 6), independent of the
+// simulator.
 //
 // Model. The root is a pair (V_ego ∈ P_DPP1, V_opp ∈ P_DPP2) and the race start. The race is m
 // segments of T/m seconds. Segment 0 is played with the root V's; before each later segment
@@ -261,8 +262,8 @@ ObjectiveGame BuildObjectiveGame(const EnumeratedTree& tree);
 // than the current policy at I, comparable across depths (an infoset's regret is otherwise
 // scaled by how likely the opponent is to reach it). At the root infosets π_{-p}(I) = 1 every
 // iteration, so it is R^T(I, a)/T, which tends to u(a, σ*_{-p}) − v* (0 on the equilibrium's
-// support, < 0 off it). The acting policy of the approximator takes the argmax (DESIGN §1:
-// the regret clipped at 0 when acting).
+// support, < 0 off it). The acting policy of the approximator takes the argmax
+// (docs/method.md#the-regret-model: the regret clipped at 0 when acting).
 struct TreeSolution {
   SolveResult solve;
   std::vector<double> average_policy;  // flat (infoset, action)

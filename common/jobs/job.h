@@ -1,4 +1,5 @@
-// Jobs and tasks: the unit of distribution (DESIGN §3). A stage hands a JobExecutor (runtime.h)
+// Jobs and tasks: the unit of distribution (docs/processes.md#jobs-and-tasks). A stage hands a
+// JobExecutor (runtime.h)
 // one job — a kind, a spec (JSON text) and content-addressed asset files — and the encoded
 // payloads of its tasks; it gets back one encoded result per task, in task order. A result is a
 // pure function of (kind, spec, assets, payload), so the in-process executor (threads) and the

@@ -1,4 +1,4 @@
-# The Objective Space as the racing simulator sees it (DESIGN §1).
+# The Objective Space as the racing simulator sees it (docs/method.md#the-objective-space).
 # gtos_space: the space itself — its units and scale, F⁻¹ over a population, population.csv and
 # the racer bundle — with no simulator or planner code (it includes only the planner's header of
 # θ's names and box), so that gtos-trainer can write racer bundles without linking the planner.

@@ -1,4 +1,4 @@
-// Genome evaluation for population synthesis (issue 5, DESIGN §1).
+// Genome evaluation for population synthesis (issue 5, docs/method.md#population-synthesis).
 //
 // A run has one fixed scenario set, drawn from the run seed (identical for every generation and
 // genome): scenario j = a random opponent θ (uniform in the planner box) and a random track
@@ -78,7 +78,8 @@ struct BonusWeights {
   double overtake_agg = 0.1, crash_agg = 0.1, crash_res = 1.0;
 };
 
-// The exploration bonus applied to one rollout (DESIGN §1): an overtake raises the rollout's
+// The exploration bonus applied to one rollout (docs/choices.md#population-synthesis): an overtake
+// raises the rollout's
 // aggressiveness by overtake_agg (10 %) of its magnitude, f_agg += 0.1 |f_agg|; a crash into
 // the opponent raises it by crash_agg (10 %) and restraint by crash_res (1 s). Both events add up
 // (each 10 % of the raw |f_agg|). "Raise" is taken literally: a negative f_agg moves towards 0.

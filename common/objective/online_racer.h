@@ -1,4 +1,5 @@
-// The online race of DESIGN §1: the ego moves in the Objective Space by the argmax of the regret
+// The online race (docs/method.md#the-online-racer): the ego moves in the Objective Space by the
+// argmax of the regret
 // model's prediction (the game-theoretic agent, "GT"), or keeps its start policy ("non-GT").
 //
 // A race is decisions + 1 segments of T/m seconds (the game's segment length). Segment 0 is

@@ -1,4 +1,5 @@
-// population.csv (DESIGN §7): every genome the population synthesis evaluated (P_all) with its θ,
+// population.csv (docs/stages.md#synthesize): every genome the population synthesis evaluated
+// (P_all) with its θ,
 // its V = (f_agg, f_res), crash and overtake rates and the set flags P_pf, P_no, P_DPP1, P_DPP2.
 // One writer and one reader; the reader finds columns by their header names, so a file with the
 // columns in another order, or with extra columns, reads the same.

@@ -1,5 +1,6 @@
-// The Objective Space as every stage and racer uses it (DESIGN §1, "Units of the Objective
-// Space"): V = (f_agg, f_res) measured in normalized units, each basis function divided by a
+// The Objective Space as every stage and racer uses it
+// (docs/choices.md#the-units-of-the-objective-space): V = (f_agg, f_res) measured in normalized
+// units, each basis function divided by a
 // per-axis scale fixed once per run. Every distance and step is in these units: d_near, the DPP
 // kernel, F⁻¹, the opponent's location, the action step ε, the exploration bonus and the regret
 // features. Raw units (scale 1 on both axes) stay available for comparison.

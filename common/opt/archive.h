@@ -1,10 +1,11 @@
-// The population archive P_all and the sets drawn from it (DESIGN §1): every genome ever
+// The population archive P_all and the sets drawn from it
+// (docs/method.md#the-sets-and-the-inverse-map): every genome ever
 // evaluated with its θ, Objective-Space point V = (f_agg, f_res), rates and generation; the
 // Pareto front P_pf, the near-optimal set P_no, disjoint k-DPP subsets, and the inverse map
 // F⁻¹(V) = the θ of the archived point nearest to V.
 //
-// Both basis functions are maximized (DESIGN §1: the optimizer minimizes (−f_agg, −f_res)), so
-// P_pf is the non-dominated set of −V.
+// Both basis functions are maximized (docs/method.md#population-synthesis: the optimizer minimizes
+// (−f_agg, −f_res)), so P_pf is the non-dominated set of −V.
 //
 // Distance in V (used by P_no and the DPP kernel): Euclidean on V scaled as SetsOptions says:
 // raw (metres of progress difference and seconds of time-to-collision), divided by given
@@ -67,7 +68,7 @@ enum class VScaling {
 };
 
 struct SetsOptions {
-  double d_near = 0.3;            // P_no radius around P_pf points (DESIGN §1), in scaled V
+  double d_near = 0.3;            // P_no radius around P_pf points, in scaled V (docs/method.md)
   VScaling scaling = VScaling::kRaw;
   Point2 scale{1.0, 1.0};         // kGiven: V / scale per axis (finite, > 0)
   DppSubsetOptions dpp;           // k = 20 points, count = 2 subsets, σ (0 = median heuristic)

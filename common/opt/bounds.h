@@ -37,8 +37,8 @@ class BoxTransform {
   std::vector<double> lower_, upper_;
 };
 
-// The planner's θ box (DESIGN §1, SIM-PLANNER-SPEC: θ0 = γ): θ = [γ, w_mc, w_al, w_hys, w_do,
-// w_co, w_v1, w_v2], γ ∈ [0.6, 1.0], the seven weights ∈ [1, 10].
+// The planner's θ box (docs/method.md#policies-and-the-planner: θ0 = γ): θ = [γ, w_mc, w_al, w_hys,
+// w_do, w_co, w_v1, w_v2], γ ∈ [0.6, 1.0], the seven weights ∈ [1, 10].
 BoxTransform PlannerThetaBox();
 
 }  // namespace gtos::opt

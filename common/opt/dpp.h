@@ -1,7 +1,7 @@
 // k-DPP exact sampling (Kulesza & Taskar, "Determinantal Point Processes for Machine Learning",
 // FnT-ML 2012, Alg. 8 for the eigenvector phase, Alg. 1 for the projection phase), written from
 // the paper. Used to draw diverse, disjoint subsets P_DPP1, P_DPP2 of the near-optimal set in the
-// Objective Space (DESIGN §1).
+// Objective Space (docs/method.md#the-sets-and-the-inverse-map).
 //
 // L-ensemble: P(Y = A | |Y| = k) = det(L_A) / e_k(λ_1..λ_N), with e_k the k-th elementary
 // symmetric polynomial of L's eigenvalues. The kernel is the Gaussian/RBF similarity on

@@ -1,8 +1,10 @@
 // Multi-objective CMA-ES: the generational (μ+μ)-MO-CMA-ES of Igel, Hansen & Roth,
 // "Covariance Matrix Adaptation for Multi-objective Optimization", Evol. Comput. 15(1), 2007,
-// for two minimized objectives. Written from the paper's pseudo-code (ALGORITHMS.md §3.3).
+// for two minimized objectives. Written from the paper's pseudo-code
+// (docs/algorithms.md#mo-cma-es).
 //
-// Why MO-CMA-ES and not CMA-ES on nevergrad's hypervolume scalarization (ALGORITHMS.md §3.5):
+// Why MO-CMA-ES and not CMA-ES on nevergrad's hypervolume scalarization
+// (docs/algorithms.md#mo-cma-es):
 //  - It is a real multi-objective method: μ elitist (1+1)-CMA-ES individuals, each with its own
 //    step size and covariance, selected by non-dominated rank and hypervolume contribution, so
 //    the population converges to a spread of Pareto-optimal points (the optimal μ-distribution),

@@ -1,4 +1,5 @@
-// Pareto utilities for minimization (ALGORITHMS.md §5). Objective vectors are the rows of an
+// Pareto utilities for minimization (docs/algorithms.md#pareto-fronts-and-hypervolume). Objective
+// vectors are the rows of an
 // (n_points x m) matrix. a ≺ b (a dominates b) ⇔ a_j ≤ b_j for all j and a_j < b_j for some j;
 // identical points do not dominate each other. Index lists are ascending unless stated.
 #pragma once
@@ -28,7 +29,8 @@ std::vector<int> ParetoFront(const Eigen::MatrixXd& f);
 
 // Exact hypervolume of the rows of f (n x 2) with respect to ref: the area dominated by the set
 // and bounded by ref. Points with f_1 ≥ ref_1 or f_2 ≥ ref_2 contribute nothing (filtered first,
-// ALGORITHMS.md §5.4). Dominated points and duplicates contribute nothing. O(n log n).
+// docs/algorithms.md#pareto-fronts-and-hypervolume). Dominated points and duplicates contribute
+// nothing. O(n log n).
 double Hypervolume2D(const Eigen::MatrixXd& f, const Point2& ref);
 double Hypervolume2D(std::span<const Point2> points, const Point2& ref);
 
@@ -40,7 +42,7 @@ std::vector<double> HypervolumeContributions2D(const Eigen::MatrixXd& f,
                                                std::span<const int> members, const Point2& ref);
 
 // Near-optimal set: the rows i of v (n x m) whose Euclidean distance to the nearest row of
-// `front` is ≤ d_near (option (a) of ALGORITHMS.md §5.2: distance to the front's points, not to
+// `front` is ≤ d_near (docs/choices.md#the-sets: distance to the front's points, not to
 // a piecewise-linear interpolation). Front points are included (distance 0). O(n |front| m).
 std::vector<int> NearOptimal(const Eigen::MatrixXd& v, std::span<const int> front, double d_near);
 

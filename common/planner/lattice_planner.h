@@ -1,5 +1,6 @@
-// The sampling-based lattice planner whose cost weights are the policy (DESIGN §6,
-// SIM-PLANNER-SPEC §2). Per plan: 3 lookahead rows x 11 lateral offsets of goals around the race
+// The sampling-based lattice planner whose cost weights are the policy
+// (docs/method.md#policies-and-the-planner). Per plan: 3 lookahead rows x 11 lateral offsets of
+// goals around the race
 // line, a cubic spiral from the car to each, 5 speed scales x gamma -> 165 candidates; the
 // cheapest collision-free one is tracked by pure pursuit until the next plan (10 Hz).
 // Rows: base + {1.2, 1.8, 2.4} m along the line, base = 0.5 + v / 8 m/s (clamped to [0.5, 1.5]);

@@ -5,7 +5,8 @@
 //   f_res(ego) = mean over the segment's LiDAR steps of min(tau_max, min over beams of r / rdot),
 //                rdot = the car's longitudinal speed projected on the beam (v cos(beam angle)),
 //                beams with rdot <= 0 count as +inf. Higher f_res = more restrained. (The paper
-//                prints a minus sign; GTOS follows its text instead, see DESIGN §1.)
+//                prints a minus sign; GTOS follows its text instead, see
+//                docs/choices.md#the-basis-functions.)
 // The state at the end of a segment (world + planner memories) is a snapshot that seeds the next.
 #pragma once
 

@@ -1,4 +1,5 @@
-// A run's report (DESIGN §7): report.json and report.md, built from the stages' own outputs, never
+// A run's report (docs/stages.md#the-report): report.json and report.md, built from the stages' own
+// outputs, never
 // typed by hand. Each stage says what it shows (common/config/stage.h: Stage::report, in its file
 // in common/stages/): what it reads from the run directory, its tables (the paper's, laid out as
 // the paper's), its summary entries, its line in a comparison of configs and its further sections;

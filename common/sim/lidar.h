@@ -4,7 +4,7 @@
 // in (the distance to the nearest obstacle cell centre), until it lands in an obstacle cell
 // (EDT 0) or has travelled max_range. The range is the travelled distance, like the gym's.
 //
-// Deliberate differences from f1tenth_gym (reference/golden/README.md quantifies them):
+// Deliberate differences from f1tenth_gym (tests/data/golden/README.md quantifies them):
 //  * Exact beam angles psi - fov/2 + i fov/(N-1). The gym quantises directions to a 2000-entry
 //    table with 2pi/1999 spacing and truncation (errors up to 3 mrad). ScanGymReplica()
 //    reproduces the gym's scan for parity tests.

@@ -3,7 +3,7 @@
 // ([steer angle, speed] -> [steering velocity, acceleration]) with its steering delay.
 //
 // Baseline: f1tenth_gym v0.2.1 (4fdb9c7), the gym of the paper's era, checked bit-for-bit against
-// reference/golden. Deliberate differences, each tested or documented where it is made:
+// tests/data/golden. Deliberate differences, each tested or documented where it is made:
 //  * Low-speed branch (|v| < 0.5 m/s): the centre-of-gravity kinematic model of gym v1.0
 //    (PR #86) instead of v0.2's rear-axle KS form with beta frozen (issue #51: inconsistent
 //    reference point). |v| (not the signed v of v1.0), so reversing fast uses the ST model.

@@ -18,7 +18,8 @@ inline constexpr const char* kEnumerateKind = "enumerate.subtree";
 // The trees' starts.
 inline constexpr std::uint64_t kEnumerateSeedStream = 6;
 
-// Game-tree enumeration (DESIGN §1, issue 6): every pair of P_DPP1 x P_DPP2 plays every joint
+// Game-tree enumeration (docs/method.md#enumeration-and-cfr, issue 6): every pair of P_DPP1 x
+// P_DPP2 plays every joint
 // action sequence of an m-segment game; CFR on each tree; the regret dataset.
 struct EnumerateSection {
   int segments = 4;           // m (m - 1 simultaneous decisions)

@@ -1,5 +1,6 @@
-// The race stage's common part (Table 2: the GT ego against the non-GT ego head to head, DESIGN
-// §2): its config section, seed stream and report section. The stage: every start of every
+// The race stage's common part (Table 2: the GT ego against the non-GT ego head to head,
+// docs/method.md#the-experiments): its config section, seed stream and report section. The stage:
+// every start of every
 // pairing of an ego variant with an opponent, raced by the game-theoretic ego and by the non-GT
 // ego (and a control ego) from the same state, on every map of race.tracks
 // (docs/stages.md#race). Its task kind race.h2h (common/tasks/race_task.h) runs on workers; its
@@ -23,7 +24,8 @@ inline constexpr const char* kRaceKind = "race.h2h";
 // Start lines, random opponents, race seeds.
 inline constexpr std::uint64_t kRaceSeedStream = 8;
 
-// Head-to-head races of the online agents (DESIGN §2, Table 2): for every pairing of an ego
+// Head-to-head races of the online agents (docs/method.md#the-experiments, Table 2): for every
+// pairing of an ego
 // variant (a P_DPP3 point, or P_DPP1 without evaluation subsets) with an opponent, `sides` x
 // `lines` starts; each start is raced by the game-theoretic ego (argmax of the model's predicted
 // regret) and by the non-GT ego (its start θ kept), against the same opponent from the same

@@ -13,7 +13,8 @@ inline constexpr const char* kSynthesizeKind = "synthesize.eval";
 // Scenarios, optimizer, DPP subsets.
 inline constexpr std::uint64_t kSynthesizeSeedStream = 5;
 
-// Population synthesis (DESIGN §1): MO-CMA-ES over θ against a fixed scenario set.
+// Population synthesis (docs/method.md#population-synthesis): MO-CMA-ES over θ against a fixed
+// scenario set.
 struct SynthesizeSection {
   int generations = 50;    // optimizer generations, generation 0 = the initial population
   int population = 100;    // genomes per generation (MO-CMA-ES μ)
@@ -26,7 +27,8 @@ struct SynthesizeSection {
   double gap_max_m = 8.0;
   double start_speed_mps = 3.0;
   double tau_max_s = 10.0;  // cap of one LiDAR step's time to collision in f_res
-  // Exploration bonus (DESIGN §1): per rollout, an overtake by the ego adds overtake_agg_bonus ·
+  // Exploration bonus (docs/choices.md#population-synthesis): per rollout, an overtake by the ego
+  // adds overtake_agg_bonus ·
   // |f_agg|; a car–car collision of the ego adds crash_agg_bonus · |f_agg| and crash_res_bonus
   // units of restraint (in the objective section's units: one scale of f_res when normalized,
   // one second when raw).
@@ -39,7 +41,8 @@ struct SynthesizeSection {
   // in the same units.
   double ref_agg_m = -20.0;
   double ref_res_s = 0.0;
-  // Sets (DESIGN §1): P_no radius (in the objective section's units), two disjoint k-DPP subsets
+  // Sets (docs/method.md#the-sets-and-the-inverse-map): P_no radius (in the objective section's
+  // units), two disjoint k-DPP subsets
   // of dpp_size each for the game trees (P_DPP1, P_DPP2), then two more of eval_dpp_size for the
   // head-to-head experiment (P_DPP3 egos, P_DPP4 non-GT opponents: agents the training trees did
   // not use); eval_dpp_size 0: none (the race stage then takes P_DPP1 and P_DPP2).

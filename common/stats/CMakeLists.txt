@@ -1,5 +1,5 @@
-# Statistics for the experiments (DESIGN §2): descriptive statistics, Student-t distribution via
-# Eigen::betainc, the paired t-test of GT vs non-GT win rates.
+# Statistics for the experiments (docs/method.md#the-experiments): descriptive statistics, Student-t
+# distribution via Eigen::betainc, the paired t-test of GT vs non-GT win rates.
 add_library(gtos_stats STATIC
   ttest.cc
 )

@@ -1,5 +1,7 @@
-// Descriptive statistics, the Student-t distribution and the paired t-test (ALGORITHMS.md §6),
-// for the head-to-head experiments (DESIGN §2: paired t-test of GT vs non-GT win rates).
+// Descriptive statistics, the Student-t distribution and the paired t-test
+// (docs/algorithms.md#the-paired-t-test),
+// for the head-to-head experiments (docs/method.md#the-experiments: paired t-test of GT vs non-GT
+// win rates).
 // The t distribution goes through the regularized incomplete beta function (Eigen::betainc,
 // Cephes incbet): two-sided p = I_{df/(df+t²)}(df/2, 1/2).
 #pragma once

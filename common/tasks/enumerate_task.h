@@ -1,4 +1,5 @@
-// Task kind "enumerate.subtree" (game-tree enumeration, DESIGN §1): for every pair
+// Task kind "enumerate.subtree" (game-tree enumeration, docs/method.md#enumeration-and-cfr): for
+// every pair
 // (V_ego ∈ P_DPP1, V_opp ∈ P_DPP2) of the run's population, every joint action sequence of the
 // m-segment game, played on the racing simulator with prefix sharing. A task is one subtree
 // below a first joint action (J = 4k² tasks per tree): task t = tree t / J, first joint t % J.

@@ -1,4 +1,5 @@
-// Task kind "race.h2h" (the head-to-head experiment, DESIGN §2, Table 2): one start = the
+// Task kind "race.h2h" (the head-to-head experiment, docs/method.md#the-experiments, Table 2): one
+// start = the
 // game-theoretic ego's race and the non-GT ego's race from one snapshot (LiDAR seeds included),
 // against the same opponent, on one track, and (race.control_action >= 0) the control ego's: the
 // same ego taking that action at every decision.

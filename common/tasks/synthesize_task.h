@@ -1,4 +1,5 @@
-// Task kind "synthesize.eval" (population synthesis, DESIGN §1): one genome × its scenarios.
+// Task kind "synthesize.eval" (population synthesis, docs/method.md#population-synthesis): one
+// genome × its scenarios.
 //   job spec   {"config": the run's canonical YAML, "track_dir": the track's asset folder}
 //   payload    EvalTask (tag "ETK1")  →  result EvalResult (tag "ERS1")
 // The codecs are exact (integers and the bit patterns of doubles) and strict: a truncated or

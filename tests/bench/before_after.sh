@@ -3,7 +3,7 @@
 # f1tenth_gym's Simulator.step timed before and after (the host's speed of the day, to scale by),
 # then NEW's and OLD's planner_bench and sim_bench (medians of 5), then the m = 4 game tree
 # (5 runs NEW, 3 runs OLD; SKIP_TREE=1 leaves it out). Run it on an otherwise idle machine.
-# The gym needs Debian's /usr/bin/python3 with python3-numba (../shared/reference/f1tenth_gym/README.md).
+# The gym needs Debian's /usr/bin/python3 with python3-numba (docs/references.md#f1tenth_gym).
 #   tests/bench/before_after.sh NEW_BIN_DIR OLD_BIN_DIR OUT_DIR
 # OLD_BIN_DIR: the bin folder of a build of the commit to compare with (e.g. a clone of main).
 set -uo pipefail
@@ -13,7 +13,9 @@ for b in "$NEW" "$OLD"; do
   [[ -x $b/planner_bench && -x $b/sim_bench && -x $b/enumerate_bench ]] || { echo "$b: no planner_bench/sim_bench/enumerate_bench (build them first)" >&2; exit 2; }
 done
 mkdir -p "$OUT"
-GYM=${GYM_BENCH:-$(dirname "$0")/../../../shared/reference/f1tenth_gym/bench_f1tenth_gym.py}
+# The gym benchmark script: $GYM_BENCH, else where the development host keeps it next to the
+# checkout (docs/references.md#f1tenth_gym).
+GYM=${GYM_BENCH:-$(dirname "$0")/../../../shared/reference/f1tenth_gym/bench_f1tenth_gym.py}  # a path, not a citation
 gym() {
   if [[ -f $GYM ]]; then
     NUMBA_CACHE_DIR=$(mktemp -d) timeout 300 /usr/bin/python3 "$GYM" --repo "$(dirname "$GYM")/checkout" --only b1,c1 --seconds 3 \

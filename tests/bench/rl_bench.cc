@@ -2,7 +2,7 @@
 // updates), on 2 threads:
 //  - BM_PpoCartPole: CleanRL ppo.py's defaults on CartPole-v1 (4 envs x 128 steps, 4 epochs of 4
 //    minibatches, 64-64 tanh) for 100 iterations (51,200 steps). CleanRL's own ppo.py on this
-//    machine kind: 1,088-1,971 steps/s (shared/reference/cleanrl_ppo, Debian's PyTorch).
+//    machine kind: 1,088-1,971 steps/s (docs/references.md#cleanrl-ppo).
 //  - BM_RacingEnvStep/mode: the F1TENTH racing env alone (0.05 s steps, 84-beam scans), random
 //    actions, one thread.
 //  - BM_PpoRacingIteration/mode: one iteration at the paper's shape on Spielberg (7 envs x 1000

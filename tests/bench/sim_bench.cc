@@ -1,6 +1,6 @@
 // Simulator throughput: one car's dynamics step, one 1080-beam scan at race-line poses, and a
-// full 2-car world step with both scans. f1tenth_gym on this kind of machine (PERFORMANCE.md):
-// 2-car step with scans 1,863-2,065/s, one scan 7,620-7,784/s.
+// full 2-car world step with both scans. f1tenth_gym on this kind of machine
+// (docs/references.md#f1tenth_gym): 2-car step with scans 1,863-2,065/s, one scan 7,620-7,784/s.
 //   build/bin/sim_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 

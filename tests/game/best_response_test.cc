@@ -1,5 +1,5 @@
 // Known answers from OpenSpiel's tabular_exploitability / best_response tests and
-// reference/ALGORITHMS.md §1.5-§1.6.
+// docs/algorithms.md#best-response-and-nashconv.
 #include "common/game/best_response.h"
 
 #include <gtest/gtest.h>

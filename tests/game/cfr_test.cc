@@ -1,5 +1,5 @@
 // CFR against known answers: OpenSpiel's cfr_test thresholds and the golden NashConv sequences
-// of reference/ALGORITHMS.md §1.5-§1.6 (an independent re-implementation validated against
+// of docs/algorithms.md#cfr (an independent re-implementation validated against
 // OpenSpiel: same update order, so the numbers agree to the printed digits).
 #include "common/game/cfr.h"
 
@@ -44,7 +44,7 @@ TEST(CfrTest, KuhnVanillaOpenSpielThresholds) {
   const NashConvResult r = NashConv(g, s.AveragePolicy());
   EXPECT_NEAR(r.ev0, -1.0 / 18, 1e-3);
   EXPECT_LE(r.exploitability, 0.05);
-  // Golden (ALGORITHMS.md §1.6): NashConv 0.0060679212323, EV0 −0.0557513452664 at 300.
+  // Golden (docs/algorithms.md#cfr): NashConv 0.0060679212323, EV0 −0.0557513452664 at 300.
   EXPECT_NEAR(r.nash_conv, 0.0060679212323, 1e-11);
   EXPECT_NEAR(r.ev0, -0.0557513452664, 1e-11);
 }
@@ -144,7 +144,7 @@ TEST(CfrTest, LeducGoldenSequences) {
 
 TEST(CfrTest, BiasedMatchingPenniesConvergesToKnownEquilibrium) {
   const TabularGame g = BiasedMatchingPennies();
-  // NashConv to the digits printed in ALGORITHMS.md §1.6.
+  // NashConv to the digits printed by the re-implementation (docs/algorithms.md#cfr).
   ExpectSequence(g, CfrOptions::Vanilla(), {{1, 1.0}, {10, 0.26886}, {100, 0.054488}, {1000, 0.0049849}}, 6e-6);
   ExpectSequence(g, CfrOptions::Plus(), {{10, 0.0643}, {100, 0.01364}, {1000, 0.0015339}}, 6e-5);
   CfrSolver s(g, CfrOptions::Vanilla());

@@ -33,7 +33,7 @@ std::int64_t EvaluationsToTarget(Cmaes* es, F f, double target, std::int64_t bud
   return -1;
 }
 
-// Tutorial Table 1 values, ALGORITHMS.md §3.1 (match pycma's doctest for n = 20).
+// Tutorial Table 1 values (docs/algorithms.md#cma-es; they match pycma's doctest for n = 20).
 TEST(CmaesParametersTest, DefaultsMatchTutorialTable) {
   struct Row {
     int n, lambda, mu;
@@ -67,8 +67,9 @@ TEST(CmaesParametersTest, DefaultsMatchTutorialTable) {
   EXPECT_THROW(CmaesParameters::Defaults(3, 2), Error);
 }
 
-// ALGORITHMS.md §3.1: tutorial-conformant CMA-ES reaches 1e-10 on the 10-D sphere from x0 = 1,
-// σ0 = 1 in ≈1770 [1650, 1900] evaluations (purecma, 30 seeds): bound < 2500 in ≥ 95 % of seeds.
+// docs/algorithms.md#cma-es: tutorial-conformant CMA-ES reaches 1e-10 on the 10-D sphere from
+// x0 = 1, σ0 = 1 in ≈1770 [1650, 1900] evaluations (purecma, 30 seeds): bound < 2500 in ≥ 95 %
+// of seeds.
 TEST(CmaesTest, Sphere10DReachesTargetWithin2500Evaluations) {
   int successes = 0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
@@ -85,8 +86,8 @@ TEST(CmaesTest, Sphere10DReachesTargetWithin2500Evaluations) {
   EXPECT_GE(successes, 10);
 }
 
-// ALGORITHMS.md §3.1: 10-D Rosenbrock from x0 = 0, σ0 = 0.5, 6310 [5400, 8410] evaluations with
-// 29/30 successes for purecma: bound < 9000 in ≥ 80 % of seeds.
+// docs/algorithms.md#cma-es: 10-D Rosenbrock from x0 = 0, σ0 = 0.5, 6310 [5400, 8410] evaluations
+// with 29/30 successes for purecma: bound < 9000 in ≥ 80 % of seeds.
 TEST(CmaesTest, Rosenbrock10DReachesTargetWithin9000EvaluationsInMostSeeds) {
   int successes = 0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {

@@ -12,7 +12,8 @@
 namespace gtos::opt {
 namespace {
 
-// ALGORITHMS.md §4.4 golden example: x = (0,0), (0.1,0), (0.2,0), (1,0), (2,0), σ = 0.5.
+// docs/algorithms.md#k-dpp-sampling golden example: x = (0,0), (0.1,0), (0.2,0), (1,0), (2,0), σ =
+// 0.5.
 Eigen::MatrixXd GoldenPoints() {
   Eigen::MatrixXd x(5, 2);
   x << 0, 0, 0.1, 0, 0.2, 0, 1, 0, 2, 0;
@@ -65,7 +66,7 @@ TEST(DppTest, GoldenKDppMarginalsAreExact) {
 }
 
 // Monte-Carlo: 200k samples of the golden 2-DPP. Singleton and pair frequencies lie within
-// 4 binomial standard deviations of the exact values (ALGORITHMS.md §4.4 table).
+// 4 binomial standard deviations of the exact values (docs/algorithms.md#k-dpp-sampling).
 TEST(DppTest, GoldenKDppSamplesMatchMarginalsAndPairProbabilities) {
   const KDpp dpp(RbfKernel(GoldenPoints(), 0.5), 2);
   const double single[] = {0.3066163638, 0.2883085543, 0.2982762129, 0.5438717977, 0.5629270713};

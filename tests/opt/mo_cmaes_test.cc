@@ -51,9 +51,9 @@ void RunGenerations(MoCmaes* es, F f, int generations) {
   }
 }
 
-// Shark's MO-CMA-ES test (ALGORITHMS.md §3.3): μ = 10, 1000 generations, 5 variables,
+// Shark's MO-CMA-ES test (docs/algorithms.md#mo-cma-es): μ = 10, 1000 generations, 5 variables,
 // ref (11, 11); the population's hypervolume approaches that of the optimal μ = 10 distribution
-// (ZDT1 120.613761, ZDT2 120.286820, DTLZ2 120.178966; independently reproduced, §5.3). Shark
+// (ZDT1 120.613761, ZDT2 120.286820, DTLZ2 120.178966; independently reproduced). Shark
 // asserts 5e-3 for one run; we assert 1e-2 in at least 4 of 5 seeds (ZDT2: 3 of 5, its concave
 // front can pull a μ = 10 population onto the f_1 = 1 end before it spreads, a known loss of
 // diversity), with σ0 = 0.9 box widths as Shark derives it (distance between random points).

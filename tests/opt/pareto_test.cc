@@ -51,7 +51,8 @@ TEST(ParetoTest, DominanceDefinition) {
   EXPECT_FALSE(Dominates(a, a));  // identical points do not dominate each other
 }
 
-// Integer coordinates in a small range give many ties and duplicates (ALGORITHMS.md §5.2).
+// Integer coordinates in a small range give many ties and duplicates
+// (docs/algorithms.md#pareto-fronts-and-hypervolume).
 TEST(ParetoTest, NonDominatedSortAndFrontMatchBruteForce) {
   Rng rng(5);
   for (int trial = 0; trial < 300; ++trial) {
@@ -74,7 +75,7 @@ TEST(ParetoTest, NonDominatedSortAndFrontMatchBruteForce) {
   }
 }
 
-// ALGORITHMS.md §5.3: analytic and sampled hypervolumes.
+// docs/algorithms.md#pareto-fronts-and-hypervolume: analytic and sampled hypervolumes.
 Eigen::MatrixXd SampleFront(const char* name, int n) {
   Eigen::MatrixXd f(n, 2);
   for (int i = 0; i < n; ++i) {
@@ -121,7 +122,8 @@ TEST(ParetoTest, HypervolumeOfSampledFrontsMatchesReferenceValues) {
               1.21 - std::numbers::pi / 4.0, 1e-5);
 }
 
-// ALGORITHMS.md §3.5: nevergrad's 2-D sequence, ref (100, 100): HV after each point.
+// docs/algorithms.md#pareto-fronts-and-hypervolume: nevergrad's 2-D sequence, ref (100, 100): HV
+// after each point.
 TEST(ParetoTest, HypervolumeFollowsNevergradSequenceAndFiltersPointsBeyondReference) {
   const std::vector<Point2> pts{{110, 110}, {110, 90}, {80, 80}, {50, 50},
                                 {50, 50},   {80, 80},  {30, 60}, {60, 30}};

@@ -1,6 +1,6 @@
 // The CleanRL oracle (issue 15): discrete PPO with ppo.py's defaults on CartPole-v1 reaches a
 // mean return over its last 20 episodes of at least 450 at 500k steps for each of seeds 1-3, as
-// CleanRL's own ppo.py does on this machine (493, 498, 465; shared/reference/cleanrl_ppo).
+// CleanRL's own ppo.py does on this machine (493, 498, 465; docs/references.md#cleanrl-ppo).
 // Prints each seed's return and steps/s.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Parity with f1tenth_gym v0.2.1 (reference/golden, copied to tests/data/golden): numbers from
+// Parity with f1tenth_gym v0.2.1 (tests/data/golden, whose README says how): numbers from
 // running the gym's own functions. Tolerances are those its README gives.
 #include <gtest/gtest.h>
 

@@ -11,8 +11,8 @@
 namespace gtos::stats {
 namespace {
 
-// Student's sleep data (ALGORITHMS.md §6.2; R t.test(extra ~ group, paired = TRUE), scipy
-// ttest_rel): t = −4.062127683382037, df = 9, p = 0.00283289019738427.
+// Student's sleep data (docs/algorithms.md#the-paired-t-test; R t.test(extra ~ group, paired =
+// TRUE), scipy ttest_rel): t = −4.062127683382037, df = 9, p = 0.00283289019738427.
 TEST(PairedTTest, SleepData) {
   const std::vector<double> g1{0.7, -1.6, -0.2, -1.2, -0.1, 3.4, 3.7, 0.8, 0.0, 2.0};
   const std::vector<double> g2{1.9, 0.8, 1.1, 0.1, -0.1, 4.4, 5.5, 1.6, 4.6, 3.4};
