@@ -12,6 +12,7 @@
 #include "common/io/atomic_file.h"
 #include "common/jobs/runtime.h"
 #include "common/tasks/enumerate_task.h"
+#include "coordinator/synthesize.h"
 
 namespace gtos::coord {
 namespace fs = std::filesystem;

@@ -16,6 +16,7 @@
 #include "common/tasks/race_task.h"
 #include "common/report/replay_figure.h"
 #include "common/viz/plot.h"
+#include "coordinator/synthesize.h"
 
 namespace gtos::coord {
 namespace fs = std::filesystem;

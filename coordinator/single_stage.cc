@@ -18,6 +18,7 @@
 #include "common/tasks/ppo_task.h"
 #include "common/tasks/single_task.h"
 #include "common/viz/plot.h"
+#include "coordinator/synthesize.h"
 
 namespace gtos::coord {
 namespace fs = std::filesystem;

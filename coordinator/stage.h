@@ -7,6 +7,7 @@
 //   void Print...(const <Summary>&, const StageContext&, double wall_s)   its summary line
 // and, inside namespace gtos::coord,
 //   GTOS_STAGE_RUN(<name>) { return StageRunOf<Summary>(Run..., Print...); }
+// (a stage that reads the population checks it first: VerifyPopulation, coordinator/synthesize.h).
 // Its gtos_stage_run(<name> <sources>) line in coordinator/CMakeLists.txt compiles the file into
 // gtos_coordinator_lib and lists it for the generated registration (cmake/GtosStage.cmake).
 #pragma once
@@ -49,10 +50,6 @@ StageRun StageRunOf(RunFn run, PrintFn print) {
     print(s, c, *wall_s);
   }};
 }
-
-// The run's population.csv, checked against the SHA-256 the synthesize stage recorded, before a
-// later stage uses it (common/io/hash_manifest.h).
-void VerifyPopulation(const StageContext& c);
 
 }  // namespace gtos::coord
 

@@ -8,7 +8,6 @@
 
 #include "common/core/error.h"
 #include "common/io/atomic_file.h"
-#include "common/io/hash_manifest.h"
 #include "common/io/json_file.h"
 #include "common/report/tables.h"
 
@@ -42,11 +41,6 @@ std::vector<Stage> BuildStages() {
 }
 
 }  // namespace
-
-void VerifyPopulation(const StageContext& c) {
-  io::VerifyFileHash(c.run_dir, "population.csv",
-                     "rerun --stages synthesize (it rewrites the file from synthesize/state.json)");
-}
 
 const std::vector<Stage>& Stages() {
   static const std::vector<Stage> stages = BuildStages();

@@ -553,6 +553,11 @@ void PrintSynthesisSummary(const SynthesisSummary& s, const StageContext& c, dou
                c.run_dir.c_str());
 }
 
+void VerifyPopulation(const StageContext& c) {
+  io::VerifyFileHash(c.run_dir, "population.csv",
+                     "rerun --stages synthesize (it rewrites the file from synthesize/state.json)");
+}
+
 GTOS_STAGE_RUN(synthesize) {
   return StageRunOf<SynthesisSummary>([](const StageContext& c) { return RunSynthesis(c); }, PrintSynthesisSummary);
 }

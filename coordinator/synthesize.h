@@ -46,4 +46,8 @@ SynthesisSummary RunSynthesis(const StageContext& options, int max_generations =
 // "synthesize: N generations (M in this call) in T s on W workers; P_all ..., DPP [...]; outputs in DIR".
 void PrintSynthesisSummary(const SynthesisSummary& s, const StageContext& c, double wall_s);
 
+// The run's population.csv, checked against the SHA-256 this stage recorded, before a later stage
+// uses it (common/io/hash_manifest.h).
+void VerifyPopulation(const StageContext& c);
+
 }  // namespace gtos::coord
