@@ -15,6 +15,10 @@ target_link_libraries(gtos_test_support PUBLIC gtos_track gtos_core GTest::gtest
 add_library(gtos_test_forge STATIC support/forge_bundle.cc)
 target_include_directories(gtos_test_forge PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gtos_test_forge PUBLIC gtos_io gtos_core)
+# Counting allocations (support/alloc_counter.h): it replaces malloc and operator new, so only the
+# allocation tests link it, each in a binary of its own.
+add_library(gtos_test_alloc STATIC support/alloc_counter.cc)
+target_include_directories(gtos_test_alloc PUBLIC ${PROJECT_SOURCE_DIR})
 
 # One test binary per area of common/, mirroring its layout.
 function(gtos_test name)
@@ -32,7 +36,7 @@ if(GTOS_BUILD_TESTS)
   gtos_test(control_test SOURCES control/solo_laps_test.cc LIBS gtos_control)
   add_subdirectory(cli)
   # Areas with their own tests/<area>/CMakeLists.txt (using gtos_test()).
-  foreach(area io stats raceline planner opt game nn rl config objective report tasks coordinator dds dds_security layering golden hostile)
+  foreach(area io stats raceline planner opt game nn rl config objective report tasks coordinator dds dds_security layering golden hostile docs)
     if(NOT area IN_LIST GTOS_SKIP_AREAS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
       add_subdirectory(${area})
     endif()

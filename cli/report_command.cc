@@ -13,7 +13,7 @@
 #include "common/core/file.h"
 #include "common/io/sha256.h"
 #include "common/report/tables.h"
-#include "worker/cli/commands.h"
+#include "cli/commands.h"
 
 namespace gtos::cli {
 namespace {

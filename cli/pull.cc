@@ -1,4 +1,4 @@
-#include "worker/cli/pull.h"
+#include "cli/pull.h"
 
 #include <cstring>
 

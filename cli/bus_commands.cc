@@ -1,4 +1,5 @@
-// `gtos pull-model` and `gtos monitor`: small clients of the DDS bus (DESIGN §3).
+// `gtos pull-model` and `gtos monitor`: small clients of the DDS bus
+// (docs/processes.md#the-model-topic-and-the-race-client).
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,9 +18,9 @@
 #include "common/io/safe_path.h"
 #include "common/objective/racer_bundle.h"
 #include "common/core/cli_checks.h"
-#include "worker/cli/commands.h"
-#include "worker/cli/outputs.h"
-#include "worker/cli/pull.h"
+#include "cli/commands.h"
+#include "cli/outputs.h"
+#include "cli/pull.h"
 
 namespace gtos::cli {
 namespace {
