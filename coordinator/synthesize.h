@@ -1,7 +1,7 @@
 // The population-synthesis stage (issue 5): MO-CMA-ES over θ, one generation = one batch of
 // EvalTasks, every genome archived (P_all), then the sets P_pf, P_no, P_DPP1, P_DPP2.
 //
-// Run directory (DESIGN §7):
+// Run directory (docs/stages.md#the-run-directory):
 //   config.yaml, config.sha256        the effective config (run_dir.h: PrepareRunDir)
 //   synthesize/state.json             after each generation, atomically: optimizer state and
 //                                      archive (exact hex floats), so a killed run resumes at the
@@ -45,5 +45,9 @@ struct SynthesisSummary {
 SynthesisSummary RunSynthesis(const StageContext& options, int max_generations = -1);
 // "synthesize: N generations (M in this call) in T s on W workers; P_all ..., DPP [...]; outputs in DIR".
 void PrintSynthesisSummary(const SynthesisSummary& s, const StageContext& c, double wall_s);
+
+// The run's population.csv, checked against the SHA-256 this stage recorded, before a later stage
+// uses it (common/io/hash_manifest.h).
+void VerifyPopulation(const StageContext& c);
 
 }  // namespace gtos::coord

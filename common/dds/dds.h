@@ -1,7 +1,7 @@
 // RAII over Cyclone DDS's C API (0.10). One Participant per process role; typed Writer<M> and
 // Reader<M> for the messages of messages.h, each in one partition, with its topic's QoS
 // (qos.h); a WaitSet that blocks on readers with a timeout. C return codes become gtos::Error
-// here, and only here (STYLE §5); the roles catch them at their top level.
+// here, and only here (docs/layout.md#the-rules); the roles catch them at their top level.
 //
 // The domain is DDS_DOMAIN_DEFAULT unless $GTOS_DDS_DOMAIN is set (tests isolate themselves
 // with their own domain); the network comes from $CYCLONEDDS_URI (deploy/dds/*.xml), and when
@@ -160,6 +160,8 @@ class Reader {
 
 // The participants (GUID as hex) of the readers matched by `writer` right now.
 std::vector<std::string> MatchedReaderParticipants(dds_entity_t writer);
+// The participants (GUID as hex) of the writers matched by `reader` right now.
+std::vector<std::string> MatchedWriterParticipants(dds_entity_t reader);
 // The participant (GUID as hex) of a writer matched by `reader` (a sample's publication handle);
 // empty if unknown (the writer is gone).
 std::string PublicationParticipant(dds_entity_t reader, dds_instance_handle_t publication);

@@ -1,4 +1,5 @@
-// The serving half of the job protocol (DESIGN §3), shared by gtos-worker and gtos-trainer
+// The serving half of the job protocol (docs/processes.md#the-dds-protocol), shared by gtos-worker
+// and gtos-trainer
 // --watch: it knows no concrete task kind, only the registry (common/jobs/runtime.h), and runs
 // the tasks of the kinds its program registered. Stateless. It announces itself (id, host,
 // cores, build, role) on gtos_worker_status every half second, learns jobs and their assets from the bus
@@ -29,7 +30,8 @@ struct TaskServerOptions {
   std::filesystem::path lut_path;    // spiral table; empty: SpiralLut::DefaultPath()
   // Test-only fault injection, "<kind>:<n>": the n-th result (1-based) of this process is
   // corrupt:  its payload altered after the checksum, version: sent with another protocol
-  // version, fail: reported as TASK_FAILED.
+  // version, fail: reported as TASK_FAILED; "die:<n>": the process kills itself (SIGKILL) when
+  // its n-th task starts, holding that task's lease.
   std::string fault;
   long max_tasks = -1;               // exit after this many results (tests); -1: never
   std::size_t max_asset_bytes = std::size_t{1} << 30;  // larger assets are ignored (and so is their job)

@@ -7,7 +7,7 @@ add_library(gtos_planner STATIC
   spiral.cc
   spiral_lut.cc
 )
-target_link_libraries(gtos_planner PUBLIC gtos_control gtos_raceline gtos_sim gtos_track gtos_core PRIVATE gtos_yaml)
+target_link_libraries(gtos_planner PUBLIC gtos_control gtos_raceline gtos_sim gtos_track gtos_core PRIVATE gtos_yaml gtos_io)
 
 # The prebuilt spiral table the install ships (deploy/install.cmake): built once with the
 # project's own solver by gtos_spiral_lut into build/data/ (a stamp marks it done).
