@@ -1,6 +1,6 @@
 // Where a GTOS program finds the data shipped with it: the tracks, agents, presets, DDS configs,
-// DDS Security scripts and the spiral table (DESIGN §3: a user launches a cluster from an
-// installed package, without the source tree).
+// DDS Security scripts and the spiral table, so that an installed package launches a cluster
+// without the source tree (README "Run a cluster").
 #pragma once
 
 #include <filesystem>
