@@ -18,7 +18,8 @@ RaceLine PlannerLine(const TrackModel& track, const VehicleParams& vehicle);
 
 // The process-wide spiral table: loaded from `path`, or by default from the installed data
 // folder's prebuilt table (share/gtos/spiral_lut_v*.bin) when there is a valid one, else from
-// SpiralLut::DefaultPath(); built and cached there on first use. `log` (may be null) is told when a build happens and why.
+// SpiralLut::DefaultPath(); built and cached there on first use. `log` (may be null) is told
+// when a build happens and why.
 const SpiralLut& SharedSpiralLut(const std::filesystem::path& path = {},
                                  void (*log)(const std::string&) = nullptr);
 
