@@ -22,5 +22,4 @@ gtos_stage_run(race race_stage.cc)
 gtos_stage_run(single single_stage.cc)
 
 add_executable(gtos-coordinator main.cc)
-target_compile_definitions(gtos-coordinator PRIVATE GTOS_DEPLOY_DIR="${GTOS_DEPLOY_DIR}")
 target_link_libraries(gtos-coordinator PRIVATE gtos_coordinator_lib gtos_io CLI11::CLI11 nlohmann_json::nlohmann_json gtos_options)

@@ -64,11 +64,13 @@ Model PullModel(Participant* p, const std::string& name, const std::string& run_
     }
   }
   if (!have) {
+    const std::string partition = run_id.empty() ? std::string(kAllRunsPartition) : RunPartition(run_id);
     char within[64];
     std::snprintf(within, sizeof within, "%g", timeout_s);
     throw Error("no model named '" + io::PrintableName(name) + "' on the bus within " + within + " s" +
                 (bad.empty() ? std::string(" (is a gtos-trainer --watch running with the same CYCLONEDDS_URI and GTOS_DDS_DOMAIN?)")
-                             : " passed the checks (refused: " + bad + ")"));
+                             : " passed the checks (refused: " + bad + ")") +
+                "; listened on " + p->Listening(partition));
   }
   return best;
 }
